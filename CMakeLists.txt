@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.25)
+project(trackride VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+# Debian's SUNDIALSConfig.cmake drags in MPI, hypre and PETSc; the serial CVODE
+# libraries and headers are all trackride needs, so find them directly.
+find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h REQUIRED)
+find_library(SUNDIALS_CVODE_LIB sundials_cvode REQUIRED)
+find_library(SUNDIALS_NVECSERIAL_LIB sundials_nvecserial REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_library(trackride_lib
+  src/trackride/road.cpp
+  src/trackride/trajectory.cpp
+  src/trackride/geometry.cpp
+  src/trackride/band.cpp
+  src/trackride/tension.cpp
+  src/trackride/dynamics.cpp
+  src/trackride/equilibrium.cpp
+  src/trackride/switching.cpp
+  src/trackride/integrator.cpp
+  src/trackride/scenario.cpp
+  src/trackride/json_input.cpp
+  src/trackride/output.cpp
+  src/trackride/run.cpp)
+target_include_directories(trackride_lib PUBLIC src ${SUNDIALS_INCLUDE_DIR})
+target_link_libraries(trackride_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  ${SUNDIALS_CVODE_LIB} ${SUNDIALS_NVECSERIAL_LIB})
+set_target_properties(trackride_lib PROPERTIES OUTPUT_NAME trackride)
+
+add_executable(trackride app/main.cpp)
+target_link_libraries(trackride PRIVATE trackride_lib CLI11::CLI11)
+
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_executable(trackride_tests
+    src/trackride/road_test.cpp
+    src/trackride/trajectory_test.cpp
+    src/trackride/band_test.cpp
+    src/trackride/geometry_test.cpp
+    src/trackride/dynamics_test.cpp
+    src/trackride/scenario_test.cpp)
+  target_link_libraries(trackride_tests PRIVATE trackride_lib GTest::gtest_main)
+  target_compile_definitions(trackride_tests PRIVATE
+    TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  include(GoogleTest)
+  gtest_discover_tests(trackride_tests DISCOVERY_TIMEOUT 60)
+  add_test(NAME cli_bad_input
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_bad_input.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  add_test(NAME cli_paper_scenarios
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_scenarios.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+endif()
+
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(trackride_bench bench/bench_trackride.cpp)
+  target_link_libraries(trackride_bench PRIVATE trackride_lib benchmark::benchmark)
+  target_compile_definitions(trackride_bench PRIVATE TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

@@ -1,0 +1,207 @@
+#include "trackride/dynamics.hpp"
+
+#include <cmath>
+
+namespace trackride {
+
+Model::Model(VehicleParams vehicle, std::shared_ptr<const Trajectory> trajectory,
+             double sprocket_speed_radps, double unstretched_band_length_m)
+    : vehicle_(std::move(vehicle)), trajectory_(std::move(trajectory)),
+      sprocket_speed_radps_(sprocket_speed_radps) {
+  tension_inputs_.axial_stiffness_N = vehicle_.track_axial_stiffness_N;
+  tension_inputs_.unstretched_length_m = unstretched_band_length_m;
+  // Eq 12 corrected: the idler's friction moment resists the band, which runs
+  // from the top span over the idler into the front lower span when driving
+  // forward, so that span is the tighter one. No loss at standstill.
+  const double direction = sprocket_speed_radps_ > 0.0 ? 1.0 : 0.0;
+  tension_inputs_.idler_jump_N =
+      direction * vehicle_.idler_friction_moment_Nm / vehicle_.idler_radius_m;
+}
+
+Evaluation Model::make_evaluation() const {
+  const int n = wheel_count();
+  Evaluation ev;
+  ev.wheels.resize(n);
+  ev.theta_guess.assign(n, vehicle_.arm_free_angle_rad);
+  ev.circles.resize(n + 2);
+  ev.circles[0] = {vehicle_.p_CS_C, vehicle_.sprocket_radius_m};
+  ev.circles[n + 1] = {vehicle_.p_CI_C, vehicle_.idler_radius_m};
+  ev.band.resize(n + 2);
+  ev.terms.resize(n);
+  ev.tension_ws.resize(n);
+  ev.tension_N.assign(n + 2, 0.0);
+  ev.load_N.assign(n, 0.0);
+  ev.contact_load_N.assign(n, 0.0);
+  return ev;
+}
+
+bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evaluation& ev) const {
+  const VehicleParams& p = vehicle_;
+  const int n = wheel_count();
+  const Vec2 r_c{y[0], y[1]};
+  const double psi = y[2];
+  const Vec2 v_c{y[3], y[4]};
+  const double psi_dot = y[5];
+  const double l = p.arm_length_m;
+  const double weight_w = p.wheel_mass_kg * p.gravity_mps2;
+  const double band_speed = p.sprocket_radius_m * sprocket_speed_radps_;
+
+  // Position and velocity stage: arms (eq 18), contact frames, slip (eq 10).
+  for (int i = 0; i < n; ++i) {
+    WheelState& w = ev.wheels[i];
+    const Vec2 r_B = rotate(psi, p.p_CB_C[i]);
+    w.p_B = r_c + r_B;
+    w.v_B = v_c + psi_dot * perp(r_B);
+    if (modes[i] == WheelMode::kAirborne) {
+      w.alpha_rad = y[kChassisStates + 2 * i];
+      w.alpha_rate_radps = y[kChassisStates + 2 * i + 1];
+      w.theta_rad = w.alpha_rad + psi;
+      w.theta_rate_radps = w.alpha_rate_radps + psi_dot;
+    } else {
+      if (!solve_arm_on_trajectory(*trajectory_, w.p_B, l, ev.theta_guess[i], w.arm)) return false;
+      ev.theta_guess[i] = w.arm.theta_rad;
+      w.theta_rad = w.arm.theta_rad;
+      w.theta_rate_radps = arm_rate_on_trajectory(w.arm, w.v_B, l);
+      w.alpha_rad = w.theta_rad - psi;
+      w.alpha_rate_radps = w.theta_rate_radps - psi_dot;
+    }
+    const Vec2 u = unit(w.theta_rad);
+    w.p_W = w.p_B - l * u;
+    w.v_W = w.v_B - l * w.theta_rate_radps * perp(u);
+    const TrajectorySample at_w =
+        modes[i] == WheelMode::kAirborne ? trajectory_->at(w.p_W.x()) : w.arm.centre;
+    w.gap_m = w.p_W.y() - at_w.y_m;
+    w.normal = Vec2{-at_w.slope, 1.0}.normalized();
+    w.tangent = Vec2{w.normal.y(), -w.normal.x()};
+    w.p_G = w.p_W - p.wheel_radius_m * w.normal;
+    // Eq 10: chassis-carried point at G, minus the band's speed along the chassis.
+    w.slip_speed_mps = (v_c + psi_dot * perp(w.p_G - r_c)).dot(w.tangent) - band_speed;
+    WheelLoadTerms& t = ev.terms[i];
+    t.loaded = modes[i] == WheelMode::kContact;
+    // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
+    t.phi = -p.road_friction_coefficient * std::tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
+    t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton
+    // Eq 6 (alpha_0 read as the free angle) and eq 7 with g restored.
+    t.m_known = -p.torsion_stiffness_Nm_per_rad * (w.alpha_rad - p.arm_free_angle_rad) -
+                p.torsion_damping_Nms_per_rad * w.alpha_rate_radps - (w.p_W - w.p_B).x() * weight_w;
+    w.moment_known_Nm = t.m_known;
+    ev.circles[i + 1] = {p.p_CB_C[i] - l * unit(w.alpha_rad), p.wheel_radius_m};
+  }
+
+  // Band stage: path in the chassis frame, tension moments per newton (eq 14).
+  if (!compute_band_path(ev.circles, ev.band)) return false;
+  for (int i = 0; i < n; ++i) {
+    const Vec2& pivot = p.p_CB_C[i];
+    ev.terms[i].b = cross(ev.band.arrive_m[i] - pivot, -ev.band.direction[i]);
+    ev.terms[i].c = cross(ev.band.depart_m[i + 1] - pivot, ev.band.direction[i + 1]);
+  }
+
+  // Tension stage: eqs 3, 12, 13, 19. A held wheel carries no load, but the
+  // load it would carry in contact decides when it goes back to contact, so
+  // that is solved for first, with the same system.
+  TensionInputs inputs = tension_inputs_;
+  inputs.prescribed_rear_tension_N = prescribed_tension_N_;
+  bool any_held = false;
+  for (int i = 0; i < n; ++i)
+    if (modes[i] == WheelMode::kHeld) {
+      ev.terms[i].loaded = true;
+      any_held = true;
+    }
+  if (any_held) {
+    if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N,
+                                 ev.contact_load_N))
+      return false;
+    for (int i = 0; i < n; ++i) ev.terms[i].loaded = modes[i] == WheelMode::kContact;
+  }
+  if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N, ev.load_N))
+    return false;
+  ev.sprocket_torque_Nm = (ev.tension_N[0] - ev.tension_N[n + 1]) * p.sprocket_radius_m;
+
+  // Force stage: whole-vehicle balance (eq 1, eq 2 as read in NOTES.md).
+  Vec2 force{-p.damping_x_Ns_per_m * v_c.x(),
+             -p.damping_y_Ns_per_m * v_c.y() - p.total_mass_kg() * p.gravity_mps2};
+  double moment = -p.damping_pitch_Nms_per_rad * psi_dot;
+  auto add_weight = [&](const Vec2& at, double mass_kg) {
+    moment += cross(at - r_c, Vec2{0.0, -mass_kg * p.gravity_mps2});
+  };
+  add_weight(r_c + rotate(psi, p.p_CS_C), p.sprocket_mass_kg);
+  add_weight(r_c + rotate(psi, p.p_CI_C), p.idler_mass_kg);
+  double dissipated = p.damping_x_Ns_per_m * v_c.x() * v_c.x() +
+                      p.damping_y_Ns_per_m * v_c.y() * v_c.y() +
+                      p.damping_pitch_Nms_per_rad * psi_dot * psi_dot +
+                      inputs.idler_jump_N * band_speed;
+  for (int i = 0; i < n; ++i) {
+    WheelState& w = ev.wheels[i];
+    w.load_N = ev.load_N[i];
+    w.contact_load_N = modes[i] == WheelMode::kHeld ? ev.contact_load_N[i] : w.load_N;
+    w.friction_N = ev.terms[i].phi * w.load_N;
+    const Vec2 road_force = w.load_N * w.normal + w.friction_N * w.tangent;
+    force += road_force;
+    moment += cross(w.p_G - r_c, road_force);
+    add_weight(w.p_W, p.wheel_mass_kg);
+    w.moment_tension_Nm = ev.terms[i].b * ev.tension_N[i] + ev.terms[i].c * ev.tension_N[i + 1];
+    dissipated += p.torsion_damping_Nms_per_rad * w.alpha_rate_radps * w.alpha_rate_radps -
+                  w.friction_N * w.slip_speed_mps;
+  }
+  ev.chassis_acc = force / p.total_mass_kg();
+  ev.pitch_acc = moment / p.chassis_pitch_inertia_kgm2;
+  ev.sprocket_power_W = ev.sprocket_torque_Nm * sprocket_speed_radps_;
+  ev.dissipated_W = dissipated;
+
+  // Arm accelerations: free (eq 5 with F_N = 0, i.e. eq 20 keeping psi'') and
+  // the one that keeps a wheel on the trajectory (eq 18 twice differentiated).
+  const double j_w = p.arm_inertia_kgm2();
+  for (int i = 0; i < n; ++i) {
+    WheelState& w = ev.wheels[i];
+    w.free_theta_acc = (w.moment_known_Nm + w.moment_tension_Nm) / j_w;
+    w.alpha_acc = w.free_theta_acc - ev.pitch_acc;
+    if (modes[i] != WheelMode::kAirborne) {
+      const Vec2 r_B = w.p_B - r_c;
+      const Vec2 a_B = ev.chassis_acc + ev.pitch_acc * perp(r_B) - psi_dot * psi_dot * r_B;
+      w.held_theta_acc =
+          arm_acceleration_on_trajectory(w.arm, a_B, w.theta_rate_radps, w.v_W.x(), l);
+    }
+  }
+  return true;
+}
+
+void Model::derivatives(const double* y, const std::vector<WheelMode>& modes,
+                        const Evaluation& ev, double* ydot) const {
+  ydot[0] = y[3];
+  ydot[1] = y[4];
+  ydot[2] = y[5];
+  ydot[3] = ev.chassis_acc.x();
+  ydot[4] = ev.chassis_acc.y();
+  ydot[5] = ev.pitch_acc;
+  for (int i = 0; i < wheel_count(); ++i) {
+    const bool free = modes[i] == WheelMode::kAirborne;
+    ydot[kChassisStates + 2 * i] = free ? y[kChassisStates + 2 * i + 1] : 0.0;
+    ydot[kChassisStates + 2 * i + 1] = free ? ev.wheels[i].alpha_acc : 0.0;
+  }
+}
+
+void Model::roots(const std::vector<WheelMode>& modes, const Evaluation& ev, double* g) const {
+  for (int i = 0; i < wheel_count(); ++i) {
+    const WheelState& w = ev.wheels[i];
+    double* gi = g + kRootsPerWheel * i;
+    switch (modes[i]) {
+      case WheelMode::kContact:
+        gi[0] = w.load_N;
+        gi[1] = w.arm.reach;
+        gi[2] = 1.0;
+        break;
+      case WheelMode::kHeld:
+        gi[0] = -w.contact_load_N;
+        gi[1] = w.arm.reach;
+        gi[2] = -w.separation();
+        break;
+      case WheelMode::kAirborne:
+        gi[0] = w.gap_m + kLandingDepth_m;
+        gi[1] = 1.0;
+        gi[2] = 1.0;
+        break;
+    }
+  }
+}
+
+}  // namespace trackride

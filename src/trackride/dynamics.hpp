@@ -1,0 +1,120 @@
+// Dynamics stage: the reduced model's right-hand side (paper eqs 1, 2, 5-14,
+// 18-20) and the switching functions of the contact modes.
+//
+// State y (SI): [x_c, y_c, psi, vx_c, vy_c, psi_dot, alpha_1, alpha_dot_1, ...,
+// alpha_N, alpha_dot_N]. Chassis centre of mass C in the ground frame, pitch
+// psi nose-up positive. A wheel's (alpha, alpha_dot) entries are integrated
+// only while it is airborne; on the road they follow from eq 18 and are
+// frozen in y (zero derivative) until the wheel lifts off.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "trackride/band.hpp"
+#include "trackride/geometry.hpp"
+#include "trackride/tension.hpp"
+#include "trackride/trajectory.hpp"
+#include "trackride/vehicle.hpp"
+
+namespace trackride {
+
+constexpr int kChassisStates = 6;
+/// Root functions per wheel (see Model::roots).
+constexpr int kRootsPerWheel = 3;
+/// A free wheel lands once its centre is this far below the trajectory: the
+/// hysteresis keeps round-off from re-landing a wheel that grazes the curve.
+constexpr double kLandingDepth_m = 1e-9;
+
+enum class WheelMode : std::uint8_t {
+  kContact,   ///< centre on the trajectory, load from eq 19 (>= 0)
+  kAirborne,  ///< free arm, eq 20
+  kHeld,      ///< centre on the trajectory at zero load: eq 19 would need a pull from the
+              ///< road, yet the free arm would move into it (the wheel inertia the reduced
+              ///< model drops carries the difference)
+};
+
+/// Everything the pipeline computes for one wheel at one instant.
+struct WheelState {
+  double alpha_rad = 0, alpha_rate_radps = 0;  ///< arm angle in the chassis frame and its rate
+  double theta_rad = 0, theta_rate_radps = 0;  ///< the same in the ground frame
+  ArmOnTrajectory arm;                         ///< eq 18 solution (contact and held wheels)
+  Vec2 p_B{0, 0}, v_B{0, 0};                   ///< pivot, ground frame
+  Vec2 p_W{0, 0}, v_W{0, 0};                   ///< wheel centre, ground frame
+  Vec2 normal{0, 1}, tangent{1, 0};            ///< road normal and t = n x k at the contact
+  Vec2 p_G{0, 0};                              ///< contact point G = W - R_w n
+  double slip_speed_mps = 0;                   ///< v_a of eq 10
+  double load_N = 0;                           ///< F_N (eq 19), 0 when not loaded
+  double contact_load_N = 0;                   ///< F_N eq 19 gives with this wheel in contact
+                                               ///< (= load_N for contact wheels)
+  double friction_N = 0;                       ///< F_f along t (eq 9 regularised)
+  double moment_known_Nm = 0;                  ///< M_tb + M_G
+  double moment_tension_Nm = 0;                ///< M_tk (eq 14)
+  double gap_m = 0;                            ///< height of the centre above the trajectory
+  double free_theta_acc = 0;                   ///< theta'' the arm would have if free (eq 5, F_N = 0)
+  double held_theta_acc = 0;                   ///< theta'' that keeps the centre on the curve
+  double alpha_acc = 0;                        ///< alpha'' (airborne wheels)
+
+  /// > 0: a free arm would rise off the curve (its centre accelerates away).
+  double separation() const { return held_theta_acc - free_theta_acc; }
+};
+
+/// Workspace and results of one evaluation; preallocated, reused every call.
+struct Evaluation {
+  std::vector<WheelState> wheels;
+  std::vector<double> theta_guess;  ///< warm starts for eq 18, carried between calls
+  std::vector<Circle> circles;
+  BandPath band;
+  std::vector<WheelLoadTerms> terms;
+  TensionWorkspace tension_ws;
+  std::vector<double> tension_N;  ///< span tensions T_1 .. T_{N+2}
+  std::vector<double> load_N;
+  std::vector<double> contact_load_N;  ///< loads with held wheels counted as in contact
+  Vec2 chassis_acc{0, 0};          ///< m/s^2, ground frame
+  double pitch_acc = 0;            ///< rad/s^2
+  double sprocket_torque_Nm = 0;   ///< (T_1 - T_{N+2}) R_spr
+  /// Power terms for the energy balance, W.
+  double sprocket_power_W = 0, dissipated_W = 0;
+};
+
+class Model {
+ public:
+  /// `sprocket_speed_radps` >= 0 turns the band at R_spr omega relative to
+  /// the chassis; S_0 in m (see unstretched_band_length_m).
+  Model(VehicleParams vehicle, std::shared_ptr<const Trajectory> trajectory,
+        double sprocket_speed_radps, double unstretched_band_length_m);
+
+  const VehicleParams& vehicle() const { return vehicle_; }
+  const Trajectory& trajectory() const { return *trajectory_; }
+  int wheel_count() const { return vehicle_.wheel_count(); }
+  int state_size() const { return kChassisStates + 2 * wheel_count(); }
+  int root_count() const { return kRootsPerWheel * wheel_count(); }
+  double sprocket_speed_radps() const { return sprocket_speed_radps_; }
+
+  /// Replaces eq 13 by T_1 = value (calibration of S_0 at a given pretension).
+  void prescribe_rear_tension(std::optional<double> tension_N) { prescribed_tension_N_ = tension_N; }
+
+  Evaluation make_evaluation() const;
+  /// Runs the pipeline at state y (size state_size()) for the given modes.
+  /// Returns false when a contact or held wheel cannot reach the trajectory or
+  /// the band has no path; `ev` is then incomplete.
+  bool evaluate(const double* y, const std::vector<WheelMode>& modes, Evaluation& ev) const;
+  /// dy/dt from a successful evaluate().
+  void derivatives(const double* y, const std::vector<WheelMode>& modes, const Evaluation& ev,
+                   double* ydot) const;
+  /// Switching functions; a mode changes where one crosses from + to -:
+  /// contact: [F_N, reach, 1]; held: [-contact F_N, reach, -separation];
+  /// airborne: [gap + landing depth, 1, 1].
+  void roots(const std::vector<WheelMode>& modes, const Evaluation& ev, double* g) const;
+
+ private:
+  VehicleParams vehicle_;
+  std::shared_ptr<const Trajectory> trajectory_;
+  double sprocket_speed_radps_;
+  TensionInputs tension_inputs_;
+  std::optional<double> prescribed_tension_N_;
+};
+
+}  // namespace trackride

@@ -1,0 +1,89 @@
+#include "trackride/geometry.hpp"
+
+#include <numbers>
+
+namespace trackride {
+namespace {
+
+constexpr double kHalfPi = 0.5 * std::numbers::pi;
+constexpr double kThetaLow = -kHalfPi + 1e-9;  // wheel straight above the pivot
+constexpr double kThetaHigh = kHalfPi - 1e-9;  // wheel straight below it
+
+// Height of the wheel centre above the trajectory for arm angle theta.
+struct Gap {
+  double value, derivative;
+  ArmOnTrajectory arm;
+};
+
+Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double theta) {
+  const double c = std::cos(theta), s = std::sin(theta);
+  Gap g;
+  g.arm.theta_rad = theta;
+  g.arm.centre = trajectory.at(p_B.x() - l * c);
+  g.arm.reach = c + g.arm.centre.slope * s;
+  g.value = p_B.y() - l * s - g.arm.centre.y_m;
+  g.derivative = -l * g.arm.reach;
+  return g;
+}
+
+bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, double theta,
+            ArmOnTrajectory& out) {
+  for (int it = 0; it < 30; ++it) {
+    const Gap g = gap(trajectory, p_B, l, theta);
+    if (!(g.arm.reach > 1e-9)) return false;
+    const double step = g.value / g.derivative;
+    theta -= step;
+    if (theta < kThetaLow || theta > kThetaHigh) return false;
+    if (std::abs(step) < 1e-13) {
+      out = gap(trajectory, p_B, l, theta).arm;
+      return out.reach > 1e-9;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, double arm_length_m,
+                             double theta_guess_rad, ArmOnTrajectory& out) {
+  if (newton(trajectory, p_B, arm_length_m, theta_guess_rad, out)) return true;
+  // Robust path: the first descent through the curve as the arm swings down
+  // from above the pivot, bracketed and bisected, then polished by Newton.
+  constexpr int kScan = 256;
+  double lo = kThetaLow;
+  double g_lo = gap(trajectory, p_B, arm_length_m, lo).value;
+  for (int k = 1; k <= kScan; ++k) {
+    const double hi = kThetaLow + (kThetaHigh - kThetaLow) * k / kScan;
+    const double g_hi = gap(trajectory, p_B, arm_length_m, hi).value;
+    if (g_lo > 0.0 && g_hi <= 0.0) {
+      double a = lo, b = hi;
+      for (int it = 0; it < 60 && b - a > 1e-14; ++it) {
+        const double mid = 0.5 * (a + b);
+        (gap(trajectory, p_B, arm_length_m, mid).value > 0.0 ? a : b) = mid;
+      }
+      if (newton(trajectory, p_B, arm_length_m, 0.5 * (a + b), out)) return true;
+      out = gap(trajectory, p_B, arm_length_m, 0.5 * (a + b)).arm;
+      return out.reach > 1e-9;
+    }
+    lo = hi;
+    g_lo = g_hi;
+  }
+  return false;
+}
+
+double arm_rate_on_trajectory(const ArmOnTrajectory& arm, const Vec2& v_B, double arm_length_m) {
+  // W = B - l u(theta): dW/dt = v_B - l theta_dot u'(theta); (-f', 1) . dW/dt = 0.
+  return (v_B.y() - arm.centre.slope * v_B.x()) / (arm_length_m * arm.reach);
+}
+
+double arm_acceleration_on_trajectory(const ArmOnTrajectory& arm, const Vec2& a_B,
+                                      double theta_dot, double v_W_x, double arm_length_m) {
+  // d2/dt2 [W_y - f(W_x)] = 0 with d2W/dt2 = a_B - l (theta_dd u' - theta_dot^2 u).
+  const double c = std::cos(arm.theta_rad), s = std::sin(arm.theta_rad);
+  const double fp = arm.centre.slope;
+  const double rhs = (a_B.y() - fp * a_B.x()) + arm_length_m * theta_dot * theta_dot * (s - fp * c) -
+                     arm.centre.curvature_per_m * v_W_x * v_W_x;
+  return rhs / (arm_length_m * arm.reach);
+}
+
+}  // namespace trackride

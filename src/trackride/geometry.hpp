@@ -1,0 +1,52 @@
+// Geometry stage: frames and the trailing-arm kinematics of eq 18.
+// Ground frame: x forward, y up. Chassis frame C: origin at the chassis centre
+// of mass, rotated by the pitch psi (nose up positive, counter-clockwise).
+// Arm of wheel i: W_i = B_i - l_e u(theta_i), u(theta) = (cos theta, sin theta),
+// theta_i = alpha_i + psi the arm angle in the ground frame (eq 18); alpha_i is
+// measured in the chassis frame, positive when the wheel swings down.
+#pragma once
+
+#include <cmath>
+
+#include "trackride/trajectory.hpp"
+#include "trackride/vehicle.hpp"
+
+namespace trackride {
+
+/// k-component of the planar cross product a x b.
+inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+/// k x v: v turned a quarter turn counter-clockwise.
+inline Vec2 perp(const Vec2& v) { return {-v.y(), v.x()}; }
+inline Vec2 unit(double angle_rad) { return {std::cos(angle_rad), std::sin(angle_rad)}; }
+/// R(angle) v.
+inline Vec2 rotate(double angle_rad, const Vec2& v) {
+  const double c = std::cos(angle_rad), s = std::sin(angle_rad);
+  return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
+}
+
+/// A wheel whose centre rides on the trajectory, solved from eq 18.
+struct ArmOnTrajectory {
+  double theta_rad = 0;        ///< ground-frame arm angle
+  double reach = 0;            ///< cos(theta) + f' sin(theta) > 0: the arm swings into the curve
+  TrajectorySample centre;     ///< trajectory at the wheel centre's x
+};
+
+/// Solves eq 18 for the arm angle theta (rad, ground frame) that puts the
+/// centre of a wheel on an arm of `arm_length_m` about the pivot `p_B` (ground
+/// frame, m) on the trajectory, on the branch that the wheel reaches when it
+/// swings down from above. `theta_rad` is the warm start on entry. Returns
+/// false when no such angle exists in (-pi/2, pi/2): the wheel cannot reach.
+bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, double arm_length_m,
+                             double theta_guess_rad, ArmOnTrajectory& out);
+
+/// d theta / dt of a wheel held on the trajectory, from differentiating eq 18
+/// once: n . dW/dt = 0 with n ~ (-f', 1). v_B: pivot velocity, m/s.
+double arm_rate_on_trajectory(const ArmOnTrajectory& arm, const Vec2& v_B, double arm_length_m);
+
+/// d^2 theta / dt^2 of a wheel held on the trajectory (eq 18 differentiated
+/// twice). a_B: pivot acceleration (m/s^2), theta_dot: arm rate (rad/s),
+/// v_W_x: horizontal velocity of the wheel centre (m/s).
+double arm_acceleration_on_trajectory(const ArmOnTrajectory& arm, const Vec2& a_B,
+                                      double theta_dot, double v_W_x, double arm_length_m);
+
+}  // namespace trackride

@@ -1,0 +1,59 @@
+// Integrator stage: CVODE (SUNDIALS) with root-finding for the contact
+// switches. Mode changes happen in the driver loop, never inside the
+// right-hand side: on a root return the driver applies the switching rules,
+// settles the contact set at that instant, and re-initialises CVODE there.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "trackride/dynamics.hpp"
+#include "trackride/equilibrium.hpp"
+
+namespace trackride {
+
+struct SolverOptions {
+  std::string method = "bdf";  ///< "bdf" (Newton, dense DQ Jacobian) or "adams" (fixed point)
+  double rtol = 1e-6;          ///< relative tolerance, > 0
+  double atol = 1e-8;          ///< absolute tolerance (m, rad, m/s, rad/s), > 0
+  double max_step_s = 0.005;   ///< longest step, s (bounds how long a lift-off can hide)
+  long max_steps = 2000000;    ///< over the whole run
+};
+
+/// The state at one output instant.
+struct Sample {
+  double t_s = 0;
+  std::vector<double> y;
+  std::vector<WheelMode> modes;
+};
+
+struct RunStats {
+  long steps = 0;
+  long rhs_evaluations = 0;   ///< every call of the right-hand side (Jacobian ones included)
+  long root_evaluations = 0;
+  long contact_switches = 0;  ///< mode changes of any wheel
+  long reinitialisations = 0;
+  double wall_time_s = 0;     ///< integration alone, output excluded
+};
+
+struct RunResult {
+  std::vector<Sample> samples;
+  RunStats stats;
+};
+
+/// Thrown when the integration cannot go on; says when and why.
+class SolverError : public std::runtime_error {
+ public:
+  SolverError(double t_s, const std::string& why);
+  double t_s() const { return t_s_; }
+ private:
+  double t_s_;
+};
+
+/// Integrates from `start` at t = 0 to `duration_s`, sampling every
+/// `output_interval_s` (both s, > 0).
+RunResult simulate(const Model& model, const InitialState& start, double duration_s,
+                   double output_interval_s, const SolverOptions& options);
+
+}  // namespace trackride

@@ -1,0 +1,181 @@
+#include "trackride/json_input.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+namespace trackride {
+namespace {
+
+std::string describe(const nlohmann::json& v) {
+  std::string s = v.dump();
+  return s.size() > 40 ? s.substr(0, 40) + "..." : s;
+}
+
+}  // namespace
+
+JsonObjectReader::JsonObjectReader(const nlohmann::json& object, std::string file,
+                                   std::string prefix)
+    : object_(object), file_(std::move(file)), prefix_(std::move(prefix)) {
+  if (!object_.is_object()) throw InputError(file_, prefix_, "must be a JSON object");
+}
+
+std::string JsonObjectReader::path(const std::string& key) const {
+  return prefix_.empty() ? key : prefix_ + "." + key;
+}
+
+void JsonObjectReader::fail(const std::string& key, const std::string& problem) const {
+  throw InputError(file_, path(key), problem);
+}
+
+bool JsonObjectReader::has(const std::string& key) const { return object_.contains(key); }
+
+const nlohmann::json& JsonObjectReader::get(const std::string& key) {
+  if (!object_.contains(key)) fail(key, "missing");
+  used_.insert(key);
+  return object_.at(key);
+}
+
+const nlohmann::json& JsonObjectReader::raw(const std::string& key) { return get(key); }
+
+double JsonObjectReader::number(const std::string& key, Range range) {
+  const nlohmann::json& v = get(key);
+  if (!v.is_number()) fail(key, "must be a number, got " + describe(v));
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) fail(key, "must be finite");
+  if (range == Range::kPositive && !(x > 0.0)) fail(key, "must be > 0, got " + describe(v));
+  if (range == Range::kNonNegative && !(x >= 0.0)) fail(key, "must be >= 0, got " + describe(v));
+  return x;
+}
+
+double JsonObjectReader::number_or(const std::string& key, Range range, double fallback) {
+  return has(key) ? number(key, range) : fallback;
+}
+
+std::string JsonObjectReader::string(const std::string& key) {
+  const nlohmann::json& v = get(key);
+  if (!v.is_string()) fail(key, "must be a string, got " + describe(v));
+  return v.get<std::string>();
+}
+
+std::string JsonObjectReader::string_or(const std::string& key, const std::string& fallback) {
+  return has(key) ? string(key) : fallback;
+}
+
+std::vector<double> JsonObjectReader::numbers(const std::string& key) {
+  const nlohmann::json& v = get(key);
+  if (!v.is_array()) fail(key, "must be an array of numbers");
+  std::vector<double> out;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (!v[k].is_number() || !std::isfinite(v[k].get<double>()))
+      fail(key, "element " + std::to_string(k + 1) + " must be a finite number");
+    out.push_back(v[k].get<double>());
+  }
+  return out;
+}
+
+Vec2 JsonObjectReader::point(const std::string& key) {
+  const std::vector<double> xy = numbers(key);
+  if (xy.size() != 2) fail(key, "must be [x, y]");
+  return {xy[0], xy[1]};
+}
+
+std::vector<Vec2> JsonObjectReader::points(const std::string& key) {
+  const nlohmann::json& v = get(key);
+  if (!v.is_array()) fail(key, "must be an array of [x, y] pairs");
+  std::vector<Vec2> out;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const auto& e = v[k];
+    if (!e.is_array() || e.size() != 2 || !e[0].is_number() || !e[1].is_number() ||
+        !std::isfinite(e[0].get<double>()) || !std::isfinite(e[1].get<double>()))
+      fail(key, "element " + std::to_string(k + 1) + " must be [x, y] of finite numbers");
+    out.emplace_back(e[0].get<double>(), e[1].get<double>());
+  }
+  return out;
+}
+
+JsonObjectReader JsonObjectReader::object(const std::string& key) {
+  return JsonObjectReader(get(key), file_, path(key));
+}
+
+void JsonObjectReader::finish() const {
+  for (const auto& item : object_.items())
+    if (!used_.count(item.key()) && (item.key().empty() || item.key()[0] != '_'))
+      fail(item.key(), "unknown key");
+}
+
+nlohmann::json parse_json_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open file");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    std::string what = e.what();
+    const auto pos = what.find("parse error");
+    throw InputError(path, "", "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  }
+}
+
+VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file,
+                           const std::string& prefix) {
+  VehicleParams v;
+  JsonObjectReader top(object, file, prefix);
+  v.name = top.string_or("name", "");
+  v.gravity_mps2 = top.number_or("gravity_mps2", Range::kPositive, 9.81);
+  {
+    auto c = top.object("chassis");
+    v.chassis_mass_kg = c.number("mass_kg", Range::kPositive);
+    v.chassis_pitch_inertia_kgm2 = c.number("pitch_inertia_kgm2", Range::kPositive);
+    c.finish();
+  }
+  {
+    auto d = top.object("damping");
+    v.damping_x_Ns_per_m = d.number("horizontal_Ns_per_m", Range::kNonNegative);
+    v.damping_y_Ns_per_m = d.number("vertical_Ns_per_m", Range::kNonNegative);
+    v.damping_pitch_Nms_per_rad = d.number("pitch_Nms_per_rad", Range::kNonNegative);
+    d.finish();
+  }
+  auto sprocket = top.object("sprocket");
+  v.p_CS_C = sprocket.point("position_m");
+  v.sprocket_radius_m = sprocket.number("radius_m", Range::kPositive);
+  v.sprocket_mass_kg = sprocket.number("mass_kg", Range::kNonNegative);
+  sprocket.finish();
+  auto idler = top.object("idler");
+  v.p_CI_C = idler.point("position_m");
+  v.idler_radius_m = idler.number("radius_m", Range::kPositive);
+  v.idler_mass_kg = idler.number("mass_kg", Range::kNonNegative);
+  v.idler_friction_moment_Nm = idler.number("friction_moment_Nm", Range::kNonNegative);
+  idler.finish();
+  auto wheels = top.object("road_wheels");
+  v.p_CB_C = wheels.points("pivot_positions_m");
+  v.wheel_radius_m = wheels.number("radius_m", Range::kPositive);
+  v.wheel_mass_kg = wheels.number("mass_kg", Range::kPositive);
+  v.arm_length_m = wheels.number("arm_length_m", Range::kPositive);
+  v.arm_free_angle_rad = wheels.number("arm_free_angle_rad", Range::kAny);
+  v.torsion_stiffness_Nm_per_rad = wheels.number("torsion_stiffness_Nm_per_rad", Range::kPositive);
+  v.torsion_damping_Nms_per_rad = wheels.number("torsion_damping_Nms_per_rad", Range::kNonNegative);
+  wheels.finish();
+  if (v.p_CB_C.size() < 2) wheels.fail("pivot_positions_m", "needs at least 2 road wheels");
+  for (std::size_t i = 1; i < v.p_CB_C.size(); ++i)
+    if (!(v.p_CB_C[i].x() > v.p_CB_C[i - 1].x()))
+      wheels.fail("pivot_positions_m", "pivots must be listed rear to front with increasing x");
+  if (!(v.arm_free_angle_rad > 0.0 && v.arm_free_angle_rad < 0.5 * std::numbers::pi))
+    wheels.fail("arm_free_angle_rad", "must lie in (0, pi/2): a trailing arm below the pivot");
+  if (!(v.p_CS_C.x() < v.p_CB_C.front().x()))
+    sprocket.fail("position_m", "the sprocket must be behind the rearmost pivot (rear drive)");
+  if (!(v.p_CI_C.x() > v.p_CB_C.back().x()))
+    idler.fail("position_m", "the idler must be ahead of the frontmost pivot");
+  auto track = top.object("track");
+  v.track_axial_stiffness_N = track.number("axial_stiffness_N", Range::kPositive);
+  v.track_pretension_N = track.number("pretension_N", Range::kPositive);
+  v.road_friction_coefficient = track.number("road_friction_coefficient", Range::kNonNegative);
+  v.friction_slip_speed_mps = track.number("friction_slip_speed_mps", Range::kPositive);
+  track.finish();
+  if (!(v.track_pretension_N < v.track_axial_stiffness_N))
+    track.fail("pretension_N", "must be below axial_stiffness_N (strain < 1)");
+  top.finish();
+  return v;
+}
+
+}  // namespace trackride

@@ -1,0 +1,59 @@
+// Input edge: typed, range-checked reads from JSON objects. Every failure is an
+// InputError whose message is one line: "FILE: KEY: what is wrong".
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "trackride/vehicle.hpp"
+
+namespace trackride {
+
+class InputError : public std::runtime_error {
+ public:
+  InputError(const std::string& file, const std::string& key, const std::string& problem)
+      : std::runtime_error(file + ": " + (key.empty() ? "" : key + ": ") + problem) {}
+};
+
+enum class Range { kAny, kPositive, kNonNegative };
+
+/// Reads the fields of one JSON object; finish() rejects keys never read
+/// (keys starting with '_' are comments and always allowed).
+class JsonObjectReader {
+ public:
+  /// `prefix` is the dotted path of this object inside the file ("" at the top).
+  JsonObjectReader(const nlohmann::json& object, std::string file, std::string prefix);
+  bool has(const std::string& key) const;
+  double number(const std::string& key, Range range);
+  double number_or(const std::string& key, Range range, double fallback);
+  std::string string(const std::string& key);
+  std::string string_or(const std::string& key, const std::string& fallback);
+  Vec2 point(const std::string& key);
+  std::vector<Vec2> points(const std::string& key);
+  std::vector<double> numbers(const std::string& key);
+  const nlohmann::json& raw(const std::string& key);
+  JsonObjectReader object(const std::string& key);
+  /// Throws for the first unknown key.
+  void finish() const;
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
+  const std::string& file() const { return file_; }
+  std::string path(const std::string& key) const;
+
+ private:
+  const nlohmann::json& get(const std::string& key);
+  const nlohmann::json& object_;
+  std::string file_, prefix_;
+  std::set<std::string> used_;
+};
+
+/// Parses a JSON file; throws InputError for a missing file or bad syntax.
+nlohmann::json parse_json_file(const std::string& path);
+
+/// Vehicle parameters from a JSON object (units in every key), validated.
+VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file,
+                           const std::string& prefix);
+
+}  // namespace trackride

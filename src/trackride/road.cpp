@@ -1,0 +1,97 @@
+#include "trackride/road.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace trackride {
+
+RoadSample FlatRoad::at(double, std::size_t&) const { return {height_m_, 0.0}; }
+
+SineRoad::SineRoad(double amplitude_m, double frequency_per_m)
+    : amplitude_m_(amplitude_m), wavenumber_rad_per_m_(2.0 * std::numbers::pi * frequency_per_m) {}
+
+RoadSample SineRoad::at(double x_m, std::size_t&) const {
+  const double phase = wavenumber_rad_per_m_ * x_m;
+  return {amplitude_m_ * std::sin(phase), amplitude_m_ * wavenumber_rad_per_m_ * std::cos(phase)};
+}
+
+PitRoad::PitRoad(double depth_m, double sigma2_m2, double center_m)
+    : depth_m_(depth_m), sigma2_m2_(sigma2_m2), center_m_(center_m) {}
+
+RoadSample PitRoad::at(double x_m, std::size_t&) const {
+  const double d = x_m - center_m_;
+  const double y = -depth_m_ * std::exp(-d * d / sigma2_m2_);
+  return {y, y * (-2.0 * d / sigma2_m2_)};
+}
+
+ProfileRoad::ProfileRoad(std::vector<double> x_m, std::vector<double> y_m,
+                         Interpolation interpolation)
+    : x_(std::move(x_m)), y_(std::move(y_m)), interpolation_(interpolation) {
+  if (x_.size() != y_.size()) throw std::invalid_argument("x and y have different lengths");
+  if (x_.size() < 2) throw std::invalid_argument("a profile needs at least 2 points");
+  for (std::size_t k = 0; k < x_.size(); ++k) {
+    if (!std::isfinite(x_[k]) || !std::isfinite(y_[k]))
+      throw std::invalid_argument("point " + std::to_string(k + 1) + " is not a finite number");
+    if (k > 0 && !(x_[k] > x_[k - 1]))
+      throw std::invalid_argument("x_m is not strictly increasing at point " +
+                                  std::to_string(k + 1));
+  }
+  const std::size_t n = x_.size();
+  dydx_.assign(n, 0.0);
+  // Fritsch-Carlson: harmonic mean of neighbouring secants, zero at extrema,
+  // so a step in the data does not overshoot. End slopes are 0 (flat joins).
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    const double h0 = x_[k] - x_[k - 1], h1 = x_[k + 1] - x_[k];
+    const double d0 = (y_[k] - y_[k - 1]) / h0, d1 = (y_[k + 1] - y_[k]) / h1;
+    if (d0 * d1 > 0.0) {
+      const double w0 = 2.0 * h1 + h0, w1 = h1 + 2.0 * h0;
+      dydx_[k] = (w0 + w1) / (w0 / d0 + w1 / d1);
+    }
+  }
+}
+
+std::size_t ProfileRoad::locate(double x_m, std::size_t hint) const {
+  // Interval k with x_k <= x < x_{k+1}; the hint makes sweeps O(1).
+  const std::size_t last = x_.size() - 2;
+  if (hint > last) hint = last;
+  if (x_[hint] <= x_m && x_m < x_[hint + 1]) return hint;
+  if (hint + 2 < x_.size() && x_[hint + 1] <= x_m && x_m < x_[hint + 2]) return hint + 1;
+  const auto it = std::upper_bound(x_.begin(), x_.end(), x_m);
+  const std::size_t k = static_cast<std::size_t>(it - x_.begin());
+  return std::min(k == 0 ? 0 : k - 1, last);
+}
+
+RoadSample ProfileRoad::at(double x_m, std::size_t& hint) const {
+  if (x_m <= x_.front()) return {y_.front(), 0.0};
+  if (x_m >= x_.back()) return {y_.back(), 0.0};
+  const std::size_t k = locate(x_m, hint);
+  hint = k;
+  const double h = x_[k + 1] - x_[k];
+  const double secant = (y_[k + 1] - y_[k]) / h;
+  if (interpolation_ == Interpolation::kLinear) return {y_[k] + secant * (x_m - x_[k]), secant};
+  const double t = (x_m - x_[k]) / h;
+  const double t2 = t * t, t3 = t2 * t;
+  const double m0 = dydx_[k] * h, m1 = dydx_[k + 1] * h;
+  const double y = (2 * t3 - 3 * t2 + 1) * y_[k] + (t3 - 2 * t2 + t) * m0 +
+                   (-2 * t3 + 3 * t2) * y_[k + 1] + (t3 - t2) * m1;
+  const double dy = ((6 * t2 - 6 * t) * y_[k] + (3 * t2 - 4 * t + 1) * m0 +
+                     (-6 * t2 + 6 * t) * y_[k + 1] + (3 * t2 - 2 * t) * m1) / h;
+  return {y, dy};
+}
+
+double ProfileRoad::slope_left(double x_m) const {
+  if (interpolation_ == Interpolation::kCubic || x_m <= x_.front() || x_m > x_.back())
+    return at(x_m).slope;
+  const auto it = std::lower_bound(x_.begin(), x_.end(), x_m);  // x_{k} >= x
+  const std::size_t k = static_cast<std::size_t>(it - x_.begin());
+  return (y_[k] - y_[k - 1]) / (x_[k] - x_[k - 1]);
+}
+
+std::vector<double> ProfileRoad::kinks_m() const {
+  if (interpolation_ == Interpolation::kCubic) return {};
+  return x_;  // every vertex, the two ends included (joins to the flat continuation)
+}
+
+}  // namespace trackride

@@ -1,0 +1,89 @@
+// Road profiles y = f(x) in the ground frame (x forward, y up, metres).
+// Stage 1 of the pipeline: road -> trajectory -> geometry -> band -> tension
+// -> dynamics -> integrator -> output.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace trackride {
+
+/// Height and slope of the road at one abscissa.
+struct RoadSample {
+  double y_m = 0.0;    ///< road height f(x), m
+  double slope = 0.0;  ///< df/dx, dimensionless
+};
+
+/// A road profile. Every road is continuous; its slope may jump at the points
+/// kinks_m() lists (a linear profile's vertices), and is continuous elsewhere.
+class Road {
+ public:
+  virtual ~Road() = default;
+  /// f(x) and f'(x) at x (m). At a kink the slope returned is the right one.
+  /// `hint` is a cursor for profiles evaluated at increasing x; any value is valid.
+  virtual RoadSample at(double x_m, std::size_t& hint) const = 0;
+  RoadSample at(double x_m) const {
+    std::size_t hint = 0;
+    return at(x_m, hint);
+  }
+  /// Left-hand slope at x (differs from at(x).slope only at a kink).
+  virtual double slope_left(double x_m) const { return at(x_m).slope; }
+  /// Abscissae (m, ascending) where the slope is discontinuous.
+  virtual std::vector<double> kinks_m() const { return {}; }
+};
+
+/// f(x) = height.
+class FlatRoad final : public Road {
+ public:
+  explicit FlatRoad(double height_m = 0.0) : height_m_(height_m) {}
+  using Road::at;
+  RoadSample at(double x_m, std::size_t& hint) const override;
+ private:
+  double height_m_;
+};
+
+/// Paper eq 21: f(x) = A sin(2 pi omega x), omega the spatial frequency in 1/m.
+class SineRoad final : public Road {
+ public:
+  SineRoad(double amplitude_m, double frequency_per_m);
+  using Road::at;
+  RoadSample at(double x_m, std::size_t& hint) const override;
+ private:
+  double amplitude_m_, wavenumber_rad_per_m_;
+};
+
+/// Paper eq 22 read as a pit (NOTES.md): f(x) = -depth exp(-(x - x0)^2 / sigma2).
+class PitRoad final : public Road {
+ public:
+  PitRoad(double depth_m, double sigma2_m2, double center_m);
+  using Road::at;
+  RoadSample at(double x_m, std::size_t& hint) const override;
+ private:
+  double depth_m_, sigma2_m2_, center_m_;
+};
+
+/// A measured profile through points (x_k, y_k), x strictly increasing, fitted
+/// either by a C1 monotone piecewise cubic (Fritsch-Carlson PCHIP, end slopes 0
+/// so that the flat continuation joins C1) or piecewise linearly. Outside
+/// [x_0, x_n] the road continues flat at the end heights.
+class ProfileRoad final : public Road {
+ public:
+  enum class Interpolation { kCubic, kLinear };
+  /// Throws std::invalid_argument naming the first bad point.
+  ProfileRoad(std::vector<double> x_m, std::vector<double> y_m, Interpolation interpolation);
+  using Road::at;
+  RoadSample at(double x_m, std::size_t& hint) const override;
+  double slope_left(double x_m) const override;
+  std::vector<double> kinks_m() const override;
+  double x_begin_m() const { return x_.front(); }
+  double x_end_m() const { return x_.back(); }
+
+ private:
+  std::size_t locate(double x_m, std::size_t hint) const;
+  std::vector<double> x_, y_, dydx_;  // dydx_: node slopes of the cubic
+  Interpolation interpolation_;
+};
+
+}  // namespace trackride

@@ -1,0 +1,184 @@
+#include "trackride/run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "trackride/equilibrium.hpp"
+#include "trackride/json_input.hpp"
+#include "trackride/output.hpp"
+
+namespace trackride {
+namespace {
+
+double vehicle_half_length_m(const VehicleParams& v) {
+  double extent = std::max(std::abs(v.p_CS_C.x()), std::abs(v.p_CI_C.x()));
+  for (const Vec2& b : v.p_CB_C) extent = std::max(extent, std::abs(b.x()));
+  return extent + v.arm_length_m + v.wheel_radius_m;
+}
+
+std::size_t column_index(const RunArtifacts& run, const std::string& name) {
+  const auto it = std::find(run.columns.begin(), run.columns.end(), name);
+  if (it == run.columns.end()) throw std::logic_error("no column " + name);
+  return static_cast<std::size_t>(it - run.columns.begin());
+}
+
+}  // namespace
+
+XRange trajectory_range(const Scenario& s) {
+  const double half = vehicle_half_length_m(s.vehicle) + 2.0;
+  // The band slips a little behind the sprocket speed; 10 % and 5 m cover it.
+  return {s.start_x_m - half, s.start_x_m + 1.1 * s.speed_mps() * s.duration_s + half + 5.0};
+}
+
+std::shared_ptr<const Trajectory> make_trajectory(const Scenario& s) {
+  const XRange range = trajectory_range(s);
+  if (s.trajectory_file.empty())
+    return std::make_shared<Trajectory>(Trajectory::build(
+        *s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m));
+  Trajectory t = [&] {
+    try {
+      return read_trajectory_csv(s.trajectory_file);
+    } catch (const std::runtime_error& e) {
+      throw InputError(s.file, "trajectory_file", e.what());
+    }
+  }();
+  if (std::abs(t.wheel_radius_m() - s.vehicle.wheel_radius_m) > 1e-9)
+    throw InputError(s.file, "trajectory_file",
+                     "made for wheel radius " + std::to_string(t.wheel_radius_m()) +
+                         " m, the vehicle has " + std::to_string(s.vehicle.wheel_radius_m) + " m");
+  if (t.x_begin_m() > range.begin_m || t.x_end_m() < range.end_m)
+    throw InputError(s.file, "trajectory_file",
+                     "covers x in [" + std::to_string(t.x_begin_m()) + ", " +
+                         std::to_string(t.x_end_m()) + "] m, the run needs [" +
+                         std::to_string(range.begin_m) + ", " + std::to_string(range.end_m) + "]");
+  return std::make_shared<Trajectory>(std::move(t));
+}
+
+RunArtifacts run_scenario(const Scenario& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto trajectory = make_trajectory(s);
+  const double trajectory_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s0 = unstretched_band_length_m(s.vehicle);
+  const Model model(s.vehicle, trajectory, s.speed_mps() / s.vehicle.sprocket_radius_m, s0);
+  const InitialState start = static_equilibrium(model, s.start_x_m, s.speed_mps());
+
+  RunArtifacts run;
+  run.result = simulate(model, start, s.duration_s, s.output_interval_s, s.solver);
+  const int n = model.wheel_count();
+
+  run.columns = {"t_s", "x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
+  for (int i = 1; i <= n; ++i) {
+    const std::string k = std::to_string(i);
+    run.columns.insert(run.columns.end(), {"alpha" + k + "_rad", "contact" + k, "normal_force" + k + "_N"});
+  }
+  for (int j = 1; j <= n + 2; ++j) run.columns.push_back("tension" + std::to_string(j) + "_N");
+  run.columns.push_back("sprocket_torque_Nm");
+
+  Evaluation ev = model.make_evaluation();
+  double min_load = std::numeric_limits<double>::infinity(), max_load = 0.0;
+  double min_tension = std::numeric_limits<double>::infinity(), max_tension = 0.0;
+  for (const Sample& smp : run.result.samples) {
+    if (!model.evaluate(smp.y.data(), smp.modes, ev))
+      throw SolverError(smp.t_s, "output state is infeasible");
+    std::vector<double> row(smp.y.begin(), smp.y.begin() + kChassisStates);
+    row.insert(row.begin(), smp.t_s);
+    for (int i = 0; i < n; ++i) {
+      const WheelState& w = ev.wheels[i];
+      row.insert(row.end(), {w.alpha_rad, smp.modes[i] == WheelMode::kAirborne ? 0.0 : 1.0, w.load_N});
+      min_load = std::min(min_load, w.load_N);
+      max_load = std::max(max_load, w.load_N);
+    }
+    for (double t : ev.tension_N) {
+      row.push_back(t);
+      min_tension = std::min(min_tension, t);
+      max_tension = std::max(max_tension, t);
+    }
+    row.push_back(ev.sprocket_torque_Nm);
+    run.rows.push_back(std::move(row));
+  }
+  const double final_x = run.result.samples.back().y[0];
+  if (final_x + vehicle_half_length_m(s.vehicle) > trajectory->x_end_m())
+    throw SolverError(s.duration_s, "the vehicle left the precomputed trajectory");
+
+  double min_y = std::numeric_limits<double>::infinity(), max_y = -min_y, max_pitch = 0.0;
+  for (const auto& row : run.rows) {
+    min_y = std::min(min_y, row[2]);
+    max_y = std::max(max_y, row[2]);
+    max_pitch = std::max(max_pitch, std::abs(row[3]));
+  }
+  const RunStats& st = run.result.stats;
+  nlohmann::json& j = run.summary;
+  j["model"] = s.model;
+  j["scenario"] = s.file;
+  j["vehicle"] = s.vehicle.name;
+  j["road"] = s.road_spec;
+  j["speed_kmh"] = s.speed_kmh;
+  j["duration_s"] = s.duration_s;
+  j["output_interval_s"] = s.output_interval_s;
+  j["solver"] = {{"method", s.solver.method}, {"rtol", s.solver.rtol}, {"atol", s.solver.atol},
+                 {"max_step_s", s.solver.max_step_s}};
+  j["steps"] = st.steps;
+  j["rhs_evaluations"] = st.rhs_evaluations;
+  j["root_evaluations"] = st.root_evaluations;
+  j["reinitialisations"] = st.reinitialisations;
+  j["wall_time_s"] = st.wall_time_s;
+  j["trajectory_build_s"] = trajectory_s;
+  j["total_mass_kg"] = s.vehicle.total_mass_kg();
+  j["band_unstretched_length_m"] = s0;
+  j["amplitude_after_s"] = s.amplitude_after_s;
+  j["vertical_amplitude_m"] = peak_to_peak(run, "y_m", s.amplitude_after_s);
+  j["pitch_amplitude_rad"] = peak_to_peak(run, "pitch_rad", s.amplitude_after_s);
+  j["min_y_m"] = min_y;
+  j["max_y_m"] = max_y;
+  j["max_abs_pitch_rad"] = max_pitch;
+  j["contact_switches"] = st.contact_switches;
+  j["final_x_m"] = final_x;
+  j["min_normal_force_N"] = min_load;
+  j["max_normal_force_N"] = max_load;
+  j["min_tension_N"] = min_tension;
+  j["max_tension_N"] = max_tension;
+  return run;
+}
+
+double peak_to_peak(const RunArtifacts& run, const std::string& column, double after_s) {
+  const std::size_t c = column_index(run, column);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& row : run.rows)
+    if (row[0] >= after_s - 1e-12) {
+      lo = std::min(lo, row[c]);
+      hi = std::max(hi, row[c]);
+    }
+  return hi >= lo ? hi - lo : 0.0;
+}
+
+void write_run(const RunArtifacts& run, const std::string& dir) {
+  for (const auto& row : run.rows)
+    for (std::size_t c = 0; c < row.size(); ++c)
+      if (!std::isfinite(row[c]))
+        throw std::runtime_error("non-finite " + run.columns[c] + " at t = " +
+                                 std::to_string(row[0]) + " s; nothing written");
+  std::filesystem::create_directories(dir);
+  const std::string ts_path = (std::filesystem::path(dir) / "timeseries.csv").string();
+  const std::string summary_path = (std::filesystem::path(dir) / "summary.json").string();
+  std::filesystem::remove(summary_path);  // a stale summary must not outlive a failed write
+  AtomicFile ts(ts_path);
+  for (std::size_t c = 0; c < run.columns.size(); ++c)
+    std::fprintf(ts.handle(), "%s%s", c ? "," : "", run.columns[c].c_str());
+  std::fputc('\n', ts.handle());
+  for (const auto& row : run.rows) {
+    for (std::size_t c = 0; c < row.size(); ++c)
+      std::fprintf(ts.handle(), c ? ",%.10g" : "%.10g", row[c]);
+    std::fputc('\n', ts.handle());
+  }
+  AtomicFile summary(summary_path);
+  const std::string text = run.summary.dump(2) + "\n";
+  std::fputs(text.c_str(), summary.handle());
+  ts.commit();
+  summary.commit();
+}
+
+}  // namespace trackride

@@ -1,0 +1,43 @@
+// Ties the pipeline together for one scenario: trajectory, band calibration,
+// static equilibrium, integration, and the time series and summary it yields.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "trackride/integrator.hpp"
+#include "trackride/scenario.hpp"
+#include "trackride/trajectory.hpp"
+
+namespace trackride {
+
+/// x range (m) the wheels of this scenario can visit, with margins.
+struct XRange {
+  double begin_m, end_m;
+};
+XRange trajectory_range(const Scenario& scenario);
+
+/// The scenario's trajectory: loaded from scenario.trajectory_file (checked
+/// against radius and range) or built. Throws InputError.
+std::shared_ptr<const Trajectory> make_trajectory(const Scenario& scenario);
+
+struct RunArtifacts {
+  std::vector<std::string> columns;   ///< timeseries.csv header
+  std::vector<std::vector<double>> rows;
+  nlohmann::json summary;             ///< summary.json
+  RunResult result;
+};
+
+/// Runs the scenario; throws InputError, SolverError or std::runtime_error.
+RunArtifacts run_scenario(const Scenario& scenario);
+
+/// Peak-to-peak of column `column` over rows with t >= after_s.
+double peak_to_peak(const RunArtifacts& run, const std::string& column, double after_s);
+
+/// Writes DIR/timeseries.csv and DIR/summary.json (creating DIR), each through
+/// a temporary file; refuses non-finite values before writing anything.
+void write_run(const RunArtifacts& run, const std::string& dir);
+
+}  // namespace trackride

@@ -1,0 +1,183 @@
+#include "trackride/scenario.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "trackride/json_input.hpp"
+
+namespace trackride {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Sets `dotted` in `root`, creating intermediate objects.
+void apply_override(nlohmann::json& root, const std::string& assignment, const std::string& file) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError(file, "--set " + assignment, "expected key=value");
+  const std::string key = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
+  if (value.is_discarded()) value = text;
+  nlohmann::json* node = &root;
+  std::stringstream parts(key);
+  std::string part, walked;
+  std::vector<std::string> names;
+  while (std::getline(parts, part, '.')) names.push_back(part);
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (names[k].empty()) throw InputError(file, key, "empty component in --set key");
+    if (!node->is_object())
+      throw InputError(file, key, "--set: '" + walked + "' is not an object");
+    walked += (walked.empty() ? "" : ".") + names[k];
+    node = &(*node)[names[k]];
+  }
+  *node = value;
+}
+
+bool overrides_under(const std::vector<std::string>& overrides, const std::string& prefix) {
+  for (const auto& o : overrides)
+    if (o.rfind(prefix + ".", 0) == 0) return true;
+  return false;
+}
+
+}  // namespace
+
+void read_profile_csv(const std::string& path, std::vector<double>& x_m, std::vector<double>& y_m) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open profile file");
+  std::string line;
+  std::size_t line_no = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      if (line != "x_m,y_m") throw InputError(path, "line 1", "expected header x_m,y_m");
+      header = true;
+      continue;
+    }
+    std::istringstream row(line);
+    double x, y;
+    char comma;
+    std::string rest;
+    if (!(row >> x >> comma >> y) || comma != ',' || (row >> rest) || !std::isfinite(x) ||
+        !std::isfinite(y))
+      throw InputError(path, "line " + std::to_string(line_no), "expected two finite numbers x_m,y_m");
+    if (!x_m.empty() && !(x > x_m.back()))
+      throw InputError(path, "line " + std::to_string(line_no), "x_m is not strictly increasing");
+    x_m.push_back(x);
+    y_m.push_back(y);
+  }
+  if (!header) throw InputError(path, "", "empty profile (expected header x_m,y_m)");
+  if (x_m.size() < 2) throw InputError(path, "", "a profile needs at least 2 points");
+}
+
+std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::string& file,
+                                      const std::string& base_dir) {
+  JsonObjectReader r(object, file, "road");
+  const std::string type = r.string("type");
+  std::shared_ptr<const Road> road;
+  if (type == "flat") {
+    road = std::make_shared<FlatRoad>(r.number_or("height_m", Range::kAny, 0.0));
+  } else if (type == "sine") {
+    road = std::make_shared<SineRoad>(r.number("amplitude_m", Range::kNonNegative),
+                                      r.number("frequency_per_m", Range::kPositive));
+  } else if (type == "pit") {
+    road = std::make_shared<PitRoad>(r.number("depth_m", Range::kNonNegative),
+                                     r.number("sigma2_m2", Range::kPositive),
+                                     r.number("center_m", Range::kAny));
+  } else if (type == "profile") {
+    const std::string interp = r.string_or("interpolation", "cubic");
+    if (interp != "cubic" && interp != "linear")
+      r.fail("interpolation", "must be \"cubic\" or \"linear\", got \"" + interp + "\"");
+    std::vector<double> x, y;
+    if (r.has("file")) {
+      std::string f = r.string("file");
+      if (fs::path(f).is_relative()) f = (fs::path(base_dir) / f).string();
+      read_profile_csv(f, x, y);
+    } else {
+      x = r.numbers("x_m");
+      y = r.numbers("y_m");
+      if (x.size() != y.size()) r.fail("y_m", "must have as many points as x_m");
+      if (x.size() < 2) r.fail("x_m", "a profile needs at least 2 points");
+      for (std::size_t k = 1; k < x.size(); ++k)
+        if (!(x[k] > x[k - 1]))
+          r.fail("x_m", "not strictly increasing at point " + std::to_string(k + 1));
+    }
+    road = std::make_shared<ProfileRoad>(std::move(x), std::move(y),
+                                         interp == "linear" ? ProfileRoad::Interpolation::kLinear
+                                                            : ProfileRoad::Interpolation::kCubic);
+  } else {
+    r.fail("type", "unknown road type \"" + type + "\" (flat, sine, pit, profile)");
+  }
+  r.finish();
+  return road;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  nlohmann::json root = parse_json_file(path);
+  if (!root.is_object()) throw InputError(path, "", "must be a JSON object");
+  const std::string base_dir = fs::path(path).parent_path().string();
+  // A vehicle given as a file is inlined before overrides reach into it.
+  std::string vehicle_file = path;
+  std::string vehicle_prefix = "vehicle";
+  for (const auto& o : overrides)
+    if (o.rfind("vehicle=", 0) == 0) apply_override(root, o, path);
+  if (root.contains("vehicle") && root["vehicle"].is_string()) {
+    std::string f = root["vehicle"].get<std::string>();
+    if (fs::path(f).is_relative()) f = (fs::path(base_dir) / f).string();
+    root["vehicle"] = parse_json_file(f);
+    vehicle_file = f;
+    vehicle_prefix = "";
+  }
+  for (const auto& o : overrides)
+    if (o.rfind("vehicle=", 0) != 0) apply_override(root, o, path);
+  if (vehicle_file != path && overrides_under(overrides, "vehicle"))
+    vehicle_file += " (with --set vehicle.*)";
+
+  Scenario s;
+  s.file = path;
+  JsonObjectReader r(root, path, "");
+  const nlohmann::json& vehicle = r.raw("vehicle");
+  if (!vehicle.is_object()) r.fail("vehicle", "must be a file path or an object");
+  s.vehicle = read_vehicle(vehicle, vehicle_file, vehicle_prefix);
+  s.road_spec = r.raw("road");
+  s.road = read_road(s.road_spec, path, base_dir);
+  s.speed_kmh = r.number("speed_kmh", Range::kNonNegative);
+  s.duration_s = r.number("duration_s", Range::kPositive);
+  s.model = r.string_or("model", "reduced");
+  if (s.model == "full")
+    r.fail("model", "the traditional penalty-contact model is not implemented yet; use \"reduced\"");
+  if (s.model != "reduced") r.fail("model", "must be \"reduced\", got \"" + s.model + "\"");
+  s.output_interval_s = r.number_or("output_interval_s", Range::kPositive, s.output_interval_s);
+  if (s.output_interval_s > s.duration_s) r.fail("output_interval_s", "must not exceed duration_s");
+  s.start_x_m = r.number_or("start_x_m", Range::kAny, s.start_x_m);
+  s.amplitude_after_s = r.number_or("amplitude_after_s", Range::kNonNegative, s.amplitude_after_s);
+  if (s.amplitude_after_s >= s.duration_s)
+    r.fail("amplitude_after_s", "must be shorter than duration_s");
+  s.trajectory_step_m = r.number_or("trajectory_step_m", Range::kPositive, s.trajectory_step_m);
+  if (r.has("trajectory_file")) {
+    s.trajectory_file = r.string("trajectory_file");
+    if (fs::path(s.trajectory_file).is_relative())
+      s.trajectory_file = (fs::path(base_dir) / s.trajectory_file).string();
+  }
+  if (r.has("solver")) {
+    auto sol = r.object("solver");
+    s.solver.method = sol.string_or("method", s.solver.method);
+    if (s.solver.method != "bdf" && s.solver.method != "adams")
+      sol.fail("method", "must be \"bdf\" or \"adams\"");
+    s.solver.rtol = sol.number_or("rtol", Range::kPositive, s.solver.rtol);
+    s.solver.atol = sol.number_or("atol", Range::kPositive, s.solver.atol);
+    s.solver.max_step_s = sol.number_or("max_step_s", Range::kPositive, s.solver.max_step_s);
+    const double steps = sol.number_or("max_steps", Range::kPositive, s.solver.max_steps);
+    s.solver.max_steps = static_cast<long>(steps);
+    sol.finish();
+  }
+  r.finish();
+  return s;
+}
+
+}  // namespace trackride

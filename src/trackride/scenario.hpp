@@ -1,0 +1,46 @@
+// Scenario files: what to simulate (vehicle, road, speed, duration, solver),
+// read and validated once, with command-line overrides by dotted path.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "trackride/integrator.hpp"
+#include "trackride/road.hpp"
+#include "trackride/vehicle.hpp"
+
+namespace trackride {
+
+struct Scenario {
+  std::string file;              ///< the scenario file, for messages
+  VehicleParams vehicle;
+  std::shared_ptr<const Road> road;
+  nlohmann::json road_spec;      ///< the road object as given (for the summary)
+  double speed_kmh = 0;          ///< >= 0, forward
+  double duration_s = 0;         ///< > 0
+  double output_interval_s = 0.01;
+  double start_x_m = 0;          ///< chassis centre of mass at t = 0
+  double amplitude_after_s = 2;  ///< start-up window excluded from the amplitudes
+  double trajectory_step_m = 0.001;
+  std::string trajectory_file;   ///< optional precomputed trajectory (trackride trajectory)
+  std::string model = "reduced";
+  SolverOptions solver;
+
+  double speed_mps() const { return speed_kmh / 3.6; }
+};
+
+/// Reads `path`, applies `overrides` ("dotted.key=value", value parsed as
+/// JSON, else taken as a string) and validates everything. Throws InputError.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
+
+/// Builds a road from its JSON object; relative profile files are resolved
+/// against `base_dir`. Throws InputError.
+std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::string& file,
+                                      const std::string& base_dir);
+
+/// Reads a profile CSV with header `x_m,y_m`. Throws InputError naming the line.
+void read_profile_csv(const std::string& path, std::vector<double>& x_m, std::vector<double>& y_m);
+
+}  // namespace trackride

@@ -1,0 +1,33 @@
+// Switching stage: the contact-mode rules, applied by the integrator's driver
+// loop at every root and by the start-up equilibrium. They are consistent by
+// construction: a wheel leaves the road only when its free arm would move away
+// from it (separation > 0, judged at zero load), and keeps a load only when
+// that load is >= 0, so no wheel changes mode twice at one instant.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "trackride/dynamics.hpp"
+
+namespace trackride {
+
+/// Which root functions fired (CVodeGetRootInfo layout, kRootsPerWheel per
+/// wheel); nullptr when there was no root, just a state to settle.
+using RootFlags = const int*;
+
+/// Applies the switch each fired root asks for, then settles the contact set:
+///   contact,  F_N < 0                 -> held
+///   held,     contact F_N > 0         -> contact
+///   held,     separation > 0          -> airborne
+///   airborne, centre below the curve  -> contact (plastic landing: the arm
+///             takes the trajectory's rate), then the rules above
+///   contact or held, arm cannot reach -> airborne (from the root only)
+/// Arms leaving the road start free at their kinematic angle and rate. Updates
+/// y and modes; returns the number of mode changes. Throws std::runtime_error
+/// when the state is infeasible or the set does not settle.
+long settle_contact_modes(const Model& model, RootFlags fired, std::vector<double>& y,
+                          std::vector<WheelMode>& modes, Evaluation& ev);
+
+}  // namespace trackride

@@ -1,0 +1,49 @@
+// Track-tension stage: eqs 3, 12, 13 and 19 solved together for the span
+// tensions and the road-wheel loads (a linear system of size N + 1).
+#pragma once
+
+#include <Eigen/Dense>
+#include <optional>
+#include <vector>
+
+#include "trackride/band.hpp"
+
+namespace trackride {
+
+/// What one road wheel contributes to the system. Moments are k-components
+/// (counter-clockwise positive) about the wheel's pivot B_i, in N m.
+struct WheelLoadTerms {
+  bool loaded = false;  ///< true: load N_i unknown (eq 19); false: N_i = 0 (eq 20)
+  double a = 0;         ///< moment of the road force per newton of load (eq 11), m
+  double phi = 0;       ///< road friction per newton of load, F_f = phi N (eq 9 regularised)
+  double b = 0;         ///< moment of the rear span's tension per newton (eq 14), m
+  double c = 0;         ///< moment of the front span's tension per newton (eq 14), m
+  double m_known = 0;   ///< torsion bar plus weight moment, M_tb + M_G (eqs 6, 7), N m
+};
+
+struct TensionInputs {
+  double axial_stiffness_N = 0;     ///< K_es
+  double unstretched_length_m = 0;  ///< S_0
+  double idler_jump_N = 0;          ///< T_{N+1} - T_{N+2} across the idler (eq 12 corrected)
+  std::optional<double> prescribed_rear_tension_N;  ///< replaces eq 13 by T_1 = value
+};
+
+/// Preallocated storage so that the per-step solve does not allocate.
+struct TensionWorkspace {
+  Eigen::MatrixXd matrix;
+  Eigen::VectorXd rhs, solution;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  void resize(int wheels);
+};
+
+/// Band tension balance, with spans numbered as in BandPath (span 0 = paper's
+/// segment 1): across wheel i the element balance gives
+/// T_{i+1} = T_i - F_f,i (eq 3 corrected); across the idler
+/// T_{N+2} = T_{N+1} - idler_jump (eq 12 corrected); eq 13 closes the loop.
+/// Writes tension_N (N + 2 spans) and load_N (N wheels, 0 where not loaded).
+/// Returns false when the system is singular.
+bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
+                             const TensionInputs& inputs, TensionWorkspace& ws,
+                             std::vector<double>& tension_N, std::vector<double>& load_N);
+
+}  // namespace trackride

@@ -1,0 +1,213 @@
+#include "trackride/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "trackride/output.hpp"
+
+namespace trackride {
+namespace {
+
+// A candidate wheel centre: a point of the offset curve with the slope of the
+// road at its source point (the envelope's slope there).
+struct Centre {
+  double x, y, slope;
+};
+
+// Max-rasterises candidate centres onto the grid: each consecutive pair is a
+// chord of the offset curve; grid nodes under it take the chord's height if
+// higher than what they hold (eq 16's max over branches).
+class Rasteriser {
+ public:
+  Rasteriser(double x_begin, double step, std::size_t n)
+      : x_begin_(x_begin), step_(step), y_(n, -std::numeric_limits<double>::infinity()),
+        slope_(n, 0.0) {}
+
+  void chord(const Centre& a, const Centre& b) {
+    const Centre& lo = a.x <= b.x ? a : b;
+    const Centre& hi = a.x <= b.x ? b : a;
+    const double j_lo = std::ceil((lo.x - x_begin_) / step_);
+    const double j_hi = std::floor((hi.x - x_begin_) / step_);
+    if (j_hi < 0.0 || j_lo > static_cast<double>(y_.size() - 1) || j_lo > j_hi) return;
+    const auto j0 = static_cast<std::size_t>(std::max(j_lo, 0.0));
+    const auto j1 = std::min(static_cast<std::size_t>(j_hi), y_.size() - 1);
+    const double dx = hi.x - lo.x;
+    for (std::size_t j = j0; j <= j1; ++j) {
+      const double w = dx > 0.0 ? (x_begin_ + static_cast<double>(j) * step_ - lo.x) / dx : 0.5;
+      const double y = lo.y + w * (hi.y - lo.y);
+      if (y > y_[j]) {
+        y_[j] = y;
+        slope_[j] = lo.slope + w * (hi.slope - lo.slope);
+      }
+    }
+  }
+  std::vector<double>& y() { return y_; }
+  std::vector<double>& slope() { return slope_; }
+
+ private:
+  double x_begin_, step_;
+  std::vector<double> y_, slope_;
+};
+
+// Eq 15: centre of a wheel touching the road at abscissa s, given f and f'.
+Centre offset_centre(double s, const RoadSample& r, double radius) {
+  const double q = 1.0 / std::sqrt(1.0 + r.slope * r.slope);
+  return {s - radius * r.slope * q, r.y_m + radius * q, r.slope};
+}
+
+// Offset curve of one smooth piece [a, b] of the road, refined so that
+// consecutive centres are at most one grid step apart.
+void rasterise_piece(const Road& road, double a, double b, double radius, double step,
+                     Rasteriser& raster) {
+  const auto pieces = static_cast<std::size_t>(std::max(1.0, std::ceil((b - a) / step)));
+  const double ds = (b - a) / static_cast<double>(pieces);
+  std::size_t hint = 0;
+  RoadSample first = road.at(a, hint);
+  Centre prev = offset_centre(a, first, radius);
+  for (std::size_t k = 1; k <= pieces; ++k) {
+    const double s1 = k == pieces ? b : a + static_cast<double>(k) * ds;
+    RoadSample r1 = road.at(s1, hint);
+    if (k == pieces) r1.slope = road.slope_left(b);
+    const Centre next = offset_centre(s1, r1, radius);
+    const double gap = std::hypot(next.x - prev.x, next.y - prev.y);
+    if (gap > step) {  // high curvature: the offset moves faster than the road
+      const auto sub = static_cast<std::size_t>(std::ceil(gap / step));
+      const double s0 = s1 - ds;
+      Centre p = prev;
+      for (std::size_t m = 1; m < sub; ++m) {
+        const double s = s0 + ds * static_cast<double>(m) / static_cast<double>(sub);
+        std::size_t h2 = hint;
+        const Centre c = offset_centre(s, road.at(s, h2), radius);
+        raster.chord(p, c);
+        p = c;
+      }
+      prev = p;
+    }
+    raster.chord(prev, next);
+    prev = next;
+  }
+}
+
+// At a slope discontinuity the wheel pivots about the corner: centres on the
+// circle of radius R about it, between the two one-sided normals.
+void rasterise_kink(const Road& road, double xk, double radius, double step,
+                    Rasteriser& raster) {
+  const double y = road.at(xk).y_m;
+  const double phi_l = normal_angle_rad(road.slope_left(xk));
+  const double phi_r = normal_angle_rad(road.at(xk).slope);
+  const auto n = static_cast<std::size_t>(
+      std::max(1.0, std::ceil(std::abs(phi_r - phi_l) * radius / step)));
+  auto centre = [&](double phi) {
+    return Centre{xk + radius * std::cos(phi), y + radius * std::sin(phi),
+                  -std::cos(phi) / std::sin(phi)};
+  };
+  Centre prev = centre(phi_l);
+  for (std::size_t k = 1; k <= n; ++k) {
+    const Centre c = centre(phi_l + (phi_r - phi_l) * static_cast<double>(k) /
+                                        static_cast<double>(n));
+    raster.chord(prev, c);
+    prev = c;
+  }
+}
+
+}  // namespace
+
+double normal_angle_rad(double slope) { return std::atan2(1.0, -slope); }
+
+Trajectory::Trajectory(double wheel_radius_m, double x_begin_m, double step_m,
+                       std::vector<double> y_m, std::vector<double> slope)
+    : wheel_radius_m_(wheel_radius_m), x_begin_m_(x_begin_m), step_m_(step_m),
+      inv_step_(1.0 / step_m), last_(static_cast<double>(y_m.size()) - 1.0), y_(std::move(y_m)),
+      slope_(std::move(slope)) {
+  if (!(wheel_radius_m > 0.0) || !(step_m > 0.0) || y_.size() < 2 || y_.size() != slope_.size())
+    throw std::invalid_argument("trajectory needs a positive radius and step and >= 2 nodes");
+}
+
+Trajectory Trajectory::build(const Road& road, double wheel_radius_m, double x_begin_m,
+                             double x_end_m, double step_m) {
+  if (!(wheel_radius_m > 0.0)) throw std::invalid_argument("wheel radius must be positive");
+  if (!(step_m > 0.0)) throw std::invalid_argument("trajectory step must be positive");
+  if (!(x_end_m > x_begin_m)) throw std::invalid_argument("trajectory range is empty");
+  const auto n = static_cast<std::size_t>(std::ceil((x_end_m - x_begin_m) / step_m)) + 1;
+  Rasteriser raster(x_begin_m, step_m, n);
+  // Road points up to 2R beyond the grid can carry a grid node's highest centre.
+  const double a = x_begin_m - 2.0 * wheel_radius_m;
+  const double b = x_begin_m + static_cast<double>(n - 1) * step_m + 2.0 * wheel_radius_m;
+  std::vector<double> cuts{a};
+  for (double k : road.kinks_m())
+    if (k > a && k < b) cuts.push_back(k);
+  cuts.push_back(b);
+  for (std::size_t p = 0; p + 1 < cuts.size(); ++p)
+    rasterise_piece(road, cuts[p], cuts[p + 1], wheel_radius_m, step_m, raster);
+  for (std::size_t p = 1; p + 1 < cuts.size(); ++p)
+    rasterise_kink(road, cuts[p], wheel_radius_m, step_m, raster);
+  for (double y : raster.y())
+    if (!std::isfinite(y)) throw std::runtime_error("trajectory construction left a gap");
+  return Trajectory(wheel_radius_m, x_begin_m, step_m, std::move(raster.y()),
+                    std::move(raster.slope()));
+}
+
+void write_trajectory_csv(const Trajectory& trajectory, const std::string& path) {
+  AtomicFile file(path);
+  std::FILE* f = file.handle();
+  std::fprintf(f, "# trackride nominal wheel-centre trajectory\n# wheel_radius_m=%.17g\n",
+               trajectory.wheel_radius_m());
+  std::fputs("x_m,y_m,normal_angle_rad\n", f);
+  for (std::size_t k = 0; k < trajectory.size(); ++k) {
+    const double x = trajectory.x_begin_m() + static_cast<double>(k) * trajectory.step_m();
+    std::fprintf(f, "%.10g,%.12g,%.12g\n", x, trajectory.node_y_m(k),
+                 normal_angle_rad(trajectory.node_slope(k)));
+  }
+  file.commit();
+}
+
+Trajectory read_trajectory_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open trajectory file");
+  std::string line;
+  double radius = 0.0;
+  std::vector<double> x, y, slope;
+  std::size_t line_no = 0;
+  bool header = false;
+  auto fail = [&](const std::string& what) {
+    throw std::runtime_error(path + ": line " + std::to_string(line_no) + ": " + what);
+  };
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    if (line[0] == '#') {
+      const auto pos = line.find("wheel_radius_m=");
+      if (pos != std::string::npos) radius = std::stod(line.substr(pos + 15));
+      continue;
+    }
+    if (!header) {
+      if (line != "x_m,y_m,normal_angle_rad") fail("expected header x_m,y_m,normal_angle_rad");
+      header = true;
+      continue;
+    }
+    double xv, yv, av;
+    char c1, c2;
+    std::istringstream row(line);
+    if (!(row >> xv >> c1 >> yv >> c2 >> av) || c1 != ',' || c2 != ',' || !std::isfinite(xv) ||
+        !std::isfinite(yv) || !(av > 0.0 && av < 3.14159265358979))
+      fail("expected three finite numbers x_m,y_m,normal_angle_rad in (0, pi)");
+    x.push_back(xv);
+    y.push_back(yv);
+    slope.push_back(-std::cos(av) / std::sin(av));
+  }
+  if (!(radius > 0.0)) throw std::runtime_error(path + ": missing '# wheel_radius_m=' line");
+  if (x.size() < 2) throw std::runtime_error(path + ": fewer than 2 trajectory rows");
+  const double step = (x.back() - x.front()) / static_cast<double>(x.size() - 1);
+  for (std::size_t k = 1; k < x.size(); ++k)
+    if (std::abs(x[k] - x[k - 1] - step) > 1e-6 * step)
+      throw std::runtime_error(path + ": x_m is not uniformly spaced at row " +
+                               std::to_string(k + 1));
+  return Trajectory(radius, x.front(), step, std::move(y), std::move(slope));
+}
+
+}  // namespace trackride

@@ -1,0 +1,56 @@
+// Vehicle parameters (paper Table 1 plus the parameters the paper leaves out).
+// SI units throughout. Positions are of points relative to the chassis centre
+// of mass C, expressed in the chassis frame (x forward, y up): p_CB_C etc.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace trackride {
+
+using Vec2 = Eigen::Vector2d;
+
+struct VehicleParams {
+  std::string name;
+  double chassis_mass_kg = 0;             ///< m_chs, > 0
+  double chassis_pitch_inertia_kgm2 = 0;  ///< J about C, > 0 (Table 1 prints kg m^3)
+  double gravity_mps2 = 9.81;             ///< g, > 0
+
+  Vec2 p_CS_C{0, 0};                 ///< sprocket centre (rear)
+  double sprocket_radius_m = 0;      ///< R_spr, > 0
+  double sprocket_mass_kg = 0;       ///< m_spr, >= 0
+  Vec2 p_CI_C{0, 0};                 ///< idler centre (front)
+  double idler_radius_m = 0;         ///< R_idr, > 0 (not in the paper)
+  double idler_mass_kg = 0;          ///< m_idr, >= 0
+  double idler_friction_moment_Nm = 0;  ///< M_idr, >= 0 (eq 12)
+
+  std::vector<Vec2> p_CB_C;          ///< torsion-bar pivots B_i, rear (i = 1) to front, N >= 2
+  double wheel_radius_m = 0;         ///< R_w, > 0
+  double wheel_mass_kg = 0;          ///< m_w, > 0
+  double arm_length_m = 0;           ///< l_e, > 0
+  double arm_free_angle_rad = 0;     ///< alpha_0: arm angle below +x_C with the bar untwisted
+  double torsion_stiffness_Nm_per_rad = 0;   ///< k_tb, > 0
+  double torsion_damping_Nms_per_rad = 0;    ///< c_tb, >= 0
+
+  double damping_x_Ns_per_m = 0;       ///< c_x, horizontal, >= 0
+  double damping_y_Ns_per_m = 0;       ///< c_y, vertical, >= 0
+  double damping_pitch_Nms_per_rad = 0;  ///< c_psi, >= 0
+
+  double track_axial_stiffness_N = 0;  ///< K_es (force per unit strain), > 0
+  double track_pretension_N = 0;       ///< band tension at rest on flat ground; fixes S_0, > 0
+  double road_friction_coefficient = 0;  ///< mu, >= 0
+  double friction_slip_speed_mps = 0;    ///< slip speed scale of the regularised Coulomb law, > 0
+
+  int wheel_count() const { return static_cast<int>(p_CB_C.size()); }
+  /// Eq 1 read with N wheels: m = m_chs + m_idr + m_spr + N m_w.
+  double total_mass_kg() const {
+    return chassis_mass_kg + idler_mass_kg + sprocket_mass_kg + wheel_count() * wheel_mass_kg;
+  }
+  /// J_w = m_w R_w^2 / 2 + m_w l_e^2: arm-and-wheel inertia about the pivot.
+  double arm_inertia_kgm2() const {
+    return wheel_mass_kg * (0.5 * wheel_radius_m * wheel_radius_m + arm_length_m * arm_length_m);
+  }
+};
+
+}  // namespace trackride
