@@ -45,11 +45,12 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   const double l = p.arm_length_m;
   const double weight_w = p.wheel_mass_kg * p.gravity_mps2;
   const double band_speed = p.sprocket_radius_m * sprocket_speed_radps_;
+  const Rotation chassis(psi);
 
   // Position and velocity stage: arms (eq 18), contact frames, slip (eq 10).
   for (int i = 0; i < n; ++i) {
     WheelState& w = ev.wheels[i];
-    const Vec2 r_B = rotate(psi, p.p_CB_C[i]);
+    const Vec2 r_B = chassis * p.p_CB_C[i];
     w.p_B = r_c + r_B;
     w.v_B = v_c + psi_dot * perp(r_B);
     if (modes[i] == WheelMode::kAirborne) {
@@ -57,6 +58,9 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
       w.alpha_rate_radps = y[kChassisStates + 2 * i + 1];
       w.theta_rad = w.alpha_rad + psi;
       w.theta_rate_radps = w.alpha_rate_radps + psi_dot;
+      w.arm.theta_rad = w.theta_rad;
+      w.arm.cos_theta = std::cos(w.theta_rad);
+      w.arm.sin_theta = std::sin(w.theta_rad);
     } else {
       if (!solve_arm_on_trajectory(*trajectory_, w.p_B, l, ev.theta_guess[i], w.arm)) return false;
       ev.theta_guess[i] = w.arm.theta_rad;
@@ -65,7 +69,7 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
       w.alpha_rad = w.theta_rad - psi;
       w.alpha_rate_radps = w.theta_rate_radps - psi_dot;
     }
-    const Vec2 u = unit(w.theta_rad);
+    const Vec2 u{w.arm.cos_theta, w.arm.sin_theta};
     w.p_W = w.p_B - l * u;
     w.v_W = w.v_B - l * w.theta_rate_radps * perp(u);
     const TrajectorySample at_w =
@@ -85,7 +89,7 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
     t.m_known = -p.torsion_stiffness_Nm_per_rad * (w.alpha_rad - p.arm_free_angle_rad) -
                 p.torsion_damping_Nms_per_rad * w.alpha_rate_radps - (w.p_W - w.p_B).x() * weight_w;
     w.moment_known_Nm = t.m_known;
-    ev.circles[i + 1] = {p.p_CB_C[i] - l * unit(w.alpha_rad), p.wheel_radius_m};
+    ev.circles[i + 1] = {chassis.inverse(w.p_W - r_c), p.wheel_radius_m};
   }
 
   // Band stage: path in the chassis frame, tension moments per newton (eq 14).
@@ -124,8 +128,8 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   auto add_weight = [&](const Vec2& at, double mass_kg) {
     moment += cross(at - r_c, Vec2{0.0, -mass_kg * p.gravity_mps2});
   };
-  add_weight(r_c + rotate(psi, p.p_CS_C), p.sprocket_mass_kg);
-  add_weight(r_c + rotate(psi, p.p_CI_C), p.idler_mass_kg);
+  add_weight(r_c + chassis * p.p_CS_C, p.sprocket_mass_kg);
+  add_weight(r_c + chassis * p.p_CI_C, p.idler_mass_kg);
   double dissipated = p.damping_x_Ns_per_m * v_c.x() * v_c.x() +
                       p.damping_y_Ns_per_m * v_c.y() * v_c.y() +
                       p.damping_pitch_Nms_per_rad * psi_dot * psi_dot +
@@ -196,7 +200,7 @@ void Model::roots(const std::vector<WheelMode>& modes, const Evaluation& ev, dou
         gi[2] = -w.separation();
         break;
       case WheelMode::kAirborne:
-        gi[0] = w.gap_m + kLandingDepth_m;
+        gi[0] = w.gap_m + landing_depth_m_;
         gi[1] = 1.0;
         gi[2] = 1.0;
         break;

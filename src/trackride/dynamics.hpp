@@ -24,9 +24,6 @@ namespace trackride {
 constexpr int kChassisStates = 6;
 /// Root functions per wheel (see Model::roots).
 constexpr int kRootsPerWheel = 3;
-/// A free wheel lands once its centre is this far below the trajectory: the
-/// hysteresis keeps round-off from re-landing a wheel that grazes the curve.
-constexpr double kLandingDepth_m = 1e-9;
 
 enum class WheelMode : std::uint8_t {
   kContact,   ///< centre on the trajectory, load from eq 19 (>= 0)
@@ -93,6 +90,12 @@ class Model {
   int root_count() const { return kRootsPerWheel * wheel_count(); }
   double sprocket_speed_radps() const { return sprocket_speed_radps_; }
 
+  /// A free wheel lands once its centre is this far (m) below the trajectory.
+  /// The hysteresis keeps integration error in alpha from re-landing a wheel
+  /// that grazes the curve; set it a few times the error the tolerances allow.
+  void set_landing_depth(double depth_m) { landing_depth_m_ = depth_m; }
+  double landing_depth_m() const { return landing_depth_m_; }
+
   /// Replaces eq 13 by T_1 = value (calibration of S_0 at a given pretension).
   void prescribe_rear_tension(std::optional<double> tension_N) { prescribed_tension_N_ = tension_N; }
 
@@ -115,6 +118,7 @@ class Model {
   double sprocket_speed_radps_;
   TensionInputs tension_inputs_;
   std::optional<double> prescribed_tension_N_;
+  double landing_depth_m_ = 1e-6;
 };
 
 }  // namespace trackride

@@ -19,6 +19,8 @@ Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double theta) {
   const double c = std::cos(theta), s = std::sin(theta);
   Gap g;
   g.arm.theta_rad = theta;
+  g.arm.cos_theta = c;
+  g.arm.sin_theta = s;
   g.arm.centre = trajectory.at(p_B.x() - l * c);
   g.arm.reach = c + g.arm.centre.slope * s;
   g.value = p_B.y() - l * s - g.arm.centre.y_m;
@@ -32,12 +34,12 @@ bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, double thet
     const Gap g = gap(trajectory, p_B, l, theta);
     if (!(g.arm.reach > 1e-9)) return false;
     const double step = g.value / g.derivative;
+    if (std::abs(step) < 1e-12) {  // quadratic convergence: the next step would be ~1e-24
+      out = g.arm;
+      return true;
+    }
     theta -= step;
     if (theta < kThetaLow || theta > kThetaHigh) return false;
-    if (std::abs(step) < 1e-13) {
-      out = gap(trajectory, p_B, l, theta).arm;
-      return out.reach > 1e-9;
-    }
   }
   return false;
 }
@@ -79,7 +81,7 @@ double arm_rate_on_trajectory(const ArmOnTrajectory& arm, const Vec2& v_B, doubl
 double arm_acceleration_on_trajectory(const ArmOnTrajectory& arm, const Vec2& a_B,
                                       double theta_dot, double v_W_x, double arm_length_m) {
   // d2/dt2 [W_y - f(W_x)] = 0 with d2W/dt2 = a_B - l (theta_dd u' - theta_dot^2 u).
-  const double c = std::cos(arm.theta_rad), s = std::sin(arm.theta_rad);
+  const double c = arm.cos_theta, s = arm.sin_theta;
   const double fp = arm.centre.slope;
   const double rhs = (a_B.y() - fp * a_B.x()) + arm_length_m * theta_dot * theta_dot * (s - fp * c) -
                      arm.centre.curvature_per_m * v_W_x * v_W_x;

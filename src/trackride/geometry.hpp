@@ -18,15 +18,19 @@ inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y()
 /// k x v: v turned a quarter turn counter-clockwise.
 inline Vec2 perp(const Vec2& v) { return {-v.y(), v.x()}; }
 inline Vec2 unit(double angle_rad) { return {std::cos(angle_rad), std::sin(angle_rad)}; }
-/// R(angle) v.
-inline Vec2 rotate(double angle_rad, const Vec2& v) {
-  const double c = std::cos(angle_rad), s = std::sin(angle_rad);
-  return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
-}
+/// A planar rotation R(angle), its sine and cosine computed once.
+struct Rotation {
+  explicit Rotation(double angle_rad) : c(std::cos(angle_rad)), s(std::sin(angle_rad)) {}
+  Vec2 operator*(const Vec2& v) const { return {c * v.x() - s * v.y(), s * v.x() + c * v.y()}; }
+  /// R^T v: a ground-frame vector expressed in the rotated frame.
+  Vec2 inverse(const Vec2& v) const { return {c * v.x() + s * v.y(), -s * v.x() + c * v.y()}; }
+  double c, s;
+};
 
 /// A wheel whose centre rides on the trajectory, solved from eq 18.
 struct ArmOnTrajectory {
   double theta_rad = 0;        ///< ground-frame arm angle
+  double cos_theta = 1, sin_theta = 0;
   double reach = 0;            ///< cos(theta) + f' sin(theta) > 0: the arm swings into the curve
   TrajectorySample centre;     ///< trajectory at the wheel centre's x
 };

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 namespace trackride {
@@ -131,6 +132,12 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
     if (flag == CV_ROOT_RETURN) {
       check(CVodeGetRootInfo(s.cvode, root_info.data()), t, "CVodeGetRootInfo");
       y.assign(yv, yv + n_state);
+      if (std::getenv("TRACKRIDE_TRACE_SWITCHES")) {
+        std::fprintf(stderr, "root at t = %.9f s:", t);
+        for (int k = 0; k < model.root_count(); ++k)
+          if (root_info[k]) std::fprintf(stderr, " wheel %d slot %d", k / kRootsPerWheel + 1, k % kRootsPerWheel);
+        std::fputc('\n', stderr);
+      }
       try {
         result.stats.contact_switches +=
             settle_contact_modes(model, root_info.data(), y, cb.modes, cb.ev);

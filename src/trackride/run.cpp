@@ -63,7 +63,10 @@ RunArtifacts run_scenario(const Scenario& s) {
   const double trajectory_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double s0 = unstretched_band_length_m(s.vehicle);
-  const Model model(s.vehicle, trajectory, s.speed_mps() / s.vehicle.sprocket_radius_m, s0);
+  Model model(s.vehicle, trajectory, s.speed_mps() / s.vehicle.sprocket_radius_m, s0);
+  // Landing hysteresis: a few times the wheel-centre error the tolerances
+  // allow on an arm angle of order 1 rad.
+  model.set_landing_depth(4.0 * s.vehicle.arm_length_m * (s.solver.rtol + s.solver.atol));
   const InitialState start = static_equilibrium(model, s.start_x_m, s.speed_mps());
 
   RunArtifacts run;

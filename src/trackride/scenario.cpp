@@ -28,6 +28,7 @@ void apply_override(nlohmann::json& root, const std::string& assignment, const s
   while (std::getline(parts, part, '.')) names.push_back(part);
   for (std::size_t k = 0; k < names.size(); ++k) {
     if (names[k].empty()) throw InputError(file, key, "empty component in --set key");
+    if (node->is_null()) *node = nlohmann::json::object();
     if (!node->is_object())
       throw InputError(file, key, "--set: '" + walked + "' is not an object");
     walked += (walked.empty() ? "" : ".") + names[k];

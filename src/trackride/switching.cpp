@@ -11,15 +11,34 @@ void set_free(std::vector<double>& y, int i, const WheelState& w) {
   y[kChassisStates + 2 * i + 1] = w.alpha_rate_radps;
 }
 
-WheelMode next_mode(WheelMode mode, const WheelState& w) {
+// Dead bands of the settle rules: a root is located to within round-off, so
+// the function that fired is still ~1e-7 N (or so) on the old side; these keep
+// a wheel that has just switched from being switched straight back.
+constexpr double kLoadBand_N = 1e-3;
+constexpr double kSeparationBand = 1e-9;  // rad/s^2
+
+WheelMode next_mode(WheelMode mode, const WheelState& w, double landing_depth_m) {
   switch (mode) {
     case WheelMode::kContact:
-      return w.load_N < 0.0 ? WheelMode::kHeld : mode;
+      return w.load_N < -kLoadBand_N ? WheelMode::kHeld : mode;
     case WheelMode::kHeld:
-      if (w.contact_load_N > 0.0) return WheelMode::kContact;
-      return w.separation() > 0.0 ? WheelMode::kAirborne : mode;
+      if (w.contact_load_N > kLoadBand_N) return WheelMode::kContact;
+      return w.separation() > kSeparationBand ? WheelMode::kAirborne : mode;
     case WheelMode::kAirborne:
-      return w.gap_m < -kLandingDepth_m ? WheelMode::kContact : mode;
+      return w.gap_m < -landing_depth_m ? WheelMode::kContact : mode;
+  }
+  return mode;
+}
+
+// The switch a fired root function asks for (Model::roots lists them).
+WheelMode fired_mode(WheelMode mode, const int* r) {
+  switch (mode) {
+    case WheelMode::kContact:
+      return r[1] ? WheelMode::kAirborne : r[0] ? WheelMode::kHeld : mode;
+    case WheelMode::kHeld:
+      return r[1] || r[2] ? WheelMode::kAirborne : r[0] ? WheelMode::kContact : mode;
+    case WheelMode::kAirborne:
+      return r[0] ? WheelMode::kContact : mode;
   }
   return mode;
 }
@@ -34,15 +53,14 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
   if (!model.evaluate(y.data(), modes, ev)) throw std::runtime_error("state at the switch is infeasible");
   if (fired) {
     for (int i = 0; i < n; ++i) {
-      const int* r = fired + kRootsPerWheel * i;
-      if (modes[i] != WheelMode::kAirborne && r[1]) {  // the arm can no longer reach the curve
-        set_free(y, i, ev.wheels[i]);
-        modes[i] = WheelMode::kAirborne;
-        ++changes;
-      } else if (modes[i] == WheelMode::kAirborne && r[0]) {
-        modes[i] = WheelMode::kContact;
-        ++changes;
-      }
+      const WheelMode next = fired_mode(modes[i], fired + kRootsPerWheel * i);
+      if (next == modes[i]) continue;
+      if (trace)
+        std::fprintf(stderr, "root switch wheel %d: %d -> %d\n", i + 1, static_cast<int>(modes[i]),
+                     static_cast<int>(next));
+      if (next == WheelMode::kAirborne) set_free(y, i, ev.wheels[i]);
+      modes[i] = next;
+      ++changes;
     }
   }
   // Each round moves a wheel one step along airborne -> contact -> held ->
@@ -53,7 +71,7 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
     bool changed = false;
     for (int i = 0; i < n; ++i) {
       const WheelState& w = ev.wheels[i];
-      const WheelMode next = next_mode(modes[i], w);
+      const WheelMode next = next_mode(modes[i], w, model.landing_depth_m());
       if (next == modes[i]) continue;
       if (trace)
         std::fprintf(stderr, "switch wheel %d: %d -> %d (load %.6g N, contact load %.6g N, "

@@ -17,13 +17,15 @@ namespace trackride {
 /// wheel); nullptr when there was no root, just a state to settle.
 using RootFlags = const int*;
 
-/// Applies the switch each fired root asks for, then settles the contact set:
+/// Applies the switch each fired root asks for (its crossing is located, so
+/// it is taken whatever the sign left by round-off), then settles the set:
 ///   contact,  F_N < 0                 -> held
 ///   held,     contact F_N > 0         -> contact
 ///   held,     separation > 0          -> airborne
 ///   airborne, centre below the curve  -> contact (plastic landing: the arm
 ///             takes the trajectory's rate), then the rules above
 ///   contact or held, arm cannot reach -> airborne (from the root only)
+/// with dead bands of 1 mN and 1e-9 rad/s^2, and the model's landing depth.
 /// Arms leaving the road start free at their kinematic angle and rate. Updates
 /// y and modes; returns the number of mode changes. Throws std::runtime_error
 /// when the state is infeasible or the set does not settle.

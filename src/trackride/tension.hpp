@@ -30,9 +30,8 @@ struct TensionInputs {
 
 /// Preallocated storage so that the per-step solve does not allocate.
 struct TensionWorkspace {
-  Eigen::MatrixXd matrix;
-  Eigen::VectorXd rhs, solution;
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::MatrixXd lower;             ///< N x N lower-triangular block of the wheel rows
+  Eigen::VectorXd column, rhs, u, v;  ///< T_1 column, right-hand side, two solves
   void resize(int wheels);
 };
 
@@ -41,6 +40,9 @@ struct TensionWorkspace {
 /// T_{i+1} = T_i - F_f,i (eq 3 corrected); across the idler
 /// T_{N+2} = T_{N+1} - idler_jump (eq 12 corrected); eq 13 closes the loop.
 /// Writes tension_N (N + 2 spans) and load_N (N wheels, 0 where not loaded).
+/// The wheel rows form a lower-triangular block (a wheel's tensions depend only
+/// on the loads behind it), bordered by the T_1 column and the eq 13 row, so
+/// the solve is two forward substitutions and one scalar Schur complement.
 /// Returns false when the system is singular.
 bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
                              const TensionInputs& inputs, TensionWorkspace& ws,

@@ -13,52 +13,86 @@
 namespace trackride {
 namespace {
 
-// A candidate wheel centre: a point of the offset curve with the slope of the
-// road at its source point (the envelope's slope there).
+// A point of the offset curve (eq 15): the centre of a wheel touching the
+// road at abscissa s, with the road's height there.
 struct Centre {
-  double x, y, slope;
-};
-
-// Max-rasterises candidate centres onto the grid: each consecutive pair is a
-// chord of the offset curve; grid nodes under it take the chord's height if
-// higher than what they hold (eq 16's max over branches).
-class Rasteriser {
- public:
-  Rasteriser(double x_begin, double step, std::size_t n)
-      : x_begin_(x_begin), step_(step), y_(n, -std::numeric_limits<double>::infinity()),
-        slope_(n, 0.0) {}
-
-  void chord(const Centre& a, const Centre& b) {
-    const Centre& lo = a.x <= b.x ? a : b;
-    const Centre& hi = a.x <= b.x ? b : a;
-    const double j_lo = std::ceil((lo.x - x_begin_) / step_);
-    const double j_hi = std::floor((hi.x - x_begin_) / step_);
-    if (j_hi < 0.0 || j_lo > static_cast<double>(y_.size() - 1) || j_lo > j_hi) return;
-    const auto j0 = static_cast<std::size_t>(std::max(j_lo, 0.0));
-    const auto j1 = std::min(static_cast<std::size_t>(j_hi), y_.size() - 1);
-    const double dx = hi.x - lo.x;
-    for (std::size_t j = j0; j <= j1; ++j) {
-      const double w = dx > 0.0 ? (x_begin_ + static_cast<double>(j) * step_ - lo.x) / dx : 0.5;
-      const double y = lo.y + w * (hi.y - lo.y);
-      if (y > y_[j]) {
-        y_[j] = y;
-        slope_[j] = lo.slope + w * (hi.slope - lo.slope);
-      }
-    }
-  }
-  std::vector<double>& y() { return y_; }
-  std::vector<double>& slope() { return slope_; }
-
- private:
-  double x_begin_, step_;
-  std::vector<double> y_, slope_;
+  double x, y, s, road_y;
 };
 
 // Eq 15: centre of a wheel touching the road at abscissa s, given f and f'.
 Centre offset_centre(double s, const RoadSample& r, double radius) {
   const double q = 1.0 / std::sqrt(1.0 + r.slope * r.slope);
-  return {s - radius * r.slope * q, r.y_m + radius * q, r.slope};
+  return {s - radius * r.slope * q, r.y_m + radius * q, s, r.y_m};
 }
+
+// Max-rasterises the offset curve onto the grid (eq 16's max over branches).
+// Every candidate height is exact: the top of the circle of radius R about a
+// real road point, y = f(s) + sqrt(R^2 - (x - s)^2), a lower bound of the
+// envelope. Between two consecutive offset points the road point is found by
+// a secant in s, so the candidate on the maximising branch is within
+// O(ds^4 / R^3) (about 1e-12 m at ds = 1 mm) of the envelope.
+class Rasteriser {
+ public:
+  Rasteriser(const Road& road, double radius, double x_begin, double step, std::size_t n)
+      : road_(road), radius_(radius), x_begin_(x_begin), step_(step),
+        y_(n, -std::numeric_limits<double>::infinity()), slope_(n, 0.0) {}
+
+  // Chord of a smooth piece of the road between offset points a and b.
+  void chord(const Centre& a, const Centre& b) {
+    std::size_t j0, j1;
+    if (!cover(a.x, b.x, j0, j1)) return;
+    const double dx = b.x - a.x;
+    for (std::size_t j = j0; j <= j1; ++j) {
+      const double x = node_x(j);
+      const double w = dx != 0.0 ? (x - a.x) / dx : 0.5;
+      const double s = a.s + w * (b.s - a.s);
+      const RoadSample r = road_.at(s, hint_);
+      offer(j, x, s, r.y_m, r.slope);
+    }
+  }
+
+  // Arc of the circle about a kink at (s, road_y), between centres a and b.
+  void arc(const Centre& a, const Centre& b) {
+    std::size_t j0, j1;
+    if (!cover(a.x, b.x, j0, j1)) return;
+    for (std::size_t j = j0; j <= j1; ++j) {
+      const double x = node_x(j);
+      const double h = std::sqrt(std::max(radius_ * radius_ - (x - a.s) * (x - a.s), 0.0));
+      offer(j, x, a.s, a.road_y, h > 0.0 ? (a.s - x) / h : 0.0);
+    }
+  }
+
+  std::vector<double>& y() { return y_; }
+  std::vector<double>& slope() { return slope_; }
+
+ private:
+  double node_x(std::size_t j) const { return x_begin_ + static_cast<double>(j) * step_; }
+
+  bool cover(double xa, double xb, std::size_t& j0, std::size_t& j1) const {
+    const double j_lo = std::ceil((std::min(xa, xb) - x_begin_) / step_);
+    const double j_hi = std::floor((std::max(xa, xb) - x_begin_) / step_);
+    if (j_hi < 0.0 || j_lo > static_cast<double>(y_.size() - 1) || j_lo > j_hi) return false;
+    j0 = static_cast<std::size_t>(std::max(j_lo, 0.0));
+    j1 = std::min(static_cast<std::size_t>(j_hi), y_.size() - 1);
+    return true;
+  }
+
+  // Candidate: circle about road point (s, road_y) at node x, with the
+  // envelope slope there (the road slope at the contact point).
+  void offer(std::size_t j, double x, double s, double road_y, double slope) {
+    const double d = x - s;
+    const double y = road_y + std::sqrt(std::max(radius_ * radius_ - d * d, 0.0));
+    if (y > y_[j]) {
+      y_[j] = y;
+      slope_[j] = slope;
+    }
+  }
+
+  const Road& road_;
+  double radius_, x_begin_, step_;
+  std::size_t hint_ = 0;
+  std::vector<double> y_, slope_;
+};
 
 // Offset curve of one smooth piece [a, b] of the road, refined so that
 // consecutive centres are at most one grid step apart.
@@ -67,8 +101,7 @@ void rasterise_piece(const Road& road, double a, double b, double radius, double
   const auto pieces = static_cast<std::size_t>(std::max(1.0, std::ceil((b - a) / step)));
   const double ds = (b - a) / static_cast<double>(pieces);
   std::size_t hint = 0;
-  RoadSample first = road.at(a, hint);
-  Centre prev = offset_centre(a, first, radius);
+  Centre prev = offset_centre(a, road.at(a, hint), radius);
   for (std::size_t k = 1; k <= pieces; ++k) {
     const double s1 = k == pieces ? b : a + static_cast<double>(k) * ds;
     RoadSample r1 = road.at(s1, hint);
@@ -77,16 +110,14 @@ void rasterise_piece(const Road& road, double a, double b, double radius, double
     const double gap = std::hypot(next.x - prev.x, next.y - prev.y);
     if (gap > step) {  // high curvature: the offset moves faster than the road
       const auto sub = static_cast<std::size_t>(std::ceil(gap / step));
-      const double s0 = s1 - ds;
-      Centre p = prev;
+      const double s0 = prev.s;
       for (std::size_t m = 1; m < sub; ++m) {
-        const double s = s0 + ds * static_cast<double>(m) / static_cast<double>(sub);
+        const double s = s0 + (s1 - s0) * static_cast<double>(m) / static_cast<double>(sub);
         std::size_t h2 = hint;
         const Centre c = offset_centre(s, road.at(s, h2), radius);
-        raster.chord(p, c);
-        p = c;
+        raster.chord(prev, c);
+        prev = c;
       }
-      prev = p;
     }
     raster.chord(prev, next);
     prev = next;
@@ -103,14 +134,13 @@ void rasterise_kink(const Road& road, double xk, double radius, double step,
   const auto n = static_cast<std::size_t>(
       std::max(1.0, std::ceil(std::abs(phi_r - phi_l) * radius / step)));
   auto centre = [&](double phi) {
-    return Centre{xk + radius * std::cos(phi), y + radius * std::sin(phi),
-                  -std::cos(phi) / std::sin(phi)};
+    return Centre{xk + radius * std::cos(phi), y + radius * std::sin(phi), xk, y};
   };
   Centre prev = centre(phi_l);
   for (std::size_t k = 1; k <= n; ++k) {
     const Centre c = centre(phi_l + (phi_r - phi_l) * static_cast<double>(k) /
                                         static_cast<double>(n));
-    raster.chord(prev, c);
+    raster.arc(prev, c);
     prev = c;
   }
 }
@@ -134,7 +164,7 @@ Trajectory Trajectory::build(const Road& road, double wheel_radius_m, double x_b
   if (!(step_m > 0.0)) throw std::invalid_argument("trajectory step must be positive");
   if (!(x_end_m > x_begin_m)) throw std::invalid_argument("trajectory range is empty");
   const auto n = static_cast<std::size_t>(std::ceil((x_end_m - x_begin_m) / step_m)) + 1;
-  Rasteriser raster(x_begin_m, step_m, n);
+  Rasteriser raster(road, wheel_radius_m, x_begin_m, step_m, n);
   // Road points up to 2R beyond the grid can carry a grid node's highest centre.
   const double a = x_begin_m - 2.0 * wheel_radius_m;
   const double b = x_begin_m + static_cast<double>(n - 1) * step_m + 2.0 * wheel_radius_m;
