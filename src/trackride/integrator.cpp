@@ -71,6 +71,31 @@ void check(int flag, double t, const char* call) {
     throw SolverError(t, std::string(call) + " failed: " + CVodeGetReturnFlagName(flag));
 }
 
+// Names the state component with the largest weighted local error estimate.
+std::string worst_component(Sundials& s, const Model& model) {
+  N_Vector weights = N_VClone(s.y), errors = N_VClone(s.y);
+  std::string out;
+  if (CVodeGetErrWeights(s.cvode, weights) == CV_SUCCESS &&
+      CVodeGetEstLocalErrors(s.cvode, errors) == CV_SUCCESS) {
+    const double* w = N_VGetArrayPointer(weights);
+    const double* e = N_VGetArrayPointer(errors);
+    int worst = 0;
+    for (int k = 1; k < model.state_size(); ++k)
+      if (std::abs(e[k] * w[k]) > std::abs(e[worst] * w[worst])) worst = k;
+    static const char* chassis[] = {"x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
+    out = "; largest local error in ";
+    if (worst < kChassisStates) {
+      out += chassis[worst];
+    } else {
+      const int i = (worst - kChassisStates) / 2 + 1;
+      out += (worst - kChassisStates) % 2 ? "alpha" + std::to_string(i) + "_rate" : "alpha" + std::to_string(i);
+    }
+  }
+  N_VDestroy(weights);
+  N_VDestroy(errors);
+  return out;
+}
+
 }  // namespace
 
 SolverError::SolverError(double t_s, const std::string& why)
@@ -127,7 +152,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   while (t < duration_s) {
     const double t_out = std::min(static_cast<double>(output_index) * output_interval_s, duration_s);
     const int flag = CVode(s.cvode, t_out, s.y, &t, CV_NORMAL);
-    if (flag < 0) throw SolverError(t, CVodeGetReturnFlagName(flag));
+    if (flag < 0) throw SolverError(t, std::string(CVodeGetReturnFlagName(flag)) + worst_component(s, model));
     double* yv = N_VGetArrayPointer(s.y);
     if (flag == CV_ROOT_RETURN) {
       check(CVodeGetRootInfo(s.cvode, root_info.data()), t, "CVodeGetRootInfo");

@@ -14,7 +14,7 @@
 namespace trackride {
 
 struct SolverOptions {
-  std::string method = "bdf";  ///< "bdf" (Newton, dense DQ Jacobian) or "adams" (fixed point)
+  std::string method = "adams";  ///< "adams" (fixed point) or "bdf" (Newton, dense DQ Jacobian)
   double rtol = 1e-6;          ///< relative tolerance, > 0
   double atol = 1e-8;          ///< absolute tolerance (m, rad, m/s, rad/s), > 0
   double max_step_s = 0.005;   ///< longest step, s (bounds how long a lift-off can hide)

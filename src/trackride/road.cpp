@@ -64,7 +64,8 @@ std::size_t ProfileRoad::locate(double x_m, std::size_t hint) const {
 }
 
 RoadSample ProfileRoad::at(double x_m, std::size_t& hint) const {
-  if (x_m <= x_.front()) return {y_.front(), 0.0};
+  // Right-hand values: at the first vertex the first segment's slope.
+  if (x_m < x_.front()) return {y_.front(), 0.0};
   if (x_m >= x_.back()) return {y_.back(), 0.0};
   const std::size_t k = locate(x_m, hint);
   hint = k;

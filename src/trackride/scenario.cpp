@@ -119,9 +119,13 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
 }
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  nlohmann::json root = parse_json_file(path);
+  return scenario_from_json(parse_json_file(path), path, fs::path(path).parent_path().string(),
+                            overrides);
+}
+
+Scenario scenario_from_json(nlohmann::json root, const std::string& path,
+                            const std::string& base_dir, const std::vector<std::string>& overrides) {
   if (!root.is_object()) throw InputError(path, "", "must be a JSON object");
-  const std::string base_dir = fs::path(path).parent_path().string();
   // A vehicle given as a file is inlined before overrides reach into it.
   std::string vehicle_file = path;
   std::string vehicle_prefix = "vehicle";
@@ -156,7 +160,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   s.output_interval_s = r.number_or("output_interval_s", Range::kPositive, s.output_interval_s);
   if (s.output_interval_s > s.duration_s) r.fail("output_interval_s", "must not exceed duration_s");
   s.start_x_m = r.number_or("start_x_m", Range::kAny, s.start_x_m);
-  s.amplitude_after_s = r.number_or("amplitude_after_s", Range::kNonNegative, s.amplitude_after_s);
+  s.amplitude_after_s = r.number_or("amplitude_after_s", Range::kNonNegative,
+                                    std::min(s.amplitude_after_s, 0.5 * s.duration_s));
   if (s.amplitude_after_s >= s.duration_s)
     r.fail("amplitude_after_s", "must be shorter than duration_s");
   s.trajectory_step_m = r.number_or("trajectory_step_m", Range::kPositive, s.trajectory_step_m);

@@ -23,6 +23,7 @@ struct Scenario {
   double output_interval_s = 0.01;
   double start_x_m = 0;          ///< chassis centre of mass at t = 0
   double amplitude_after_s = 2;  ///< start-up window excluded from the amplitudes
+                                 ///< (default min(2 s, duration / 2))
   double trajectory_step_m = 0.001;
   std::string trajectory_file;   ///< optional precomputed trajectory (trackride trajectory)
   std::string model = "reduced";
@@ -34,6 +35,11 @@ struct Scenario {
 /// Reads `path`, applies `overrides` ("dotted.key=value", value parsed as
 /// JSON, else taken as a string) and validates everything. Throws InputError.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
+
+/// The same from a parsed object; `path` names it in messages and relative
+/// paths (vehicle, profile, trajectory files) are resolved against `base_dir`.
+Scenario scenario_from_json(nlohmann::json root, const std::string& path,
+                            const std::string& base_dir, const std::vector<std::string>& overrides);
 
 /// Builds a road from its JSON object; relative profile files are resolved
 /// against `base_dir`. Throws InputError.

@@ -94,8 +94,23 @@ class Rasteriser {
   std::vector<double> y_, slope_;
 };
 
-// Offset curve of one smooth piece [a, b] of the road, refined so that
-// consecutive centres are at most one grid step apart.
+// Chords from `from` to the centre at s1, bisected in s until consecutive
+// centres are at most one grid step apart: where the road bends sharply
+// (a fitted step) the offset point sweeps an arc of radius R between samples.
+void refine_chord(const Road& road, const Centre& from, double s1, const RoadSample& r1,
+                  double radius, double step, int depth, Rasteriser& raster) {
+  const Centre to = offset_centre(s1, r1, radius);
+  if (depth < 48 && std::hypot(to.x - from.x, to.y - from.y) > step) {
+    const double mid = 0.5 * (from.s + s1);
+    const RoadSample rm = road.at(mid);
+    refine_chord(road, from, mid, rm, radius, step, depth + 1, raster);
+    refine_chord(road, offset_centre(mid, rm, radius), s1, r1, radius, step, depth + 1, raster);
+    return;
+  }
+  raster.chord(from, to);
+}
+
+// Offset curve of one smooth piece [a, b] of the road.
 void rasterise_piece(const Road& road, double a, double b, double radius, double step,
                      Rasteriser& raster) {
   const auto pieces = static_cast<std::size_t>(std::max(1.0, std::ceil((b - a) / step)));
@@ -107,19 +122,10 @@ void rasterise_piece(const Road& road, double a, double b, double radius, double
     RoadSample r1 = road.at(s1, hint);
     if (k == pieces) r1.slope = road.slope_left(b);
     const Centre next = offset_centre(s1, r1, radius);
-    const double gap = std::hypot(next.x - prev.x, next.y - prev.y);
-    if (gap > step) {  // high curvature: the offset moves faster than the road
-      const auto sub = static_cast<std::size_t>(std::ceil(gap / step));
-      const double s0 = prev.s;
-      for (std::size_t m = 1; m < sub; ++m) {
-        const double s = s0 + (s1 - s0) * static_cast<double>(m) / static_cast<double>(sub);
-        std::size_t h2 = hint;
-        const Centre c = offset_centre(s, road.at(s, h2), radius);
-        raster.chord(prev, c);
-        prev = c;
-      }
-    }
-    raster.chord(prev, next);
+    if (std::hypot(next.x - prev.x, next.y - prev.y) > step)
+      refine_chord(road, prev, s1, r1, radius, step, 0, raster);
+    else
+      raster.chord(prev, next);
     prev = next;
   }
 }

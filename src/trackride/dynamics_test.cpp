@@ -1,0 +1,234 @@
+// Physics of the assembled reduced model: statics, power balance, the known
+// limits, and the switching rules on the paper's pit.
+#include "trackride/dynamics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "trackride/equilibrium.hpp"
+#include "trackride/run.hpp"
+#include "trackride/scenario.hpp"
+
+namespace trackride {
+namespace {
+
+const std::string kSource = TRACKRIDE_SOURCE_DIR;
+
+Scenario scenario(nlohmann::json road, double speed_kmh, double duration_s,
+                  std::vector<std::string> overrides = {}) {
+  nlohmann::json j = {{"vehicle", "vehicles/paper.json"}, {"road", road},
+                      {"speed_kmh", speed_kmh}, {"duration_s", duration_s},
+                      {"amplitude_after_s", 0.0}};
+  return scenario_from_json(j, "test scenario", kSource, overrides);
+}
+
+struct Built {
+  std::shared_ptr<const Trajectory> trajectory;
+  std::unique_ptr<Model> model;
+};
+
+Built build(const Scenario& s) {
+  Built b;
+  b.trajectory = make_trajectory(s);
+  b.model = std::make_unique<Model>(s.vehicle, b.trajectory,
+                                    s.speed_mps() / s.vehicle.sprocket_radius_m,
+                                    unstretched_band_length_m(s.vehicle));
+  return b;
+}
+
+TEST(Dynamics, StaticEquilibriumOnFlatRoad) {
+  const Scenario s = scenario({{"type", "flat"}}, 0.0, 1.0);
+  const Built b = build(s);
+  const InitialState start = static_equilibrium(*b.model, 0.0, 0.0);
+  Evaluation ev = b.model->make_evaluation();
+  ASSERT_TRUE(b.model->evaluate(start.y.data(), start.modes, ev));
+  double loads = 0, moment = 0;
+  for (const WheelState& w : ev.wheels) {
+    EXPECT_GT(w.load_N, 0.0);
+    loads += w.load_N;
+  }
+  const double weight = s.vehicle.total_mass_kg() * s.vehicle.gravity_mps2;
+  EXPECT_NEAR(loads, weight, 1e-6 * weight);  // eq 1 at rest: sum F_N = m g
+  EXPECT_NEAR(ev.pitch_acc, 0.0, 1e-9);
+  (void)moment;
+  // At rest the band carries its pretension everywhere, and no drive torque.
+  for (double t : ev.tension_N) EXPECT_NEAR(t, s.vehicle.track_pretension_N, 1e-6);
+  EXPECT_NEAR(ev.sprocket_torque_Nm, 0.0, 1e-6);
+  // Static wheel travel: the paper's suspension is stiff (NOTES.md: ~2 cm).
+  const double travel = s.vehicle.arm_length_m *
+                        (std::sin(s.vehicle.arm_free_angle_rad) - std::sin(ev.wheels[3].alpha_rad));
+  EXPECT_GT(travel, 0.005);
+  EXPECT_LT(travel, 0.04);
+  // Nothing moves over a second.
+  const RunResult r = simulate(*b.model, start, 1.0, 0.1, SolverOptions{});
+  for (const Sample& smp : r.samples) {
+    EXPECT_NEAR(smp.y[1], start.y[1], 1e-9);
+    EXPECT_NEAR(smp.y[2], start.y[2], 1e-9);
+    EXPECT_NEAR(smp.y[0], 0.0, 1e-9);
+  }
+  EXPECT_EQ(r.stats.contact_switches, 0);
+}
+
+TEST(Dynamics, RearWheelNearTheSprocketCarriesLittleAtRest) {
+  // NOTES.md: the band wrapping toward the sprocket unloads wheel 1.
+  const Scenario s = scenario({{"type", "flat"}}, 0.0, 1.0);
+  const Built b = build(s);
+  const InitialState start = static_equilibrium(*b.model, 0.0, 0.0);
+  Evaluation ev = b.model->make_evaluation();
+  ASSERT_TRUE(b.model->evaluate(start.y.data(), start.modes, ev));
+  for (int i = 1; i < 6; ++i) EXPECT_LT(ev.wheels[0].load_N, ev.wheels[i].load_N);
+}
+
+TEST(Dynamics, StartsInEquilibriumOnASineRoad) {
+  const Scenario s = scenario({{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}},
+                              0.0, 1.0);
+  const Built b = build(s);
+  const InitialState start = static_equilibrium(*b.model, 3.0, 0.0);
+  Evaluation ev = b.model->make_evaluation();
+  ASSERT_TRUE(b.model->evaluate(start.y.data(), start.modes, ev));
+  EXPECT_NEAR(ev.chassis_acc.y(), 0.0, 1e-9);
+  EXPECT_NEAR(ev.pitch_acc, 0.0, 1e-9);
+}
+
+TEST(Dynamics, TranslatingTheRoadTranslatesTheResponse) {
+  const auto run = [](double height) {  // tight tolerances: compare physics, not step control
+    return run_scenario(scenario({{"type", "flat"}, {"height_m", height}}, 30.0, 1.0,
+                                 {"solver.rtol=1e-10", "solver.atol=1e-12"}));
+  };
+  const RunArtifacts a = run(0.0), b = run(0.7);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (std::size_t k = 0; k < a.rows.size(); ++k) {
+    EXPECT_NEAR(b.rows[k][2] - a.rows[k][2], 0.7, 1e-8);  // y_m
+    EXPECT_NEAR(b.rows[k][3], a.rows[k][3], 1e-8);        // pitch
+  }
+}
+
+TEST(Dynamics, SprocketPowerEqualsDissipationAtConstantSpeed) {
+  const Scenario s = scenario({{"type", "flat"}}, 30.0, 5.0);
+  const Built b = build(s);
+  const InitialState start = static_equilibrium(*b.model, 0.0, s.speed_mps());
+  SolverOptions tight;  // the start-up slip transient decays below the noise floor
+  tight.rtol = 1e-10;
+  tight.atol = 1e-12;
+  const RunResult r = simulate(*b.model, start, 5.0, 0.5, tight);
+  Evaluation ev = b.model->make_evaluation();
+  const Sample& end = r.samples.back();
+  ASSERT_TRUE(b.model->evaluate(end.y.data(), end.modes, ev));
+  ASSERT_NEAR(ev.chassis_acc.x(), 0.0, 1e-7);  // steady
+  EXPECT_GT(ev.sprocket_power_W, 0.0);
+  EXPECT_NEAR(ev.sprocket_power_W, ev.dissipated_W, 1e-6 * ev.sprocket_power_W);
+  // Traction balances the horizontal damping; the torque is
+  // (traction + idler loss) R_spr, the band tightest next to the sprocket.
+  double traction = 0;
+  for (const WheelState& w : ev.wheels) traction += w.friction_N;
+  EXPECT_NEAR(traction, s.vehicle.damping_x_Ns_per_m * end.y[3], 1e-6 * traction);
+  const double idler = s.vehicle.idler_friction_moment_Nm / s.vehicle.idler_radius_m;
+  EXPECT_NEAR(ev.sprocket_torque_Nm, (traction + idler) * s.vehicle.sprocket_radius_m, 1e-9);
+  for (std::size_t j = 1; j < ev.tension_N.size(); ++j)
+    EXPECT_LT(ev.tension_N[j], ev.tension_N[0]);
+  // The band slips backwards under the wheels by a little.
+  EXPECT_LT(end.y[3], s.speed_mps());
+  EXPECT_GT(end.y[3], 0.99 * s.speed_mps());
+}
+
+TEST(Dynamics, LongWavesAreFollowed) {
+  // 50 m waves at 30 km/h (0.17 Hz) are far below the 3-5 Hz modes.
+  const RunArtifacts run = run_scenario(scenario(
+      {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.02}}, 30.0, 14.0,
+      {"amplitude_after_s=2"}));
+  const double ptp = run.summary["vertical_amplitude_m"];
+  EXPECT_NEAR(ptp, 0.1, 0.003);
+  EXPECT_EQ(run.summary["contact_switches"], 0);
+}
+
+TEST(Dynamics, FrictionRegularisationHasConverged) {
+  const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}};
+  const double a = run_scenario(scenario(road, 60.0, 4.0, {"amplitude_after_s=1"}))
+                       .summary["vertical_amplitude_m"];
+  const double b = run_scenario(scenario(road, 60.0, 4.0, {"amplitude_after_s=1",
+                                         "vehicle.track.friction_slip_speed_mps=0.003"}))
+                       .summary["vertical_amplitude_m"];
+  EXPECT_NEAR(a, b, 0.015 * a);  // default slip speed 0.01 m/s against 0.003 m/s
+}
+
+TEST(Dynamics, PitIsCrossedWithLiftOffsAndLandings) {
+  const Scenario s = scenario({{"type", "pit"}, {"depth_m", 2.0}, {"sigma2_m2", 0.5},
+                               {"center_m", 10.0}}, 30.0, 3.5);
+  const RunArtifacts run = run_scenario(s);
+  const auto& rows = run.rows;
+  // Every wheel leaves the road over the pit and is back on it at the end.
+  for (int i = 1; i <= 6; ++i) {
+    const auto col = std::find(run.columns.begin(), run.columns.end(), "contact" + std::to_string(i)) -
+                     run.columns.begin();
+    bool airborne = false;
+    for (const auto& row : rows) airborne |= row[col] == 0.0;
+    EXPECT_TRUE(airborne) << "wheel " << i;
+    EXPECT_EQ(rows.back()[col], 1.0) << "wheel " << i;
+  }
+  EXPECT_GE(run.summary["contact_switches"].get<long>(), 12);
+  EXPECT_GT(run.summary["final_x_m"].get<double>(), 10.0 + 5.0);  // across, rear wheel included
+  EXPECT_GE(run.summary["min_normal_force_N"].get<double>(), 0.0);
+  // Back on flat ground at its flat-road height, well above the pit floor.
+  const RunArtifacts flat = run_scenario(scenario({{"type", "flat"}}, 30.0, 0.5));
+  EXPECT_NEAR(rows.back()[2], flat.rows.front()[2], 0.02);
+  EXPECT_GT(run.summary["min_y_m"].get<double>(), 0.5);
+}
+
+TEST(Dynamics, FasterPitCrossingDisturbsLess) {
+  // Fig 8: at 30 km/h the vehicle flies over the pit and moves less than at 10.
+  const nlohmann::json pit = {{"type", "pit"}, {"depth_m", 2.0}, {"sigma2_m2", 0.5}, {"center_m", 10.0}};
+  const RunArtifacts slow = run_scenario(scenario(pit, 10.0, 9.0));
+  const RunArtifacts fast = run_scenario(scenario(pit, 30.0, 3.5));
+  EXPECT_LT(fast.summary["vertical_amplitude_m"].get<double>(),
+            slow.summary["vertical_amplitude_m"].get<double>());
+  EXPECT_LT(fast.summary["max_abs_pitch_rad"].get<double>(),
+            slow.summary["max_abs_pitch_rad"].get<double>());
+}
+
+TEST(Dynamics, SolverMethodsAgree) {
+  const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.2}};
+  const double adams = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2"}))
+                           .summary["vertical_amplitude_m"];
+  const double bdf = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
+                                  "solver.method=\"bdf\""})).summary["vertical_amplitude_m"];
+  const double tight = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
+                                    "solver.rtol=1e-8", "solver.atol=1e-10"}))
+                           .summary["vertical_amplitude_m"];
+  EXPECT_NEAR(adams, tight, 1e-3 * tight);
+  EXPECT_NEAR(bdf, tight, 1e-3 * tight);
+}
+
+TEST(Tension, StructuredSolveMatchesDenseLu) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = 6;
+  BandPath band;
+  band.resize(n + 2);
+  band.total_m = 0;
+  for (auto& s : band.segment_m) band.total_m += (s = 1.0 + u(rng));
+  std::vector<WheelLoadTerms> w(n);
+  for (int i = 0; i < n; ++i)
+    w[i] = {i != 2, -0.4 + 0.05 * u(rng), 0.3 * u(rng), 0.2 * u(rng), 0.2 * u(rng), 5e3 * u(rng)};
+  TensionInputs in{8e5, band.total_m - 0.02, 40.0, std::nullopt};
+  TensionWorkspace ws;
+  ws.resize(n);
+  std::vector<double> t(n + 2), load(n);
+  ASSERT_TRUE(solve_tension_and_loads(w, band, in, ws, t, load));
+  // Residuals of the original equations, each written out independently.
+  double stretch = 0;
+  for (int k = 0; k < n + 2; ++k) stretch += t[k] * band.segment_m[k] / in.axial_stiffness_N;
+  EXPECT_NEAR(stretch, band.total_m - in.unstretched_length_m, 1e-12);  // eq 13
+  for (int i = 0; i < n; ++i) {
+    EXPECT_NEAR(t[i + 1], t[i] - w[i].phi * load[i], 1e-9);              // eq 3 corrected
+    if (w[i].loaded)
+      EXPECT_NEAR(w[i].a * load[i] + w[i].b * t[i] + w[i].c * t[i + 1] + w[i].m_known, 0.0, 1e-8);
+    else
+      EXPECT_EQ(load[i], 0.0);                                           // eq 20: F_N = 0
+  }
+  EXPECT_NEAR(t[n + 1], t[n] - in.idler_jump_N, 1e-9);                   // eq 12 corrected
+}
+
+}  // namespace
+}  // namespace trackride

@@ -1,0 +1,131 @@
+#include "trackride/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "trackride/json_input.hpp"
+
+namespace trackride {
+namespace {
+
+const std::string kSource = TRACKRIDE_SOURCE_DIR;
+
+nlohmann::json base() {
+  return {{"vehicle", "vehicles/paper.json"},
+          {"road", {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}}},
+          {"speed_kmh", 30},
+          {"duration_s", 3}};
+}
+
+// The one-line message of loading `j` with `overrides`, or "" if it loads.
+std::string error_of(nlohmann::json j, std::vector<std::string> overrides = {}) {
+  try {
+    scenario_from_json(std::move(j), "s.json", kSource, overrides);
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    return m;
+  }
+  return "";
+}
+
+TEST(Scenario, PaperScenariosLoad) {
+  for (const char* f : {"fig4_sine015_60kmh", "table2_sine005_30kmh", "table2_sine02_30kmh",
+                        "table2_sine05_30kmh", "pit_10kmh", "pit_30kmh"}) {
+    const Scenario s = load_scenario(kSource + "/scenarios/paper/" + f + ".json", {});
+    EXPECT_EQ(s.vehicle.wheel_count(), 6);
+    EXPECT_DOUBLE_EQ(s.vehicle.total_mass_kg(), 7800 + 190 + 370 + 6 * 190.0);
+  }
+}
+
+TEST(Scenario, OverridesReachAnyKeyByDottedPath) {
+  const Scenario s = scenario_from_json(base(), "s.json", kSource,
+                                        {"road.frequency_per_m=0.2", "speed_kmh=60",
+                                         "vehicle.chassis.mass_kg=8000", "solver.rtol=1e-5"});
+  EXPECT_DOUBLE_EQ(s.speed_kmh, 60);
+  EXPECT_DOUBLE_EQ(s.vehicle.chassis_mass_kg, 8000);
+  EXPECT_DOUBLE_EQ(s.solver.rtol, 1e-5);
+  EXPECT_NEAR(s.road->at(1.25).y_m, 0.05 * std::sin(2 * M_PI * 0.2 * 1.25), 1e-15);
+}
+
+TEST(Scenario, BadInputsNameTheFileTheKeyAndTheProblem) {
+  auto j = base();
+  j["road"]["type"] = "cobbles";
+  EXPECT_EQ(error_of(j), "s.json: road.type: unknown road type \"cobbles\" (flat, sine, pit, profile)");
+  j = base();
+  j["road"]["amplitude"] = 0.05;
+  EXPECT_EQ(error_of(j), "s.json: road.amplitude: unknown key");
+  j = base();
+  j["speed_kmh"] = "fast";
+  EXPECT_EQ(error_of(j), "s.json: speed_kmh: must be a number, got \"fast\"");
+  j = base();
+  j.erase("duration_s");
+  EXPECT_EQ(error_of(j), "s.json: duration_s: missing");
+  j = base();
+  j["model"] = "full";
+  EXPECT_NE(error_of(j).find("s.json: model: the traditional"), std::string::npos);
+  EXPECT_NE(error_of(base(), {"vehicle.chassis.mass_kg=-5"})
+                .find("paper.json (with --set vehicle.*): chassis.mass_kg: must be > 0, got -5"),
+            std::string::npos);
+  EXPECT_NE(error_of(base(), {"vehicle.road_wheels.radius_m=0"})
+                .find("road_wheels.radius_m: must be > 0, got 0"), std::string::npos);
+  EXPECT_EQ(error_of(base(), {"speed_kmh=NaN"}), "s.json: speed_kmh: must be a number, got \"NaN\"");
+  EXPECT_EQ(error_of(base(), {"speed_kmh=-3"}), "s.json: speed_kmh: must be >= 0, got -3");
+  EXPECT_EQ(error_of(base(), {"road.x"}), "s.json: --set road.x: expected key=value");
+  j = base();
+  j["vehicle"] = "no/such/vehicle.json";
+  EXPECT_NE(error_of(j).find("no/such/vehicle.json: cannot open file"), std::string::npos);
+  j = base();
+  j["road"] = {{"type", "profile"}, {"x_m", {0.0, 1.0, 0.5}}, {"y_m", {0.0, 0.1, 0.0}}};
+  EXPECT_EQ(error_of(j), "s.json: road.x_m: not strictly increasing at point 3");
+}
+
+TEST(Scenario, ProfileFilesAreCheckedLineByLine) {
+  const std::string path = testing::TempDir() + "profile_bad.csv";
+  std::ofstream(path) << "x_m,y_m\n0,0\n1,0.1\n0.5,0\n";
+  auto j = base();
+  j["road"] = {{"type", "profile"}, {"file", path}};
+  EXPECT_EQ(error_of(j), path + ": line 4: x_m is not strictly increasing");
+  std::ofstream(path) << "x_m,y_m\n0,0\n1,abc\n";
+  EXPECT_EQ(error_of(j), path + ": line 3: expected two finite numbers x_m,y_m");
+  std::ofstream(path) << "x,y\n0,0\n";
+  EXPECT_EQ(error_of(j), path + ": line 1: expected header x_m,y_m");
+  std::ofstream(path) << "x_m,y_m\n0,0\n1,0.1\n2,0.05\n";
+  EXPECT_EQ(error_of(j), "");
+  std::remove(path.c_str());
+}
+
+TEST(Scenario, MalformedJsonIsReported) {
+  const std::string path = testing::TempDir() + "malformed.json";
+  std::ofstream(path) << "{\"road\": {\"type\": \"flat\",}";
+  try {
+    load_scenario(path, {});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ": malformed JSON: parse error", 0), 0u) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+TEST(Vehicle, GeometryIsValidated) {
+  auto v = parse_json_file(kSource + "/vehicles/paper.json");
+  v["road_wheels"]["pivot_positions_m"] = {{-2.1, -0.77}};
+  EXPECT_THROW(read_vehicle(v, "v.json", ""), InputError);
+  v = parse_json_file(kSource + "/vehicles/paper.json");
+  v["road_wheels"]["arm_free_angle_rad"] = 2.0;
+  try {
+    read_vehicle(v, "v.json", "");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "v.json: road_wheels.arm_free_angle_rad: must lie in (0, pi/2): a trailing arm below the pivot");
+  }
+  v = parse_json_file(kSource + "/vehicles/paper.json");
+  v["sprocket"]["position_m"] = {-1.0, -0.77};
+  EXPECT_THROW(read_vehicle(v, "v.json", ""), InputError);
+}
+
+}  // namespace
+}  // namespace trackride

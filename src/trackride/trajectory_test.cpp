@@ -1,0 +1,204 @@
+#include "trackride/trajectory.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+namespace trackride {
+namespace {
+
+constexpr double kRadius = 0.3;
+
+// Brute force: the highest centre of a disk of radius R resting on the road
+// above x is max over s in [x-R, x+R] of f(s) + sqrt(R^2 - (s-x)^2). Dense
+// sampling, every kink as a candidate, then golden-section refinement of the
+// best bracket. Returns the height and the contact abscissa.
+std::pair<double, double> brute_force(const Road& road, double x, double radius) {
+  auto g = [&](double s) {
+    const double d = s - x;
+    return road.at(s).y_m + std::sqrt(std::max(radius * radius - d * d, 0.0));
+  };
+  const int n = 6000;
+  const double ds = 2 * radius / n;
+  std::vector<double> v(n + 1);
+  for (int k = 0; k <= n; ++k) v[k] = g(x - radius + k * ds);
+  double y_best = -1e300, s_best = x;
+  const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
+  for (int k = 0; k <= n; ++k) {  // refine every local maximum of the samples
+    if ((k > 0 && v[k] < v[k - 1]) || (k < n && v[k] < v[k + 1])) continue;
+    double a = x - radius + std::max(k - 1, 0) * ds, b = x - radius + std::min(k + 1, n) * ds;
+    for (int it = 0; it < 60; ++it) {
+      const double c = b - phi * (b - a), d = a + phi * (b - a);
+      if (g(c) > g(d)) b = d; else a = c;
+    }
+    const double s = 0.5 * (a + b);
+    if (g(s) > y_best) y_best = g(s), s_best = s;
+  }
+  for (double k : road.kinks_m())
+    if (std::abs(k - x) <= radius && g(k) > y_best) y_best = g(k), s_best = k;
+  return {y_best, s_best};
+}
+
+// Checks every node (heights) and, where the road is smooth, the contact
+// normal: the stored slope is the road slope at the brute-force contact.
+void expect_matches_brute_force(const Road& road, double x0, double x1, double tol_m,
+                                bool check_slope) {
+  const Trajectory t = Trajectory::build(road, kRadius, x0, x1, 0.001);
+  double worst = 0.0, worst_x = 0.0;
+  const std::size_t stride = std::max<std::size_t>(1, t.size() / 1500);
+  for (std::size_t k = 0; k < t.size(); k += stride) {
+    const double x = t.x_begin_m() + k * t.step_m();
+    const auto [y, s] = brute_force(road, x, kRadius);
+    if (std::abs(t.node_y_m(k) - y) > worst) {
+      worst = std::abs(t.node_y_m(k) - y);
+      worst_x = x;
+    }
+    if (check_slope && std::abs(s - x) < 0.95 * kRadius) {
+      // Contact normal from the brute-force geometry: (W - P) / R.
+      const double nx = (x - s) / kRadius, ny = (y - road.at(s).y_m) / kRadius;
+      EXPECT_NEAR(normal_angle_rad(t.node_slope(k)), std::atan2(ny, nx), 2e-5) << "x = " << x;
+    }
+  }
+  EXPECT_LT(worst, tol_m) << "at x = " << worst_x;
+}
+
+TEST(Trajectory, FlatRoadIsLiftedByTheRadius) {
+  const Trajectory t = Trajectory::build(FlatRoad(0.2), kRadius, -1.0, 1.0, 0.01);
+  for (double x : {-2.0, -0.999, 0.0, 0.337, 3.0}) {
+    EXPECT_NEAR(t.at(x).y_m, 0.5, 1e-14);
+    EXPECT_NEAR(t.at(x).slope, 0.0, 1e-14);
+  }
+}
+
+TEST(Trajectory, SineMatchesBruteForceDilation) {
+  expect_matches_brute_force(SineRoad(0.05, 0.5), -2.0, 4.0, 1e-9, true);
+  // Crest radius 1/(A (2 pi w)^2) = 0.4 m is close to R: still exact.
+  expect_matches_brute_force(SineRoad(0.05, 1.1), -1.0, 1.0, 1e-9, true);
+}
+
+TEST(Trajectory, SineTroughSharperThanTheWheelIsBridged) {
+  // Trough radius 1/(A k^2) = 0.08 m < R: the wheel touches at two points and
+  // the centre path has a concave kink (eq 16's max over two branches).
+  const SineRoad road(0.05, 1.6);
+  expect_matches_brute_force(road, -1.0, 1.0, 1e-9, false);
+  const Trajectory t = Trajectory::build(road, kRadius, -1.0, 1.0, 0.001);
+  const double trough = -0.25 / 1.6 + 1.0 / 1.6;  // x of a trough
+  EXPECT_GT(t.at(trough).y_m - road.at(trough).y_m, kRadius + 1e-3);
+}
+
+TEST(Trajectory, PitMatchesBruteForce) {
+  // The paper's pit: its floor (radius 0.125 m) is sharper than the wheel,
+  // which bridges it at two points, so only heights are compared there.
+  expect_matches_brute_force(PitRoad(2.0, 0.5, 0.0), -3.0, 3.0, 1e-9, false);
+  expect_matches_brute_force(PitRoad(0.5, 2.0, 0.0), -3.0, 3.0, 1e-9, true);
+  // A pit narrower than the wheel: the wheel bridges it.
+  const PitRoad narrow(0.5, 0.004, 0.0);
+  expect_matches_brute_force(narrow, -1.0, 1.0, 1e-9, false);
+  const Trajectory t = Trajectory::build(narrow, kRadius, -1.0, 1.0, 0.001);
+  EXPECT_GT(t.at(0.0).y_m, 0.1);  // nowhere near the pit floor at -0.5 + 0.3
+}
+
+TEST(Trajectory, StepMatchesBruteForce) {
+  using I = ProfileRoad::Interpolation;
+  const ProfileRoad sharp({0.0, 1.0, 1.001, 2.0}, {0.0, 0.0, 0.1, 0.1}, I::kLinear);
+  expect_matches_brute_force(sharp, -0.5, 2.5, 1e-9, false);
+  const ProfileRoad smooth({0.0, 1.0, 1.001, 2.0}, {0.0, 0.0, 0.1, 0.1}, I::kCubic);
+  expect_matches_brute_force(smooth, -0.5, 2.5, 1e-9, false);
+  // Climbing a 10 cm step, the centre path meets the corner circle where
+  // 0.1 + sqrt(R^2 - d^2) = R, d = sqrt(0.05) m ahead of the step.
+  const Trajectory t = Trajectory::build(sharp, kRadius, -0.5, 2.5, 0.001);
+  EXPECT_NEAR(t.at(1.0 - std::sqrt(0.05) - 0.01).y_m, kRadius, 1e-12);
+  EXPECT_NEAR(t.at(1.001).y_m, 0.1 + kRadius, 1e-12);  // on the corner
+  EXPECT_NEAR(t.at(1.0).y_m, 0.1 + std::sqrt(kRadius * kRadius - 1e-6), 1e-12);
+}
+
+TEST(Trajectory, RandomProfilesMatchBruteForce) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> dy(-0.08, 0.08);
+  std::vector<double> x, y;
+  for (int k = 0; k <= 120; ++k) {
+    x.push_back(0.05 * k);
+    y.push_back(dy(rng));
+  }
+  expect_matches_brute_force(ProfileRoad(x, y, ProfileRoad::Interpolation::kLinear), -0.5, 6.5,
+                             1e-9, false);
+  expect_matches_brute_force(ProfileRoad(x, y, ProfileRoad::Interpolation::kCubic), -0.5, 6.5,
+                             1e-9, false);
+}
+
+TEST(Trajectory, AgreesWithPaperNormalOffsetConstruction) {
+  // Eqs 15-16 directly: every parametric centre (s - R f'/q, f + R/q) whose
+  // abscissa is x, the highest kept. Independent of the rasteriser.
+  const SineRoad road(0.05, 0.5);
+  const Trajectory t = Trajectory::build(road, kRadius, 0.0, 2.0, 0.001);
+  auto centre_x = [&](double s) {
+    const auto r = road.at(s);
+    return s - kRadius * r.slope / std::sqrt(1 + r.slope * r.slope);
+  };
+  for (double x = 0.1; x < 1.9; x += 0.0371) {
+    double best = -1e300;
+    const double ds = 1e-4;
+    for (double s = x - kRadius; s < x + kRadius; s += ds) {
+      double a = s, b = s + ds;
+      if ((centre_x(a) - x) * (centre_x(b) - x) > 0) continue;
+      for (int it = 0; it < 60; ++it) {
+        const double m = 0.5 * (a + b);
+        ((centre_x(a) - x) * (centre_x(m) - x) <= 0 ? b : a) = m;
+      }
+      const auto r = road.at(a);
+      best = std::max(best, r.y_m + kRadius / std::sqrt(1 + r.slope * r.slope));
+    }
+    EXPECT_NEAR(t.at(x).y_m, best, 1e-9) << "x = " << x;
+  }
+}
+
+TEST(Trajectory, HermiteLookupIsC1AndAccurateBetweenNodes) {
+  const SineRoad road(0.05, 0.2);
+  const Trajectory t = Trajectory::build(road, kRadius, 0.0, 5.0, 0.001);
+  for (double x = 0.1; x < 4.9; x += 0.1234567) {
+    EXPECT_NEAR(t.at(x).y_m, brute_force(road, x, kRadius).first, 1e-10);
+    const double h = 1e-6;
+    EXPECT_NEAR(t.at(x).slope, (t.at(x + h).y_m - t.at(x - h).y_m) / (2 * h), 1e-6);
+    EXPECT_NEAR(t.at(x).curvature_per_m, (t.at(x + h).slope - t.at(x - h).slope) / (2 * h), 1e-3);
+  }
+  // Long waves: curvature of the offset curve, 1/(rho + R), at a crest.
+  const double rho = 1.0 / (0.05 * std::pow(2 * M_PI * 0.2, 2));
+  EXPECT_NEAR(t.at(1.25).curvature_per_m, -1.0 / (rho + kRadius), 2e-3);
+}
+
+TEST(Trajectory, SavesAndLoads) {
+  const Trajectory t = Trajectory::build(PitRoad(0.5, 0.2, 1.0), kRadius, 0.0, 2.0, 0.002);
+  const std::string path = testing::TempDir() + "trajectory_roundtrip.csv";
+  write_trajectory_csv(t, path);
+  const Trajectory u = read_trajectory_csv(path);
+  ASSERT_EQ(u.size(), t.size());
+  EXPECT_EQ(u.wheel_radius_m(), kRadius);
+  EXPECT_NEAR(u.step_m(), t.step_m(), 1e-12);
+  for (double x = 0.0; x < 2.0; x += 0.0137) {
+    EXPECT_NEAR(u.at(x).y_m, t.at(x).y_m, 1e-10);
+    EXPECT_NEAR(u.at(x).slope, t.at(x).slope, 1e-8);
+  }
+  std::remove(path.c_str());
+}
+
+TEST(Trajectory, LoadRejectsMalformedFiles) {
+  const std::string path = testing::TempDir() + "trajectory_bad.csv";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("# wheel_radius_m=0.3\nx_m,y_m,normal_angle_rad\n0,0.3,1.5707963\n0.001,nan,1.57\n", f);
+    std::fclose(f);
+  }
+  try {
+    read_trajectory_csv(path);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("line 4"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace trackride

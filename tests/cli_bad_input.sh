@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Bad input: one line on stderr naming file and key, non-zero exit, and no
+# summary.json or partial CSV left behind.
+set -u
+exe=$1; src=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() {  # check NAME EXPECTED_SUBSTRING ARGS...
+  local name=$1 expect=$2; shift 2
+  "$exe" "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
+  if [ $rc -eq 0 ]; then echo "FAIL $name: exit 0"; fail=1; fi
+  if [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL $name: stderr is not one line:"; cat "$tmp/err"; fail=1; fi
+  grep -qF -- "$expect" "$tmp/err" || { echo "FAIL $name: expected '$expect' in: $(cat "$tmp/err")"; fail=1; }
+  if [ -e "$tmp/run/summary.json" ] || [ -e "$tmp/run/timeseries.csv" ] || ls "$tmp/run"/*.tmp >/dev/null 2>&1; then
+    echo "FAIL $name: output left behind"; fail=1; fi
+  rm -rf "$tmp/run"
+}
+scen=$src/scenarios/paper/fig4_sine015_60kmh.json
+check missing-file "no_such.json: cannot open file" run "$tmp/no_such.json" --out "$tmp/run"
+echo '{"vehicle": ' >"$tmp/bad.json"
+check malformed "bad.json: malformed JSON" run "$tmp/bad.json" --out "$tmp/run"
+check unknown-key "road.colour: unknown key" run "$scen" --set road.colour=1 --out "$tmp/run"
+check unknown-road "road.type: unknown road type" run "$scen" --set road.type=moon --out "$tmp/run"
+check wrong-type "duration_s: must be a number" run "$scen" --set 'duration_s="long"' --out "$tmp/run"
+check negative-mass "chassis.mass_kg: must be > 0" run "$scen" --set vehicle.chassis.mass_kg=-1 --out "$tmp/run"
+check zero-radius "road_wheels.radius_m: must be > 0" run "$scen" --set vehicle.road_wheels.radius_m=0 --out "$tmp/run"
+check nan "speed_kmh: must be a number" run "$scen" --set speed_kmh=NaN --out "$tmp/run"
+printf 'x_m,y_m\n0,0\n2,0\n1,0\n' >"$tmp/p.csv"
+check profile-order "p.csv: line 4: x_m is not strictly increasing" run "$scen" --set road='{"type":"profile","file":"'"$tmp/p.csv"'"}' --out "$tmp/run"
+check trajectory-bad "road.type: unknown road type" trajectory "$scen" --set road.type=moon --out "$tmp/run/t.csv"
+[ $fail -eq 0 ] && echo "cli_bad_input: all checks passed"
+exit $fail

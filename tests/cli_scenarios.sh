@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The paper's scenarios run from the command line and write the documented
+# files: the time-series header, finite numbers only, every summary field.
+set -u
+exe=$1; src=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0
+for f in "$src"/scenarios/paper/*.json; do
+  name=$(basename "$f" .json)
+  "$exe" run "$f" --out "$tmp/$name" >/dev/null || { echo "FAIL $name: exit $?"; fail=1; continue; }
+  head -1 "$tmp/$name/timeseries.csv" | grep -q '^t_s,x_m,y_m,pitch_rad,vx_mps,vy_mps,pitch_rate_radps,alpha1_rad,contact1,normal_force1_N,' \
+    || { echo "FAIL $name: header"; fail=1; }
+  head -1 "$tmp/$name/timeseries.csv" | grep -q 'tension8_N,sprocket_torque_Nm$' || { echo "FAIL $name: header end"; fail=1; }
+  if grep -qiE 'nan|inf' "$tmp/$name/timeseries.csv"; then echo "FAIL $name: non-finite value"; fail=1; fi
+  for key in model duration_s steps rhs_evaluations wall_time_s total_mass_kg vertical_amplitude_m \
+             pitch_amplitude_rad min_y_m max_y_m max_abs_pitch_rad contact_switches final_x_m; do
+    grep -q "\"$key\":" "$tmp/$name/summary.json" || { echo "FAIL $name: summary lacks $key"; fail=1; }
+  done
+done
+"$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" --step-m 0.01 --from-m 0 --to-m 20 --out "$tmp/t.csv" >/dev/null \
+  || { echo "FAIL trajectory: exit"; fail=1; }
+[ "$(grep -v '^#' "$tmp/t.csv" | head -1)" = "x_m,y_m,normal_angle_rad" ] || { echo "FAIL trajectory header"; fail=1; }
+[ "$(grep -vc '^#' "$tmp/t.csv")" -eq 2002 ] || { echo "FAIL trajectory rows: $(grep -vc '^#' "$tmp/t.csv")"; fail=1; }
+# A run can reuse a saved trajectory; covering too little is an error.
+"$exe" run "$src/scenarios/paper/pit_30kmh.json" --set trajectory_file="\"$tmp/t.csv\"" --out "$tmp/reuse" 2>"$tmp/err" >/dev/null \
+  && { echo "FAIL short trajectory accepted"; fail=1; }
+grep -q "trajectory_file: covers x in" "$tmp/err" || { echo "FAIL short trajectory message: $(cat "$tmp/err")"; fail=1; }
+"$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" --out "$tmp/full.csv" >/dev/null
+"$exe" run "$src/scenarios/paper/pit_30kmh.json" --set trajectory_file="\"$tmp/full.csv\"" --out "$tmp/reuse" >/dev/null \
+  || { echo "FAIL reuse of a saved trajectory"; fail=1; }
+cmp -s <(grep -o '"vertical_amplitude_m": [0-9.e-]*' "$tmp/reuse/summary.json") \
+       <(grep -o '"vertical_amplitude_m": [0-9.e-]*' "$tmp/pit_30kmh/summary.json") \
+  || echo "note: reused trajectory gives $(grep -o '"vertical_amplitude_m": [0-9.e-]*' "$tmp/reuse/summary.json")"
+[ $fail -eq 0 ] && echo "cli_scenarios: all checks passed"
+exit $fail
