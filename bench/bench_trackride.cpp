@@ -1,1 +1,137 @@
-int main(){}
+// Speed benchmarks (Google Benchmark). Targets from issue 2, one core:
+//   Fig 4 scenario (4 s simulated): integration <= 4 ms;
+//   trajectory of 1 km of measured road at 1 mm spacing: <= 50 ms.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+
+#include "trackride/equilibrium.hpp"
+#include "trackride/integrator.hpp"
+#include "trackride/run.hpp"
+#include "trackride/scenario.hpp"
+
+namespace {
+
+using namespace trackride;
+
+const std::string kSource = TRACKRIDE_SOURCE_DIR;
+
+// Integration alone: trajectory, band calibration and start-up equilibrium
+// are built once outside the timed loop, as `wall_time_s` in summary.json.
+void integrate_scenario(benchmark::State& state, const std::string& file,
+                        std::vector<std::string> overrides) {
+  const Scenario s = load_scenario(kSource + "/scenarios/paper/" + file, overrides);
+  auto trajectory = make_trajectory(s);
+  Model model(s.vehicle, trajectory, s.speed_mps() / s.vehicle.sprocket_radius_m,
+              unstretched_band_length_m(s.vehicle));
+  model.set_landing_depth(4.0 * s.vehicle.arm_length_m * (s.solver.rtol + s.solver.atol));
+  const InitialState start = static_equilibrium(model, s.start_x_m, s.speed_mps());
+  RunStats stats;
+  for (auto _ : state) {
+    RunResult r = simulate(model, start, s.duration_s, s.output_interval_s, s.solver);
+    stats = r.stats;
+    benchmark::DoNotOptimize(r.samples.back().y[1]);
+  }
+  state.counters["steps"] = static_cast<double>(stats.steps);
+  state.counters["rhs"] = static_cast<double>(stats.rhs_evaluations);
+  state.counters["roots"] = static_cast<double>(stats.root_evaluations);
+  state.counters["switches"] = static_cast<double>(stats.contact_switches);
+  state.counters["x_real_time"] = benchmark::Counter(
+      s.duration_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_Fig4Reduced(benchmark::State& state) {
+  integrate_scenario(state, "fig4_sine015_60kmh.json", {});
+}
+BENCHMARK(BM_Fig4Reduced)->Unit(benchmark::kMillisecond);
+
+void BM_Fig4ReducedRtol1e5(benchmark::State& state) {
+  integrate_scenario(state, "fig4_sine015_60kmh.json", {"solver.rtol=1e-5", "solver.atol=1e-7"});
+}
+BENCHMARK(BM_Fig4ReducedRtol1e5)->Unit(benchmark::kMillisecond);
+
+void BM_Table2Omega02(benchmark::State& state) {
+  integrate_scenario(state, "table2_sine02_30kmh.json", {});
+}
+BENCHMARK(BM_Table2Omega02)->Unit(benchmark::kMillisecond);
+
+void BM_Pit30(benchmark::State& state) { integrate_scenario(state, "pit_30kmh.json", {}); }
+BENCHMARK(BM_Pit30)->Unit(benchmark::kMillisecond);
+
+// One evaluation of the whole pipeline (eq 18 for six wheels, band, tension
+// solve, forces), the unit of the integrator's cost.
+void BM_ModelEvaluate(benchmark::State& state) {
+  const Scenario s = load_scenario(kSource + "/scenarios/paper/fig4_sine015_60kmh.json", {});
+  auto trajectory = make_trajectory(s);
+  Model model(s.vehicle, trajectory, s.speed_mps() / s.vehicle.sprocket_radius_m,
+              unstretched_band_length_m(s.vehicle));
+  const InitialState start = static_equilibrium(model, 1.0, s.speed_mps());
+  Evaluation ev = model.make_evaluation();
+  std::vector<double> y = start.y;
+  for (auto _ : state) {
+    y[0] += 1e-7;  // a new state each time, as in the integrator
+    benchmark::DoNotOptimize(model.evaluate(y.data(), start.modes, ev));
+  }
+}
+BENCHMARK(BM_ModelEvaluate);
+
+// 1 km of measured-like road sampled every 5 cm (C1 cubic fit), its
+// trajectory tabulated at 1 mm (10^6 nodes).
+// ISO 8608 class C: displacement PSD G_d(n) = 256e-6 m^3 (n / 0.1)^-2 for
+// spatial frequencies 0.011..10 1/m, as a sum of 400 cosines, random phases.
+ProfileRoad iso8608_class_c() {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> phase(0.0, 2 * M_PI);
+  const int waves = 400;
+  const double n_lo = 0.011, n_hi = 10.0;
+  std::vector<double> n(waves), amp(waves), ph(waves);
+  for (int k = 0; k < waves; ++k) {
+    n[k] = n_lo * std::pow(n_hi / n_lo, (k + 0.5) / waves);
+    const double dn = n[k] * std::log(n_hi / n_lo) / waves;
+    amp[k] = std::sqrt(2.0 * 256e-6 * std::pow(n[k] / 0.1, -2.0) * dn);
+    ph[k] = phase(rng);
+  }
+  std::vector<double> x, y;
+  for (int i = 0; i <= 20000; ++i) {
+    double h = 0.0;
+    for (int k = 0; k < waves; ++k) h += amp[k] * std::cos(2 * M_PI * n[k] * 0.05 * i + ph[k]);
+    x.push_back(0.05 * i);
+    y.push_back(h);
+  }
+  return ProfileRoad(x, y, ProfileRoad::Interpolation::kCubic);
+}
+
+// A stress case: heights with a 5 cm standard deviation that decorrelate
+// within a few samples, so nearly every 5 cm bump is sharper than the wheel.
+ProfileRoad rough_random() {
+  std::mt19937 rng(1);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::vector<double> x, y;
+  double h = 0.0;
+  for (int k = 0; k <= 20000; ++k) {
+    h = 0.98 * h + noise(rng);
+    x.push_back(0.05 * k);
+    y.push_back(h);
+  }
+  return ProfileRoad(x, y, ProfileRoad::Interpolation::kCubic);
+}
+
+void trajectory_1km(benchmark::State& state, const ProfileRoad& road) {
+  for (auto _ : state) {
+    Trajectory t = Trajectory::build(road, 0.3, 0.0, 1000.0, 0.001);
+    benchmark::DoNotOptimize(t.node_y_m(t.size() / 2));
+  }
+}
+void BM_Trajectory1kmAt1mm_Iso8608C(benchmark::State& state) {
+  trajectory_1km(state, iso8608_class_c());
+}
+BENCHMARK(BM_Trajectory1kmAt1mm_Iso8608C)->Unit(benchmark::kMillisecond);
+void BM_Trajectory1kmAt1mm_RoughRandom(benchmark::State& state) {
+  trajectory_1km(state, rough_random());
+}
+BENCHMARK(BM_Trajectory1kmAt1mm_RoughRandom)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

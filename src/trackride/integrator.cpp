@@ -137,6 +137,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
     check(CVodeSetLinearSolver(s.cvode, s.linear, s.matrix), 0, "CVodeSetLinearSolver");
   }
   check(CVodeSetMaxNumSteps(s.cvode, options.max_steps), 0, "CVodeSetMaxNumSteps");
+  if (options.max_order > 0) check(CVodeSetMaxOrd(s.cvode, options.max_order), 0, "CVodeSetMaxOrd");
   check(CVodeSetMaxStep(s.cvode, options.max_step_s), 0, "CVodeSetMaxStep");
   check(CVodeSetStopTime(s.cvode, duration_s), 0, "CVodeSetStopTime");
   check(CVodeRootInit(s.cvode, model.root_count(), root_fn), 0, "CVodeRootInit");

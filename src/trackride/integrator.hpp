@@ -19,6 +19,7 @@ struct SolverOptions {
   double atol = 1e-8;          ///< absolute tolerance (m, rad, m/s, rad/s), > 0
   double max_step_s = 0.005;   ///< longest step, s (bounds how long a lift-off can hide)
   long max_steps = 2000000;    ///< over the whole run
+  int max_order = 0;           ///< method order cap, 0 = CVODE's default (12 Adams, 5 BDF)
 };
 
 /// The state at one output instant.

@@ -7,14 +7,16 @@
 
 namespace trackride {
 
-RoadSample FlatRoad::at(double, std::size_t&) const { return {height_m_, 0.0}; }
+RoadSample FlatRoad::at(double, std::size_t&) const { return {height_m_, 0.0, 0.0}; }
 
 SineRoad::SineRoad(double amplitude_m, double frequency_per_m)
     : amplitude_m_(amplitude_m), wavenumber_rad_per_m_(2.0 * std::numbers::pi * frequency_per_m) {}
 
 RoadSample SineRoad::at(double x_m, std::size_t&) const {
   const double phase = wavenumber_rad_per_m_ * x_m;
-  return {amplitude_m_ * std::sin(phase), amplitude_m_ * wavenumber_rad_per_m_ * std::cos(phase)};
+  const double k = wavenumber_rad_per_m_;
+  const double y = amplitude_m_ * std::sin(phase);
+  return {y, amplitude_m_ * k * std::cos(phase), -k * k * y};
 }
 
 PitRoad::PitRoad(double depth_m, double sigma2_m2, double center_m)
@@ -23,7 +25,8 @@ PitRoad::PitRoad(double depth_m, double sigma2_m2, double center_m)
 RoadSample PitRoad::at(double x_m, std::size_t&) const {
   const double d = x_m - center_m_;
   const double y = -depth_m_ * std::exp(-d * d / sigma2_m2_);
-  return {y, y * (-2.0 * d / sigma2_m2_)};
+  const double u = -2.0 * d / sigma2_m2_;
+  return {y, y * u, y * (u * u - 2.0 / sigma2_m2_)};
 }
 
 ProfileRoad::ProfileRoad(std::vector<double> x_m, std::vector<double> y_m,
@@ -65,13 +68,13 @@ std::size_t ProfileRoad::locate(double x_m, std::size_t hint) const {
 
 RoadSample ProfileRoad::at(double x_m, std::size_t& hint) const {
   // Right-hand values: at the first vertex the first segment's slope.
-  if (x_m < x_.front()) return {y_.front(), 0.0};
-  if (x_m >= x_.back()) return {y_.back(), 0.0};
+  if (x_m < x_.front()) return {y_.front(), 0.0, 0.0};
+  if (x_m >= x_.back()) return {y_.back(), 0.0, 0.0};
   const std::size_t k = locate(x_m, hint);
   hint = k;
   const double h = x_[k + 1] - x_[k];
   const double secant = (y_[k + 1] - y_[k]) / h;
-  if (interpolation_ == Interpolation::kLinear) return {y_[k] + secant * (x_m - x_[k]), secant};
+  if (interpolation_ == Interpolation::kLinear) return {y_[k] + secant * (x_m - x_[k]), secant, 0.0};
   const double t = (x_m - x_[k]) / h;
   const double t2 = t * t, t3 = t2 * t;
   const double m0 = dydx_[k] * h, m1 = dydx_[k + 1] * h;
@@ -79,7 +82,9 @@ RoadSample ProfileRoad::at(double x_m, std::size_t& hint) const {
                    (-2 * t3 + 3 * t2) * y_[k + 1] + (t3 - t2) * m1;
   const double dy = ((6 * t2 - 6 * t) * y_[k] + (3 * t2 - 4 * t + 1) * m0 +
                      (-6 * t2 + 6 * t) * y_[k + 1] + (3 * t2 - 2 * t) * m1) / h;
-  return {y, dy};
+  const double d2y = ((12 * t - 6) * (y_[k] - y_[k + 1]) + (6 * t - 4) * m0 + (6 * t - 2) * m1) /
+                     (h * h);
+  return {y, dy, d2y};
 }
 
 double ProfileRoad::slope_left(double x_m) const {

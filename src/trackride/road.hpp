@@ -14,6 +14,7 @@ namespace trackride {
 struct RoadSample {
   double y_m = 0.0;    ///< road height f(x), m
   double slope = 0.0;  ///< df/dx, dimensionless
+  double curvature_per_m = 0.0;  ///< d^2f/dx^2, 1/m (right-hand value at a knot)
 };
 
 /// A road profile. Every road is continuous; its slope may jump at the points

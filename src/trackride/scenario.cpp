@@ -180,6 +180,7 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
     s.solver.max_step_s = sol.number_or("max_step_s", Range::kPositive, s.solver.max_step_s);
     const double steps = sol.number_or("max_steps", Range::kPositive, s.solver.max_steps);
     s.solver.max_steps = static_cast<long>(steps);
+    s.solver.max_order = static_cast<int>(sol.number_or("max_order", Range::kNonNegative, 0));
     sol.finish();
   }
   r.finish();

@@ -14,27 +14,38 @@ namespace trackride {
 namespace {
 
 // A point of the offset curve (eq 15): the centre of a wheel touching the
-// road at abscissa s, with the road's height there.
+// road at abscissa s, with the road's height there, and dx/ds of the centre.
+// Where dx/ds < 0 (a concave bend sharper than the wheel) the point is a
+// local minimum in s of f(s) + sqrt(R^2 - (s - x)^2), the height a wheel
+// centred at x would have touching there: such points never carry the
+// envelope (eq 16 keeps the maximum), so they are skipped.
 struct Centre {
-  double x, y, s, road_y;
+  double x, y, s, road_y, road_slope, dx_ds;
+  bool backward() const { return dx_ds < 0.0; }
 };
 
-// Eq 15: centre of a wheel touching the road at abscissa s, given f and f'.
+double distance2(const Centre& a, const Centre& b) {
+  return (b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y);
+}
+
+// Eq 15: centre of a wheel touching the road at abscissa s, given f, f', f''.
 Centre offset_centre(double s, const RoadSample& r, double radius) {
   const double q = 1.0 / std::sqrt(1.0 + r.slope * r.slope);
-  return {s - radius * r.slope * q, r.y_m + radius * q, s, r.y_m};
+  return {s - radius * r.slope * q, r.y_m + radius * q, s, r.y_m, r.slope,
+          1.0 - radius * r.curvature_per_m * q * q * q};
 }
 
 // Max-rasterises the offset curve onto the grid (eq 16's max over branches).
-// Every candidate height is exact: the top of the circle of radius R about a
-// real road point, y = f(s) + sqrt(R^2 - (x - s)^2), a lower bound of the
-// envelope. Between two consecutive offset points the road point is found by
-// a secant in s, so the candidate on the maximising branch is within
-// O(ds^4 / R^3) (about 1e-12 m at ds = 1 mm) of the envelope.
+// Every candidate height is the top of the circle of radius R about a road
+// point, y = f(s) + sqrt(R^2 - (x - s)^2), a lower bound of the envelope.
+// Between two consecutive offset points the road point is found by a secant
+// in s and its height by the cubic Hermite through the two samples (exact
+// where the road is one cubic between them), so the candidate on the
+// maximising branch is within about 1e-12 m of the envelope at ds = 1 mm.
 class Rasteriser {
  public:
-  Rasteriser(const Road& road, double radius, double x_begin, double step, std::size_t n)
-      : road_(road), radius_(radius), x_begin_(x_begin), step_(step),
+  Rasteriser(double radius, double x_begin, double step, std::size_t n)
+      : radius_(radius), x_begin_(x_begin), step_(step), inv_step_(1.0 / step),
         y_(n, -std::numeric_limits<double>::infinity()), slope_(n, 0.0) {}
 
   // Chord of a smooth piece of the road between offset points a and b.
@@ -42,12 +53,16 @@ class Rasteriser {
     std::size_t j0, j1;
     if (!cover(a.x, b.x, j0, j1)) return;
     const double dx = b.x - a.x;
+    const double h = b.s - a.s;
     for (std::size_t j = j0; j <= j1; ++j) {
       const double x = node_x(j);
-      const double w = dx != 0.0 ? (x - a.x) / dx : 0.5;
-      const double s = a.s + w * (b.s - a.s);
-      const RoadSample r = road_.at(s, hint_);
-      offer(j, x, s, r.y_m, r.slope);
+      const double t = dx != 0.0 ? (x - a.x) / dx : 0.5;
+      const double t2 = t * t, t3 = t2 * t;
+      const double f = (2 * t3 - 3 * t2 + 1) * a.road_y + (t3 - 2 * t2 + t) * h * a.road_slope +
+                       (-2 * t3 + 3 * t2) * b.road_y + (t3 - t2) * h * b.road_slope;
+      const double fp = ((6 * t2 - 6 * t) * (a.road_y - b.road_y)) / h +
+                        (3 * t2 - 4 * t + 1) * a.road_slope + (3 * t2 - 2 * t) * b.road_slope;
+      offer(j, x, a.s + t * h, f, fp);
     }
   }
 
@@ -69,8 +84,8 @@ class Rasteriser {
   double node_x(std::size_t j) const { return x_begin_ + static_cast<double>(j) * step_; }
 
   bool cover(double xa, double xb, std::size_t& j0, std::size_t& j1) const {
-    const double j_lo = std::ceil((std::min(xa, xb) - x_begin_) / step_);
-    const double j_hi = std::floor((std::max(xa, xb) - x_begin_) / step_);
+    const double j_lo = std::ceil((std::min(xa, xb) - x_begin_) * inv_step_);
+    const double j_hi = std::floor((std::max(xa, xb) - x_begin_) * inv_step_);
     if (j_hi < 0.0 || j_lo > static_cast<double>(y_.size() - 1) || j_lo > j_hi) return false;
     j0 = static_cast<std::size_t>(std::max(j_lo, 0.0));
     j1 = std::min(static_cast<std::size_t>(j_hi), y_.size() - 1);
@@ -88,23 +103,31 @@ class Rasteriser {
     }
   }
 
-  const Road& road_;
-  double radius_, x_begin_, step_;
-  std::size_t hint_ = 0;
+  double radius_, x_begin_, step_, inv_step_;
   std::vector<double> y_, slope_;
 };
 
+// The road is sampled every two grid steps; a chord longer than four grid
+// steps is bisected (where the road bends sharply, e.g. a fitted step, the
+// offset point sweeps an arc of radius R between samples). Both factors are
+// the largest for which the brute-force tests still hold to 1e-9 m.
+constexpr double kSampleSteps = 2.0;
+constexpr double kLongChord = 4.0;
+
 // Chords from `from` to the centre at s1, bisected in s until consecutive
-// centres are at most one grid step apart: where the road bends sharply
-// (a fitted step) the offset point sweeps an arc of radius R between samples.
+// centres are at most kLongChord grid steps apart.
 void refine_chord(const Road& road, const Centre& from, double s1, const RoadSample& r1,
-                  double radius, double step, int depth, Rasteriser& raster) {
+                  double radius, double step, int depth, std::size_t& hint, Rasteriser& raster) {
   const Centre to = offset_centre(s1, r1, radius);
-  if (depth < 48 && std::hypot(to.x - from.x, to.y - from.y) > step) {
+  const bool long_chord = distance2(from, to) > kLongChord * kLongChord * step * step;
+  if (!long_chord && from.backward() && to.backward()) return;
+  if (depth < 48 && long_chord) {
     const double mid = 0.5 * (from.s + s1);
-    const RoadSample rm = road.at(mid);
-    refine_chord(road, from, mid, rm, radius, step, depth + 1, raster);
-    refine_chord(road, offset_centre(mid, rm, radius), s1, r1, radius, step, depth + 1, raster);
+    const RoadSample rm = road.at(mid, hint);
+    const Centre cm = offset_centre(mid, rm, radius);
+    if (from.backward() && cm.backward() && to.backward()) return;  // a dominated fold
+    refine_chord(road, from, mid, rm, radius, step, depth + 1, hint, raster);
+    refine_chord(road, cm, s1, r1, radius, step, depth + 1, hint, raster);
     return;
   }
   raster.chord(from, to);
@@ -113,7 +136,8 @@ void refine_chord(const Road& road, const Centre& from, double s1, const RoadSam
 // Offset curve of one smooth piece [a, b] of the road.
 void rasterise_piece(const Road& road, double a, double b, double radius, double step,
                      Rasteriser& raster) {
-  const auto pieces = static_cast<std::size_t>(std::max(1.0, std::ceil((b - a) / step)));
+  const auto pieces =
+      static_cast<std::size_t>(std::max(1.0, std::ceil((b - a) / (kSampleSteps * step))));
   const double ds = (b - a) / static_cast<double>(pieces);
   std::size_t hint = 0;
   Centre prev = offset_centre(a, road.at(a, hint), radius);
@@ -122,9 +146,9 @@ void rasterise_piece(const Road& road, double a, double b, double radius, double
     RoadSample r1 = road.at(s1, hint);
     if (k == pieces) r1.slope = road.slope_left(b);
     const Centre next = offset_centre(s1, r1, radius);
-    if (std::hypot(next.x - prev.x, next.y - prev.y) > step)
-      refine_chord(road, prev, s1, r1, radius, step, 0, raster);
-    else
+    if (distance2(prev, next) > kLongChord * kLongChord * step * step)
+      refine_chord(road, prev, s1, r1, radius, step, 0, hint, raster);
+    else if (!(prev.backward() && next.backward()))
       raster.chord(prev, next);
     prev = next;
   }
@@ -140,7 +164,7 @@ void rasterise_kink(const Road& road, double xk, double radius, double step,
   const auto n = static_cast<std::size_t>(
       std::max(1.0, std::ceil(std::abs(phi_r - phi_l) * radius / step)));
   auto centre = [&](double phi) {
-    return Centre{xk + radius * std::cos(phi), y + radius * std::sin(phi), xk, y};
+    return Centre{xk + radius * std::cos(phi), y + radius * std::sin(phi), xk, y, 0.0, 1.0};
   };
   Centre prev = centre(phi_l);
   for (std::size_t k = 1; k <= n; ++k) {
@@ -170,7 +194,7 @@ Trajectory Trajectory::build(const Road& road, double wheel_radius_m, double x_b
   if (!(step_m > 0.0)) throw std::invalid_argument("trajectory step must be positive");
   if (!(x_end_m > x_begin_m)) throw std::invalid_argument("trajectory range is empty");
   const auto n = static_cast<std::size_t>(std::ceil((x_end_m - x_begin_m) / step_m)) + 1;
-  Rasteriser raster(road, wheel_radius_m, x_begin_m, step_m, n);
+  Rasteriser raster(wheel_radius_m, x_begin_m, step_m, n);
   // Road points up to 2R beyond the grid can carry a grid node's highest centre.
   const double a = x_begin_m - 2.0 * wheel_radius_m;
   const double b = x_begin_m + static_cast<double>(n - 1) * step_m + 2.0 * wheel_radius_m;
