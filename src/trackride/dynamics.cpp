@@ -22,7 +22,7 @@ Evaluation Model::make_evaluation() const {
   const int n = wheel_count();
   Evaluation ev;
   ev.wheels.resize(n);
-  ev.theta_guess.assign(n, vehicle_.arm_free_angle_rad);
+  ev.arm_guess.assign(n, ArmOnTrajectory::at_angle(vehicle_.arm_free_angle_rad));
   ev.circles.resize(n + 2);
   ev.circles[0] = {vehicle_.p_CS_C, vehicle_.sprocket_radius_m};
   ev.circles[n + 1] = {vehicle_.p_CI_C, vehicle_.idler_radius_m};
@@ -62,8 +62,8 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
       w.arm.cos_theta = std::cos(w.theta_rad);
       w.arm.sin_theta = std::sin(w.theta_rad);
     } else {
-      if (!solve_arm_on_trajectory(*trajectory_, w.p_B, l, ev.theta_guess[i], w.arm)) return false;
-      ev.theta_guess[i] = w.arm.theta_rad;
+      if (!solve_arm_on_trajectory(*trajectory_, w.p_B, l, ev.arm_guess[i], w.arm)) return false;
+      ev.arm_guess[i] = w.arm;
       w.theta_rad = w.arm.theta_rad;
       w.theta_rate_radps = arm_rate_on_trajectory(w.arm, w.v_B, l);
       w.alpha_rad = w.theta_rad - psi;

@@ -61,7 +61,7 @@ struct WheelState {
 /// Workspace and results of one evaluation; preallocated, reused every call.
 struct Evaluation {
   std::vector<WheelState> wheels;
-  std::vector<double> theta_guess;  ///< warm starts for eq 18, carried between calls
+  std::vector<ArmOnTrajectory> arm_guess;  ///< warm starts for eq 18, carried between calls
   std::vector<Circle> circles;
   BandPath band;
   std::vector<WheelLoadTerms> terms;

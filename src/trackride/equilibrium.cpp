@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <set>
 #include <string>
 
 namespace trackride {
@@ -104,7 +105,14 @@ InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
   s.y[1] = y_c;
   for (int i = 0; i < n; ++i) s.y[kChassisStates + 2 * i] = p.arm_free_angle_rad;
 
+  // At speed the torsion dampers make this a non-symmetric complementarity
+  // problem, which can have no consistent contact set (a wheel pressed when
+  // held, pulled when loaded). Once a set repeats, held wheels stay held, so
+  // the iteration ends; the integrator's switching rules take it from t = 0.
+  std::set<std::vector<WheelMode>> seen;
+  bool monotone = false;
   for (int round = 0; round <= 3 * n; ++round) {
+    monotone = monotone || !seen.insert(s.modes).second;
     Residual res(model, s.y, s.modes);
     const double norm = newton_solve(res);
     s.y = res.state();
@@ -118,7 +126,7 @@ InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
       if (s.modes[i] == WheelMode::kContact && w.load_N < 0.0) {
         s.modes[i] = WheelMode::kHeld;
         changed = true;
-      } else if (s.modes[i] == WheelMode::kHeld && w.contact_load_N > 0.0) {
+      } else if (!monotone && s.modes[i] == WheelMode::kHeld && w.contact_load_N > 0.0) {
         s.modes[i] = WheelMode::kContact;
         changed = true;
       }

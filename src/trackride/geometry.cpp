@@ -15,8 +15,8 @@ struct Gap {
   ArmOnTrajectory arm;
 };
 
-Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double theta) {
-  const double c = std::cos(theta), s = std::sin(theta);
+Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double theta, double c,
+        double s) {
   Gap g;
   g.arm.theta_rad = theta;
   g.arm.cos_theta = c;
@@ -28,10 +28,17 @@ Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double theta) {
   return g;
 }
 
-bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, double theta,
+Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double theta) {
+  return gap(trajectory, p_B, l, theta, std::cos(theta), std::sin(theta));
+}
+
+// Newton on eq 18. Small steps turn (cos, sin) by a Taylor rotation
+// (truncation below 1e-20 for |step| < 1e-2) instead of calling sincos.
+bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, const ArmOnTrajectory& start,
             ArmOnTrajectory& out) {
+  double theta = start.theta_rad, c = start.cos_theta, s = start.sin_theta;
   for (int it = 0; it < 30; ++it) {
-    const Gap g = gap(trajectory, p_B, l, theta);
+    const Gap g = gap(trajectory, p_B, l, theta, c, s);
     if (!(g.arm.reach > 1e-9)) return false;
     const double step = g.value / g.derivative;
     if (std::abs(step) < 1e-12) {  // quadratic convergence: the next step would be ~1e-24
@@ -40,6 +47,17 @@ bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, double thet
     }
     theta -= step;
     if (theta < kThetaLow || theta > kThetaHigh) return false;
+    if (std::abs(step) < 1e-2) {
+      const double d2 = step * step;
+      const double cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 / 720.0));
+      const double sd = step * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 / 5040.0)));
+      const double c_new = c * cd + s * sd;  // rotate by -step
+      s = s * cd - c * sd;
+      c = c_new;
+    } else {
+      c = std::cos(theta);
+      s = std::sin(theta);
+    }
   }
   return false;
 }
@@ -47,8 +65,8 @@ bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, double thet
 }  // namespace
 
 bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, double arm_length_m,
-                             double theta_guess_rad, ArmOnTrajectory& out) {
-  if (newton(trajectory, p_B, arm_length_m, theta_guess_rad, out)) return true;
+                             const ArmOnTrajectory& guess, ArmOnTrajectory& out) {
+  if (newton(trajectory, p_B, arm_length_m, guess, out)) return true;
   // Robust path: the first descent through the curve as the arm swings down
   // from above the pivot, bracketed and bisected, then polished by Newton.
   constexpr int kScan = 256;
@@ -63,7 +81,8 @@ bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, doub
         const double mid = 0.5 * (a + b);
         (gap(trajectory, p_B, arm_length_m, mid).value > 0.0 ? a : b) = mid;
       }
-      if (newton(trajectory, p_B, arm_length_m, 0.5 * (a + b), out)) return true;
+      if (newton(trajectory, p_B, arm_length_m, ArmOnTrajectory::at_angle(0.5 * (a + b)), out))
+        return true;
       out = gap(trajectory, p_B, arm_length_m, 0.5 * (a + b)).arm;
       return out.reach > 1e-9;
     }

@@ -31,6 +31,14 @@ struct Rotation {
 struct ArmOnTrajectory {
   double theta_rad = 0;        ///< ground-frame arm angle
   double cos_theta = 1, sin_theta = 0;
+  /// An arm at `theta_rad` (a warm start), its centre not yet evaluated.
+  static ArmOnTrajectory at_angle(double theta_rad) {
+    ArmOnTrajectory a;
+    a.theta_rad = theta_rad;
+    a.cos_theta = std::cos(theta_rad);
+    a.sin_theta = std::sin(theta_rad);
+    return a;
+  }
   double reach = 0;            ///< cos(theta) + f' sin(theta) > 0: the arm swings into the curve
   TrajectorySample centre;     ///< trajectory at the wheel centre's x
 };
@@ -38,10 +46,11 @@ struct ArmOnTrajectory {
 /// Solves eq 18 for the arm angle theta (rad, ground frame) that puts the
 /// centre of a wheel on an arm of `arm_length_m` about the pivot `p_B` (ground
 /// frame, m) on the trajectory, on the branch that the wheel reaches when it
-/// swings down from above. `theta_rad` is the warm start on entry. Returns
-/// false when no such angle exists in (-pi/2, pi/2): the wheel cannot reach.
+/// swings down from above. `guess` is the warm start (angle with its cosine
+/// and sine, e.g. the previous solution). Returns false when no such angle
+/// exists in (-pi/2, pi/2): the wheel cannot reach.
 bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, double arm_length_m,
-                             double theta_guess_rad, ArmOnTrajectory& out);
+                             const ArmOnTrajectory& guess, ArmOnTrajectory& out);
 
 /// d theta / dt of a wheel held on the trajectory, from differentiating eq 18
 /// once: n . dW/dt = 0 with n ~ (-f', 1). v_B: pivot velocity, m/s.

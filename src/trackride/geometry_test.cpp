@@ -13,11 +13,11 @@ TEST(Geometry, ArmOnFlatTrajectoryIsAnalytic) {
   const Trajectory t = Trajectory::build(FlatRoad(0.0), kR, -5, 5, 0.01);
   const Vec2 pivot{0.3, 0.6};
   ArmOnTrajectory arm;
-  ASSERT_TRUE(solve_arm_on_trajectory(t, pivot, kL, 0.2, arm));
+  ASSERT_TRUE(solve_arm_on_trajectory(t, pivot, kL, ArmOnTrajectory::at_angle(0.2), arm));
   EXPECT_NEAR(std::sin(arm.theta_rad), (0.6 - kR) / kL, 1e-13);  // eq 18 on y = R
   EXPECT_GT(arm.reach, 0.0);
   // A pivot so high the wheel cannot reach: no solution.
-  EXPECT_FALSE(solve_arm_on_trajectory(t, Vec2{0.3, kR + kL + 0.01}, kL, 0.2, arm));
+  EXPECT_FALSE(solve_arm_on_trajectory(t, Vec2{0.3, kR + kL + 0.01}, kL, ArmOnTrajectory::at_angle(0.2), arm));
 }
 
 TEST(Geometry, ArmBranchIsTheOneReachedFromAbove) {
@@ -25,7 +25,7 @@ TEST(Geometry, ArmBranchIsTheOneReachedFromAbove) {
   // pi - theta); the trailing branch, theta in (-pi/2, pi/2), is the one.
   const Trajectory t = Trajectory::build(FlatRoad(0.0), kR, -5, 5, 0.01);
   ArmOnTrajectory arm;
-  ASSERT_TRUE(solve_arm_on_trajectory(t, Vec2{0, 0.55}, kL, 2.5, arm));  // a poor warm start
+  ASSERT_TRUE(solve_arm_on_trajectory(t, Vec2{0, 0.55}, kL, ArmOnTrajectory::at_angle(2.5), arm));  // a poor warm start
   EXPECT_LT(std::abs(arm.theta_rad), 1.5707963);
   EXPECT_NEAR(std::sin(arm.theta_rad), 0.25 / kL, 1e-12);
 }
@@ -40,7 +40,7 @@ TEST(Geometry, ArmRateAndAccelerationMatchFiniteDifferences) {
   auto pivot_a = [](double s) { return Vec2{-0.9 * std::sin(3 * s), -0.8 * std::cos(4 * s)}; };
   auto theta = [&](double s) {
     ArmOnTrajectory a;
-    EXPECT_TRUE(solve_arm_on_trajectory(t, pivot(s), kL, 0.5, a));
+    EXPECT_TRUE(solve_arm_on_trajectory(t, pivot(s), kL, ArmOnTrajectory::at_angle(0.5), a));
     return a;
   };
   for (double s : {0.1, 0.7, 1.3, 2.2}) {

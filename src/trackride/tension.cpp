@@ -5,11 +5,8 @@
 namespace trackride {
 
 void TensionWorkspace::resize(int wheels) {
-  lower.setZero(wheels, wheels);
-  column.setZero(wheels);
-  rhs.setZero(wheels);
-  u.setZero(wheels);
-  v.setZero(wheels);
+  u.assign(wheels, 0.0);
+  v.assign(wheels, 0.0);
 }
 
 bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
@@ -20,22 +17,24 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
   // friction taken out by the wheels behind it:
   //   T_k = T_1 - sum_{i<k} phi_i N_i (k <= N+1),  T_{N+2} = T_{N+1} - idler_jump.
   // Wheel rows (eq 19 with T_{i+1} = T_i - phi_i N_i, or N_i = 0 if unloaded):
-  //   (b_i + c_i) T_1 - (b_i + c_i) sum_{j<i} phi_j N_j + (a_i - c_i phi_i) N_i = -M_known,i
-  auto& L = ws.lower;
+  //   (b_i + c_i) (T_1 - sum_{j<i} phi_j N_j) + (a_i - c_i phi_i) N_i = -M_known,i.
+  // With N = u - v T_1, forward substitution carries the friction taken out
+  // so far, sum_{j<i} phi_j u_j and sum_{j<i} phi_j v_j.
+  double taken_u = 0.0, taken_v = 0.0;
   for (int i = 0; i < n; ++i) {
     const WheelLoadTerms& w = wheels[i];
-    const double bc = w.loaded ? w.b + w.c : 0.0;
-    for (int j = 0; j < i; ++j) L(i, j) = -bc * wheels[j].phi;
-    L(i, i) = w.loaded ? w.a - w.c * w.phi : 1.0;
-    ws.column(i) = bc;
-    ws.rhs(i) = w.loaded ? -w.m_known : 0.0;
+    if (w.loaded) {
+      const double bc = w.b + w.c;
+      const double diagonal = w.a - w.c * w.phi;
+      if (!(std::abs(diagonal) > 0.0)) return false;
+      ws.u[i] = (-w.m_known + bc * taken_u) / diagonal;
+      ws.v[i] = (bc + bc * taken_v) / diagonal;
+    } else {
+      ws.u[i] = ws.v[i] = 0.0;
+    }
+    taken_u += w.phi * ws.u[i];
+    taken_v += w.phi * ws.v[i];
   }
-  // N = u - v T_1 with L u = rhs, L v = column.
-  const auto tri = L.triangularView<Eigen::Lower>();
-  ws.u = ws.rhs;
-  tri.solveInPlace(ws.u);
-  ws.v = ws.column;
-  tri.solveInPlace(ws.v);
   double t1;
   if (in.prescribed_rear_tension_N) {
     t1 = *in.prescribed_rear_tension_N;
@@ -50,8 +49,8 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
     for (int i = 0; i < n; ++i) {
       tail -= band.segment_m[i];
       const double a0i = -wheels[i].phi * tail;
-      a00 -= a0i * ws.v(i);
-      r0 -= a0i * ws.u(i);
+      a00 -= a0i * ws.v[i];
+      r0 -= a0i * ws.u[i];
     }
     if (!(std::abs(a00) > 0.0)) return false;
     t1 = r0 / a00;
@@ -59,7 +58,7 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
   double t = t1;
   for (int i = 0; i < n; ++i) {
     tension_N[i] = t;
-    load_N[i] = wheels[i].loaded ? ws.u(i) - ws.v(i) * t1 : 0.0;
+    load_N[i] = wheels[i].loaded ? ws.u[i] - ws.v[i] * t1 : 0.0;
     if (!std::isfinite(load_N[i])) return false;
     t -= wheels[i].phi * load_N[i];
   }

@@ -2,7 +2,6 @@
 // tensions and the road-wheel loads (a linear system of size N + 1).
 #pragma once
 
-#include <Eigen/Dense>
 #include <optional>
 #include <vector>
 
@@ -30,8 +29,7 @@ struct TensionInputs {
 
 /// Preallocated storage so that the per-step solve does not allocate.
 struct TensionWorkspace {
-  Eigen::MatrixXd lower;             ///< N x N lower-triangular block of the wheel rows
-  Eigen::VectorXd column, rhs, u, v;  ///< T_1 column, right-hand side, two solves
+  std::vector<double> u, v;  ///< loads for T_1 = 0, and their sensitivity to T_1
   void resize(int wheels);
 };
 
@@ -41,8 +39,9 @@ struct TensionWorkspace {
 /// T_{N+2} = T_{N+1} - idler_jump (eq 12 corrected); eq 13 closes the loop.
 /// Writes tension_N (N + 2 spans) and load_N (N wheels, 0 where not loaded).
 /// The wheel rows form a lower-triangular block (a wheel's tensions depend only
-/// on the loads behind it), bordered by the T_1 column and the eq 13 row, so
-/// the solve is two forward substitutions and one scalar Schur complement.
+/// on the loads behind it) whose rows below the diagonal are rank one,
+/// L_ij = -(b_i + c_i) phi_j, bordered by the T_1 column and the eq 13 row: the
+/// solve is two O(N) forward substitutions and one scalar Schur complement.
 /// Returns false when the system is singular.
 bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
                              const TensionInputs& inputs, TensionWorkspace& ws,
