@@ -42,8 +42,9 @@ ax[0].set_ylabel("y_c (m)")
 ax[1].plot(ts["t_s"], np.degrees(ts["pitch_rad"]))
 ax[1].set_ylabel("pitch (deg, nose up +)")
 ax[1].set_xlabel("t (s)")
-ax[0].set_title(f"Fig 4: sine road 0.15 1/m, A = 0.05 m, 60 km/h; peak-to-peak after 1 s: "
-                f"{sm['vertical_amplitude_m']:.3f} m, {math.degrees(sm['pitch_amplitude_rad']):.2f} deg")
+ax[0].set_title(f"Fig 4: sine 0.15 1/m, A = 0.05 m, 60 km/h; p-p after 1 s "
+                f"{sm['vertical_amplitude_m']:.3f} m, {math.degrees(sm['pitch_amplitude_rad']):.2f} deg",
+                fontsize=10)
 save(fig, "fig4.png")
 
 # Table 2 roads at 30 km/h.
