@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -44,7 +46,7 @@ TEST(Dynamics, StaticEquilibriumOnFlatRoad) {
   const InitialState start = static_equilibrium(*b.model, 0.0, 0.0);
   Evaluation ev = b.model->make_evaluation();
   ASSERT_TRUE(b.model->evaluate(start.y.data(), start.modes, ev));
-  double loads = 0, moment = 0;
+  double loads = 0;
   for (const WheelState& w : ev.wheels) {
     EXPECT_GT(w.load_N, 0.0);
     loads += w.load_N;
@@ -52,7 +54,8 @@ TEST(Dynamics, StaticEquilibriumOnFlatRoad) {
   const double weight = s.vehicle.total_mass_kg() * s.vehicle.gravity_mps2;
   EXPECT_NEAR(loads, weight, 1e-6 * weight);  // eq 1 at rest: sum F_N = m g
   EXPECT_NEAR(ev.pitch_acc, 0.0, 1e-9);
-  (void)moment;
+  // NOTES.md: the band rising to the sprocket unloads wheel 1.
+  for (int i = 1; i < 6; ++i) EXPECT_LT(ev.wheels[0].load_N, ev.wheels[i].load_N);
   // At rest the band carries its pretension everywhere, and no drive torque.
   for (double t : ev.tension_N) EXPECT_NEAR(t, s.vehicle.track_pretension_N, 1e-6);
   EXPECT_NEAR(ev.sprocket_torque_Nm, 0.0, 1e-6);
@@ -71,14 +74,45 @@ TEST(Dynamics, StaticEquilibriumOnFlatRoad) {
   EXPECT_EQ(r.stats.contact_switches, 0);
 }
 
-TEST(Dynamics, RearWheelNearTheSprocketCarriesLittleAtRest) {
-  // NOTES.md: the band wrapping toward the sprocket unloads wheel 1.
-  const Scenario s = scenario({{"type", "flat"}}, 0.0, 1.0);
+TEST(Dynamics, LinearisedModesOfTable1) {
+  // Finite-difference Jacobian of the chassis states about the flat-road
+  // equilibrium (x is cyclic). Table 1's suspension is stiff (NOTES.md: bounce
+  // and pitch in the 3-5 Hz range): trackride finds 4.1 Hz bounce and a 2.2 Hz
+  // pitch mode (held to the ground line by the band's friction), and the
+  // regularised slip as a fast real mode.
+  const Scenario s = scenario({{"type", "flat"}}, 30.0, 1.0);
   const Built b = build(s);
-  const InitialState start = static_equilibrium(*b.model, 0.0, 0.0);
+  const InitialState start = static_equilibrium(*b.model, 0.0, s.speed_mps());
   Evaluation ev = b.model->make_evaluation();
-  ASSERT_TRUE(b.model->evaluate(start.y.data(), start.modes, ev));
-  for (int i = 1; i < 6; ++i) EXPECT_LT(ev.wheels[0].load_N, ev.wheels[i].load_N);
+  auto accel = [&](std::vector<double> y) {
+    std::vector<double> d(y.size());
+    EXPECT_TRUE(b.model->evaluate(y.data(), start.modes, ev));
+    b.model->derivatives(y.data(), start.modes, ev, d.data());
+    return d;
+  };
+  const int states[] = {1, 2, 3, 4, 5};  // y, psi, vx, vy, psi_dot
+  Eigen::MatrixXd jac(5, 5);
+  const std::vector<double> f0 = accel(start.y);
+  for (int c = 0; c < 5; ++c) {
+    std::vector<double> y = start.y;
+    y[states[c]] += 1e-7;
+    const std::vector<double> f1 = accel(y);
+    for (int r = 0; r < 5; ++r) jac(r, c) = (f1[states[r]] - f0[states[r]]) / 1e-7;
+  }
+  std::vector<double> hz;
+  double fastest = 0;
+  const Eigen::EigenSolver<Eigen::MatrixXd> eigen(jac);
+  const Eigen::VectorXcd lambda = eigen.eigenvalues();
+  for (const auto& l : lambda) {
+    EXPECT_LT(l.real(), 0.0);  // stable
+    if (l.imag() > 0) hz.push_back(std::abs(l) / (2 * M_PI));
+    if (l.imag() == 0) fastest = std::min(fastest, l.real());
+  }
+  std::sort(hz.begin(), hz.end());
+  ASSERT_EQ(hz.size(), 2u);
+  EXPECT_NEAR(hz[0], 2.19, 0.05);
+  EXPECT_NEAR(hz[1], 4.14, 0.05);
+  EXPECT_LT(fastest, -500.0);  // the slip mode that limits explicit steps
 }
 
 TEST(Dynamics, StartsInEquilibriumOnASineRoad) {
