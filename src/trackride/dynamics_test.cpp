@@ -230,8 +230,44 @@ TEST(Dynamics, SolverMethodsAgree) {
   const double tight = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
                                     "solver.rtol=1e-8", "solver.atol=1e-10"}))
                            .summary["vertical_amplitude_m"];
+  const double bdf_tight = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
+                                        "solver.method=\"bdf\"", "solver.rtol=1e-9",
+                                        "solver.atol=1e-11"})).summary["vertical_amplitude_m"];
   EXPECT_NEAR(adams, tight, 1e-3 * tight);
   EXPECT_NEAR(bdf, tight, 1e-3 * tight);
+  EXPECT_NEAR(bdf_tight, tight, 1e-5 * tight);
+}
+
+TEST(Dynamics, AnyNumberOfRoadWheels) {
+  // Table 1's vehicle with wheels taken away: N = 4 (wheels 2 and 5 removed)
+  // and N = 2 (only the end wheels). Statics, the power balance and a sine
+  // run with lift-offs must hold for every N >= 2.
+  for (const std::string pivots : {"[[-2.1,-0.77],[-0.66,-0.77],[-0.22,-0.77],[2.1,-0.77]]",
+                                   "[[-2.1,-0.77],[2.1,-0.77]]"}) {
+    const std::vector<std::string> set{"vehicle.road_wheels.pivot_positions_m=" + pivots};
+    const Scenario rest = scenario({{"type", "flat"}}, 0.0, 1.0, set);
+    const int n = rest.vehicle.wheel_count();
+    const Built b = build(rest);
+    const InitialState start = static_equilibrium(*b.model, 0.0, 0.0);
+    Evaluation ev = b.model->make_evaluation();
+    ASSERT_TRUE(b.model->evaluate(start.y.data(), start.modes, ev));
+    double loads = 0;
+    for (const WheelState& w : ev.wheels) loads += w.load_N;
+    const double weight = rest.vehicle.total_mass_kg() * rest.vehicle.gravity_mps2;
+    EXPECT_NEAR(loads, weight, 1e-6 * weight) << n << " wheels";
+    EXPECT_EQ(ev.tension_N.size(), static_cast<std::size_t>(n + 2));
+
+    const RunArtifacts flat = run_scenario(scenario({{"type", "flat"}}, 30.0, 5.0, set));
+    const auto& last = flat.rows.back();
+    const double torque = last.back();
+    EXPECT_GT(torque, 0.0) << n << " wheels";
+    EXPECT_EQ(flat.columns.size(), 7u + 3u * n + (n + 2u) + 1u);
+
+    const RunArtifacts sine = run_scenario(scenario(
+        {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}}, 60.0, 4.0, set));
+    EXPECT_GT(sine.summary["vertical_amplitude_m"].get<double>(), 0.02) << n << " wheels";
+    EXPECT_GE(sine.summary["min_normal_force_N"].get<double>(), 0.0) << n << " wheels";
+  }
 }
 
 TEST(Tension, StructuredSolveMatchesDenseLu) {

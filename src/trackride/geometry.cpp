@@ -41,10 +41,6 @@ bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, const ArmOn
     const Gap g = gap(trajectory, p_B, l, theta, c, s);
     if (!(g.arm.reach > 1e-9)) return false;
     const double step = g.value / g.derivative;
-    if (std::abs(step) < 1e-12) {  // quadratic convergence: the next step would be ~1e-24
-      out = g.arm;
-      return true;
-    }
     theta -= step;
     if (theta < kThetaLow || theta > kThetaHigh) return false;
     if (std::abs(step) < 1e-2) {
@@ -57,6 +53,12 @@ bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, const ArmOn
     } else {
       c = std::cos(theta);
       s = std::sin(theta);
+    }
+    // Quadratic convergence: after a step below 1e-9 rad the error is ~1e-18,
+    // so the right-hand side carries no solver noise (BDF at rtol 1e-10 needs it).
+    if (std::abs(step) < 1e-9) {
+      out = gap(trajectory, p_B, l, theta, c, s).arm;
+      return out.reach > 1e-9;
     }
   }
   return false;
