@@ -22,10 +22,8 @@ const std::string kSource = TRACKRIDE_SOURCE_DIR;
 void integrate_scenario(benchmark::State& state, const std::string& file,
                         std::vector<std::string> overrides) {
   const Scenario s = load_scenario(kSource + "/scenarios/paper/" + file, overrides);
-  auto trajectory = make_trajectory(s);
-  Model model(s.vehicle, trajectory, s.speed_mps() / s.vehicle.sprocket_radius_m,
-              unstretched_band_length_m(s.vehicle));
-  model.set_landing_depth(4.0 * s.vehicle.arm_length_m * (s.solver.rtol + s.solver.atol));
+  const std::unique_ptr<Model> model_ptr = make_model(s, make_trajectory(s));
+  const Model& model = *model_ptr;
   const InitialState start = static_equilibrium(model, s.start_x_m, s.speed_mps());
   RunStats stats;
   for (auto _ : state) {
@@ -63,9 +61,8 @@ BENCHMARK(BM_Pit30)->Unit(benchmark::kMillisecond);
 // solve, forces), the unit of the integrator's cost.
 void BM_ModelEvaluate(benchmark::State& state) {
   const Scenario s = load_scenario(kSource + "/scenarios/paper/fig4_sine015_60kmh.json", {});
-  auto trajectory = make_trajectory(s);
-  Model model(s.vehicle, trajectory, s.speed_mps() / s.vehicle.sprocket_radius_m,
-              unstretched_band_length_m(s.vehicle));
+  const std::unique_ptr<Model> model_ptr = make_model(s, make_trajectory(s));
+  const Model& model = *model_ptr;
   const InitialState start = static_equilibrium(model, 1.0, s.speed_mps());
   Evaluation ev = model.make_evaluation();
   std::vector<double> y = start.y;

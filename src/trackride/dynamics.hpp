@@ -89,6 +89,7 @@ class Model {
   int state_size() const { return kChassisStates + 2 * wheel_count(); }
   int root_count() const { return kRootsPerWheel * wheel_count(); }
   double sprocket_speed_radps() const { return sprocket_speed_radps_; }
+  double unstretched_band_length_m() const { return tension_inputs_.unstretched_length_m; }
 
   /// A free wheel lands once its centre is this far (m) below the trajectory.
   /// The hysteresis keeps integration error in alpha from re-landing a wheel

@@ -34,9 +34,7 @@ struct Built {
 Built build(const Scenario& s) {
   Built b;
   b.trajectory = make_trajectory(s);
-  b.model = std::make_unique<Model>(s.vehicle, b.trajectory,
-                                    s.speed_mps() / s.vehicle.sprocket_radius_m,
-                                    unstretched_band_length_m(s.vehicle));
+  b.model = make_model(s, b.trajectory);
   return b;
 }
 
@@ -192,6 +190,9 @@ TEST(Dynamics, PitIsCrossedWithLiftOffsAndLandings) {
                                {"center_m", 10.0}}, 30.0, 3.5);
   const RunArtifacts run = run_scenario(s);
   const auto& rows = run.rows;
+  // One row per output instant, t = k dt, switches or not (the default dt is 0.01 s).
+  ASSERT_EQ(rows.size(), 351u);
+  for (std::size_t k = 0; k < rows.size(); ++k) ASSERT_NEAR(rows[k][0], 0.01 * k, 1e-9);
   // Every wheel leaves the road over the pit and is back on it at the end.
   for (int i = 1; i <= 6; ++i) {
     const auto col = std::find(run.columns.begin(), run.columns.end(), "contact" + std::to_string(i)) -

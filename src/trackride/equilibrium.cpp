@@ -147,10 +147,7 @@ InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
 }
 
 double unstretched_band_length_m(const VehicleParams& vehicle) {
-  double extent = 0.0;
-  for (const Vec2& b : vehicle.p_CB_C) extent = std::max(extent, std::abs(b.x()));
-  extent = std::max({extent, std::abs(vehicle.p_CS_C.x()), std::abs(vehicle.p_CI_C.x())}) +
-           vehicle.arm_length_m + vehicle.wheel_radius_m + 1.0;
+  const double extent = vehicle.half_length_m() + 1.0;
   auto flat = std::make_shared<Trajectory>(
       Trajectory::build(FlatRoad(0.0), vehicle.wheel_radius_m, -extent, extent, 0.01));
   Model model(vehicle, flat, 0.0, 0.0);

@@ -13,12 +13,6 @@
 namespace trackride {
 namespace {
 
-double vehicle_half_length_m(const VehicleParams& v) {
-  double extent = std::max(std::abs(v.p_CS_C.x()), std::abs(v.p_CI_C.x()));
-  for (const Vec2& b : v.p_CB_C) extent = std::max(extent, std::abs(b.x()));
-  return extent + v.arm_length_m + v.wheel_radius_m;
-}
-
 std::size_t column_index(const RunArtifacts& run, const std::string& name) {
   const auto it = std::find(run.columns.begin(), run.columns.end(), name);
   if (it == run.columns.end()) throw std::logic_error("no column " + name);
@@ -28,7 +22,7 @@ std::size_t column_index(const RunArtifacts& run, const std::string& name) {
 }  // namespace
 
 XRange trajectory_range(const Scenario& s) {
-  const double half = vehicle_half_length_m(s.vehicle) + 2.0;
+  const double half = s.vehicle.half_length_m() + 2.0;
   // The band slips a little behind the sprocket speed; 10 % and 5 m cover it.
   return {s.start_x_m - half, s.start_x_m + 1.1 * s.speed_mps() * s.duration_s + half + 5.0};
 }
@@ -57,16 +51,24 @@ std::shared_ptr<const Trajectory> make_trajectory(const Scenario& s) {
   return std::make_shared<Trajectory>(std::move(t));
 }
 
+std::unique_ptr<Model> make_model(const Scenario& s, std::shared_ptr<const Trajectory> trajectory) {
+  auto model = std::make_unique<Model>(s.vehicle, std::move(trajectory),
+                                       s.speed_mps() / s.vehicle.sprocket_radius_m,
+                                       unstretched_band_length_m(s.vehicle));
+  // Landing hysteresis: a few times the wheel-centre error the tolerances
+  // allow on an arm angle of order 1 rad.
+  model->set_landing_depth(4.0 * s.vehicle.arm_length_m * (s.solver.rtol + s.solver.atol));
+  return model;
+}
+
 RunArtifacts run_scenario(const Scenario& s) {
   const auto t0 = std::chrono::steady_clock::now();
   auto trajectory = make_trajectory(s);
   const double trajectory_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double s0 = unstretched_band_length_m(s.vehicle);
-  Model model(s.vehicle, trajectory, s.speed_mps() / s.vehicle.sprocket_radius_m, s0);
-  // Landing hysteresis: a few times the wheel-centre error the tolerances
-  // allow on an arm angle of order 1 rad.
-  model.set_landing_depth(4.0 * s.vehicle.arm_length_m * (s.solver.rtol + s.solver.atol));
+  const std::unique_ptr<Model> model_ptr = make_model(s, trajectory);
+  const Model& model = *model_ptr;
+  const double s0 = model.unstretched_band_length_m();
   const InitialState start = static_equilibrium(model, s.start_x_m, s.speed_mps());
 
   RunArtifacts run;
@@ -104,7 +106,7 @@ RunArtifacts run_scenario(const Scenario& s) {
     run.rows.push_back(std::move(row));
   }
   const double final_x = run.result.samples.back().y[0];
-  if (final_x + vehicle_half_length_m(s.vehicle) > trajectory->x_end_m())
+  if (final_x + s.vehicle.half_length_m() > trajectory->x_end_m())
     throw SolverError(s.duration_s, "the vehicle left the precomputed trajectory");
 
   double min_y = std::numeric_limits<double>::infinity(), max_y = -min_y, max_pitch = 0.0;

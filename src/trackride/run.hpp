@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "trackride/dynamics.hpp"
 #include "trackride/integrator.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/trajectory.hpp"
@@ -22,6 +23,11 @@ XRange trajectory_range(const Scenario& scenario);
 /// The scenario's trajectory: loaded from scenario.trajectory_file (checked
 /// against radius and range) or built. Throws InputError.
 std::shared_ptr<const Trajectory> make_trajectory(const Scenario& scenario);
+
+/// The scenario's model: S_0 calibrated from the pretension, the sprocket
+/// speed from speed_kmh, the landing depth from the solver tolerances.
+std::unique_ptr<Model> make_model(const Scenario& scenario,
+                                  std::shared_ptr<const Trajectory> trajectory);
 
 struct RunArtifacts {
   std::vector<std::string> columns;   ///< timeseries.csv header

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -46,6 +48,13 @@ struct VehicleParams {
   /// Eq 1 read with N wheels: m = m_chs + m_idr + m_spr + N m_w.
   double total_mass_kg() const {
     return chassis_mass_kg + idler_mass_kg + sprocket_mass_kg + wheel_count() * wheel_mass_kg;
+  }
+  /// Largest |x| of any part relative to C (m): pivots, sprocket, idler, plus
+  /// an arm and a wheel radius.
+  double half_length_m() const {
+    double extent = std::max(std::abs(p_CS_C.x()), std::abs(p_CI_C.x()));
+    for (const Vec2& b : p_CB_C) extent = std::max(extent, std::abs(b.x()));
+    return extent + arm_length_m + wheel_radius_m;
   }
   /// J_w = m_w R_w^2 / 2 + m_w l_e^2: arm-and-wheel inertia about the pivot.
   double arm_inertia_kgm2() const {
