@@ -15,6 +15,7 @@ find_package(CLI11 REQUIRED)
 # libraries and headers are all trackride needs, so find them directly.
 find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h REQUIRED)
 find_library(SUNDIALS_CVODE_LIB sundials_cvode REQUIRED)
+find_library(SUNDIALS_ARKODE_LIB sundials_arkode REQUIRED)
 find_library(SUNDIALS_NVECSERIAL_LIB sundials_nvecserial REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -35,7 +36,7 @@ add_library(trackride_lib
   src/trackride/run.cpp)
 target_include_directories(trackride_lib PUBLIC src ${SUNDIALS_INCLUDE_DIR})
 target_link_libraries(trackride_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  ${SUNDIALS_CVODE_LIB} ${SUNDIALS_NVECSERIAL_LIB})
+  ${SUNDIALS_CVODE_LIB} ${SUNDIALS_ARKODE_LIB} ${SUNDIALS_NVECSERIAL_LIB})
 set_target_properties(trackride_lib PROPERTIES OUTPUT_NAME trackride)
 
 add_executable(trackride app/main.cpp)

@@ -236,7 +236,10 @@ TEST(Dynamics, SolverMethodsAgree) {
                                         "solver.atol=1e-11"})).summary["vertical_amplitude_m"];
   EXPECT_NEAR(adams, tight, 1e-3 * tight);
   EXPECT_NEAR(bdf, tight, 1e-3 * tight);
+  const double erk = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
+                                  "solver.method=\"erk\""})).summary["vertical_amplitude_m"];
   EXPECT_NEAR(bdf_tight, tight, 1e-5 * tight);
+  EXPECT_NEAR(erk, tight, 1e-3 * tight);
 }
 
 TEST(Dynamics, AnyNumberOfRoadWheels) {

@@ -1,7 +1,6 @@
 #include "trackride/integrator.hpp"
 
-#include "trackride/switching.hpp"
-
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -14,6 +13,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+
+#include "trackride/switching.hpp"
 
 namespace trackride {
 namespace {
@@ -35,7 +36,7 @@ int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
   auto* cb = static_cast<Callbacks*>(data);
   ++cb->rhs_calls;
   const double* yv = N_VGetArrayPointer(y);
-  if (!cb->model->evaluate(yv, cb->modes, cb->ev)) return 1;  // recoverable: CVODE cuts the step
+  if (!cb->model->evaluate(yv, cb->modes, cb->ev)) return 1;  // recoverable: the step is cut
   cb->model->derivatives(yv, cb->modes, cb->ev, N_VGetArrayPointer(ydot));
   return 0;
 }
@@ -48,52 +49,172 @@ int root_fn(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
   return 0;
 }
 
-// RAII owners of the SUNDIALS objects.
-struct Sundials {
+void check(int flag, double t, const char* call, const char* (*name)(int)) {
+  if (flag < 0) throw SolverError(t, std::string(call) + " failed: " + name(flag));
+}
+
+// Names the state component with the largest weighted local error estimate.
+std::string component_name(int k) {
+  static const char* chassis[] = {"x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
+  if (k < kChassisStates) return chassis[k];
+  const int i = (k - kChassisStates) / 2 + 1;
+  return "alpha" + std::to_string(i) + ((k - kChassisStates) % 2 ? "_rate" : "");
+}
+
+// One SUNDIALS integrator behind the driver loop: set up with the root
+// functions, stepped to an output time, re-initialised after a switch.
+class Stepper {
+ public:
+  enum Outcome { kReached, kRoot };
+  virtual ~Stepper() = default;
+  /// Advances toward t_out; throws SolverError on failure.
+  virtual Outcome advance(double t_out, N_Vector y, double& t) = 0;
+  virtual void root_info(int* flags) = 0;
+  virtual void reinit(double t, N_Vector y) = 0;
+  virtual long steps() = 0;  // since the last reinit
+};
+
+std::string worst_component(N_Vector y, int n, int (*weights)(void*, N_Vector),
+                            int (*errors)(void*, N_Vector), void* mem) {
+  N_Vector w = N_VClone(y), e = N_VClone(y);
+  std::string out;
+  if (weights(mem, w) == 0 && errors(mem, e) == 0) {
+    const double* wv = N_VGetArrayPointer(w);
+    const double* ev = N_VGetArrayPointer(e);
+    int worst = 0;
+    for (int k = 1; k < n; ++k)
+      if (std::abs(ev[k] * wv[k]) > std::abs(ev[worst] * wv[worst])) worst = k;
+    out = "; largest local error in " + component_name(worst);
+  }
+  N_VDestroy(w);
+  N_VDestroy(e);
+  return out;
+}
+
+const char* cvode_name(int flag) { return CVodeGetReturnFlagName(flag); }
+const char* erk_name(int flag) { return ERKStepGetReturnFlagName(flag); }
+
+class CvodeStepper final : public Stepper {
+ public:
+  CvodeStepper(SUNContext ctx, N_Vector y, const SolverOptions& o, double duration_s,
+               int roots, Callbacks& cb)
+      : n_(static_cast<int>(N_VGetLength(y))) {
+    const bool adams = o.method == "adams";
+    mem_ = CVodeCreate(adams ? CV_ADAMS : CV_BDF, ctx);
+    if (!mem_) throw SolverError(0, "CVodeCreate failed");
+    check(CVodeInit(mem_, rhs, 0.0, y), 0, "CVodeInit", cvode_name);
+    check(CVodeSStolerances(mem_, o.rtol, o.atol), 0, "CVodeSStolerances", cvode_name);
+    check(CVodeSetUserData(mem_, &cb), 0, "CVodeSetUserData", cvode_name);
+    if (adams) {
+      nonlinear_ = SUNNonlinSol_FixedPoint(y, 0, ctx);
+      check(CVodeSetNonlinearSolver(mem_, nonlinear_), 0, "CVodeSetNonlinearSolver", cvode_name);
+    } else {
+      matrix_ = SUNDenseMatrix(n_, n_, ctx);
+      linear_ = SUNLinSol_Dense(y, matrix_, ctx);
+      check(CVodeSetLinearSolver(mem_, linear_, matrix_), 0, "CVodeSetLinearSolver", cvode_name);
+    }
+    check(CVodeSetMaxNumSteps(mem_, o.max_steps), 0, "CVodeSetMaxNumSteps", cvode_name);
+    if (o.max_order > 0) check(CVodeSetMaxOrd(mem_, o.max_order), 0, "CVodeSetMaxOrd", cvode_name);
+    check(CVodeSetMaxStep(mem_, o.max_step_s), 0, "CVodeSetMaxStep", cvode_name);
+    check(CVodeSetStopTime(mem_, duration_s), 0, "CVodeSetStopTime", cvode_name);
+    check(CVodeRootInit(mem_, roots, root_fn), 0, "CVodeRootInit", cvode_name);
+    std::vector<int> direction(roots, -1);  // every switch: + to -
+    check(CVodeSetRootDirection(mem_, direction.data()), 0, "CVodeSetRootDirection", cvode_name);
+  }
+  ~CvodeStepper() override {
+    CVodeFree(&mem_);
+    if (nonlinear_) SUNNonlinSolFree(nonlinear_);
+    if (linear_) SUNLinSolFree(linear_);
+    if (matrix_) SUNMatDestroy(matrix_);
+  }
+  Outcome advance(double t_out, N_Vector y, double& t) override {
+    const int flag = CVode(mem_, t_out, y, &t, CV_NORMAL);
+    if (flag < 0)
+      throw SolverError(t, std::string(cvode_name(flag)) +
+                               worst_component(y, n_, CVodeGetErrWeights, CVodeGetEstLocalErrors, mem_));
+    return flag == CV_ROOT_RETURN ? kRoot : kReached;
+  }
+  void root_info(int* flags) override {
+    check(CVodeGetRootInfo(mem_, flags), 0, "CVodeGetRootInfo", cvode_name);
+  }
+  void reinit(double t, N_Vector y) override {
+    check(CVodeReInit(mem_, t, y), t, "CVodeReInit", cvode_name);
+  }
+  long steps() override {
+    long n = 0;
+    CVodeGetNumSteps(mem_, &n);
+    return n;
+  }
+
+ private:
+  int n_;
+  void* mem_ = nullptr;
+  SUNMatrix matrix_ = nullptr;
+  SUNLinearSolver linear_ = nullptr;
+  SUNNonlinearSolver nonlinear_ = nullptr;
+};
+
+// ARKODE's explicit Runge-Kutta (Dormand-Prince 5(4)): a one-step method, so a
+// re-initialisation costs no order ramp; it starts again at the last step size.
+class ErkStepper final : public Stepper {
+ public:
+  ErkStepper(SUNContext ctx, N_Vector y, const SolverOptions& o, double duration_s, int roots,
+             Callbacks& cb)
+      : n_(static_cast<int>(N_VGetLength(y))) {
+    mem_ = ERKStepCreate(rhs, 0.0, y, ctx);
+    if (!mem_) throw SolverError(0, "ERKStepCreate failed");
+    check(ERKStepSetTableNum(mem_, ARKODE_DORMAND_PRINCE_7_4_5), 0, "ERKStepSetTableNum", erk_name);
+    check(ERKStepSStolerances(mem_, o.rtol, o.atol), 0, "ERKStepSStolerances", erk_name);
+    check(ERKStepSetUserData(mem_, &cb), 0, "ERKStepSetUserData", erk_name);
+    check(ERKStepSetMaxNumSteps(mem_, o.max_steps), 0, "ERKStepSetMaxNumSteps", erk_name);
+    check(ERKStepSetMaxStep(mem_, o.max_step_s), 0, "ERKStepSetMaxStep", erk_name);
+    check(ERKStepSetStopTime(mem_, duration_s), 0, "ERKStepSetStopTime", erk_name);
+    check(ERKStepRootInit(mem_, roots, root_fn), 0, "ERKStepRootInit", erk_name);
+    std::vector<int> direction(roots, -1);
+    check(ERKStepSetRootDirection(mem_, direction.data()), 0, "ERKStepSetRootDirection", erk_name);
+  }
+  ~ErkStepper() override { ERKStepFree(&mem_); }
+  Outcome advance(double t_out, N_Vector y, double& t) override {
+    const int flag = ERKStepEvolve(mem_, t_out, y, &t, ARK_NORMAL);
+    if (flag < 0)
+      throw SolverError(t, std::string(erk_name(flag)) +
+                               worst_component(y, n_, ERKStepGetErrWeights, ERKStepGetEstLocalErrors, mem_));
+    return flag == ARK_ROOT_RETURN ? kRoot : kReached;
+  }
+  void root_info(int* flags) override {
+    check(ERKStepGetRootInfo(mem_, flags), 0, "ERKStepGetRootInfo", erk_name);
+  }
+  void reinit(double t, N_Vector y) override {
+    double h = 0.0;
+    ERKStepGetLastStep(mem_, &h);
+    check(ERKStepReInit(mem_, rhs, t, y), t, "ERKStepReInit", erk_name);
+    if (h > 0.0) ERKStepSetInitStep(mem_, h);
+  }
+  long steps() override {
+    long n = 0;
+    ERKStepGetNumSteps(mem_, &n);
+    return n;
+  }
+
+ private:
+  int n_;
+  void* mem_ = nullptr;
+};
+
+struct Context {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
-  SUNMatrix matrix = nullptr;
-  SUNLinearSolver linear = nullptr;
-  SUNNonlinearSolver nonlinear = nullptr;
-  void* cvode = nullptr;
-  ~Sundials() {
-    if (cvode) CVodeFree(&cvode);
-    if (nonlinear) SUNNonlinSolFree(nonlinear);
-    if (linear) SUNLinSolFree(linear);
-    if (matrix) SUNMatDestroy(matrix);
+  ~Context() {
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
   }
 };
 
-void check(int flag, double t, const char* call) {
-  if (flag < 0)
-    throw SolverError(t, std::string(call) + " failed: " + CVodeGetReturnFlagName(flag));
-}
-
-// Names the state component with the largest weighted local error estimate.
-std::string worst_component(Sundials& s, const Model& model) {
-  N_Vector weights = N_VClone(s.y), errors = N_VClone(s.y);
-  std::string out;
-  if (CVodeGetErrWeights(s.cvode, weights) == CV_SUCCESS &&
-      CVodeGetEstLocalErrors(s.cvode, errors) == CV_SUCCESS) {
-    const double* w = N_VGetArrayPointer(weights);
-    const double* e = N_VGetArrayPointer(errors);
-    int worst = 0;
-    for (int k = 1; k < model.state_size(); ++k)
-      if (std::abs(e[k] * w[k]) > std::abs(e[worst] * w[worst])) worst = k;
-    static const char* chassis[] = {"x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
-    out = "; largest local error in ";
-    if (worst < kChassisStates) {
-      out += chassis[worst];
-    } else {
-      const int i = (worst - kChassisStates) / 2 + 1;
-      out += (worst - kChassisStates) % 2 ? "alpha" + std::to_string(i) + "_rate" : "alpha" + std::to_string(i);
-    }
-  }
-  N_VDestroy(weights);
-  N_VDestroy(errors);
-  return out;
+void trace_roots(double t, const std::vector<int>& flags) {
+  std::fprintf(stderr, "root at t = %.9f s:", t);
+  for (std::size_t k = 0; k < flags.size(); ++k)
+    if (flags[k]) std::fprintf(stderr, " wheel %zu slot %zu", k / kRootsPerWheel + 1, k % kRootsPerWheel);
+  std::fputc('\n', stderr);
 }
 
 }  // namespace
@@ -118,32 +239,17 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   result.samples.push_back({0.0, y, cb.modes});
 
   const auto wall_start = std::chrono::steady_clock::now();
-  Sundials s;
-  check(SUNContext_Create(nullptr, &s.ctx), 0, "SUNContext_Create");
-  s.y = N_VNew_Serial(n_state, s.ctx);
-  std::copy(y.begin(), y.end(), N_VGetArrayPointer(s.y));
-  const bool adams = options.method == "adams";
-  s.cvode = CVodeCreate(adams ? CV_ADAMS : CV_BDF, s.ctx);
-  if (!s.cvode) throw SolverError(0, "CVodeCreate failed");
-  check(CVodeInit(s.cvode, rhs, 0.0, s.y), 0, "CVodeInit");
-  check(CVodeSStolerances(s.cvode, options.rtol, options.atol), 0, "CVodeSStolerances");
-  check(CVodeSetUserData(s.cvode, &cb), 0, "CVodeSetUserData");
-  if (adams) {
-    s.nonlinear = SUNNonlinSol_FixedPoint(s.y, 0, s.ctx);
-    check(CVodeSetNonlinearSolver(s.cvode, s.nonlinear), 0, "CVodeSetNonlinearSolver");
-  } else {
-    s.matrix = SUNDenseMatrix(n_state, n_state, s.ctx);
-    s.linear = SUNLinSol_Dense(s.y, s.matrix, s.ctx);
-    check(CVodeSetLinearSolver(s.cvode, s.linear, s.matrix), 0, "CVodeSetLinearSolver");
-  }
-  check(CVodeSetMaxNumSteps(s.cvode, options.max_steps), 0, "CVodeSetMaxNumSteps");
-  if (options.max_order > 0) check(CVodeSetMaxOrd(s.cvode, options.max_order), 0, "CVodeSetMaxOrd");
-  check(CVodeSetMaxStep(s.cvode, options.max_step_s), 0, "CVodeSetMaxStep");
-  check(CVodeSetStopTime(s.cvode, duration_s), 0, "CVodeSetStopTime");
-  check(CVodeRootInit(s.cvode, model.root_count(), root_fn), 0, "CVodeRootInit");
-  std::vector<int> direction(model.root_count(), -1);  // every switch: + to -
-  check(CVodeSetRootDirection(s.cvode, direction.data()), 0, "CVodeSetRootDirection");
+  Context c;
+  if (SUNContext_Create(nullptr, &c.ctx) != 0) throw SolverError(0, "SUNContext_Create failed");
+  c.y = N_VNew_Serial(n_state, c.ctx);
+  std::copy(y.begin(), y.end(), N_VGetArrayPointer(c.y));
+  std::unique_ptr<Stepper> stepper;
+  if (options.method == "erk")
+    stepper = std::make_unique<ErkStepper>(c.ctx, c.y, options, duration_s, model.root_count(), cb);
+  else
+    stepper = std::make_unique<CvodeStepper>(c.ctx, c.y, options, duration_s, model.root_count(), cb);
   std::vector<int> root_info(model.root_count());
+  const bool trace = std::getenv("TRACKRIDE_TRACE_SWITCHES") != nullptr;
 
   long steps_before = 0;
   long output_index = 1;
@@ -152,18 +258,12 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   double last_root_t = -1.0;
   while (t < duration_s) {
     const double t_out = std::min(static_cast<double>(output_index) * output_interval_s, duration_s);
-    const int flag = CVode(s.cvode, t_out, s.y, &t, CV_NORMAL);
-    if (flag < 0) throw SolverError(t, std::string(CVodeGetReturnFlagName(flag)) + worst_component(s, model));
-    double* yv = N_VGetArrayPointer(s.y);
-    if (flag == CV_ROOT_RETURN) {
-      check(CVodeGetRootInfo(s.cvode, root_info.data()), t, "CVodeGetRootInfo");
+    const Stepper::Outcome outcome = stepper->advance(t_out, c.y, t);
+    double* yv = N_VGetArrayPointer(c.y);
+    if (outcome == Stepper::kRoot) {
+      stepper->root_info(root_info.data());
+      if (trace) trace_roots(t, root_info);
       y.assign(yv, yv + n_state);
-      if (std::getenv("TRACKRIDE_TRACE_SWITCHES")) {
-        std::fprintf(stderr, "root at t = %.9f s:", t);
-        for (int k = 0; k < model.root_count(); ++k)
-          if (root_info[k]) std::fprintf(stderr, " wheel %d slot %d", k / kRootsPerWheel + 1, k % kRootsPerWheel);
-        std::fputc('\n', stderr);
-      }
       try {
         result.stats.contact_switches +=
             settle_contact_modes(model, root_info.data(), y, cb.modes, cb.ev);
@@ -174,19 +274,15 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
       last_root_t = t;
       if (repeated_roots > 50) throw SolverError(t, "switches repeat at one instant (Zeno)");
       std::copy(y.begin(), y.end(), yv);
-      long steps = 0;
-      CVodeGetNumSteps(s.cvode, &steps);
-      steps_before += steps;
-      check(CVodeReInit(s.cvode, t, s.y), t, "CVodeReInit");
+      steps_before += stepper->steps();
+      stepper->reinit(t, c.y);
       ++result.stats.reinitialisations;
       if (t < t_out) continue;
     }
     result.samples.push_back({t, std::vector<double>(yv, yv + n_state), cb.modes});
     ++output_index;
   }
-  long steps = 0;
-  CVodeGetNumSteps(s.cvode, &steps);
-  result.stats.steps = steps_before + steps;
+  result.stats.steps = steps_before + stepper->steps();
   result.stats.rhs_evaluations = cb.rhs_calls;
   result.stats.root_evaluations = cb.root_calls;
   result.stats.wall_time_s =

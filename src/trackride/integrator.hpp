@@ -1,5 +1,5 @@
-// Integrator stage: CVODE (SUNDIALS) with root-finding for the contact
-// switches. Mode changes happen in the driver loop, never inside the
+// Integrator stage: SUNDIALS (CVODE, or ARKODE's explicit Runge-Kutta) with
+// root-finding for the contact switches. Mode changes happen in the driver loop, never inside the
 // right-hand side: on a root return the driver applies the switching rules,
 // settles the contact set at that instant, and re-initialises CVODE there.
 #pragma once
@@ -14,7 +14,9 @@
 namespace trackride {
 
 struct SolverOptions {
-  std::string method = "adams";  ///< "adams" (fixed point) or "bdf" (Newton, dense DQ Jacobian)
+  /// "adams" (CVODE, fixed point), "bdf" (CVODE, Newton with a dense
+  /// difference-quotient Jacobian) or "erk" (ARKODE, Dormand-Prince 5(4)).
+  std::string method = "adams";
   double rtol = 1e-6;          ///< relative tolerance, > 0
   double atol = 1e-8;          ///< absolute tolerance (m, rad, m/s, rad/s), > 0
   double max_step_s = 0.005;   ///< longest step, s (bounds how long a lift-off can hide)

@@ -173,8 +173,8 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
   if (r.has("solver")) {
     auto sol = r.object("solver");
     s.solver.method = sol.string_or("method", s.solver.method);
-    if (s.solver.method != "bdf" && s.solver.method != "adams")
-      sol.fail("method", "must be \"bdf\" or \"adams\"");
+    if (s.solver.method != "bdf" && s.solver.method != "adams" && s.solver.method != "erk")
+      sol.fail("method", "must be \"adams\", \"bdf\" or \"erk\"");
     s.solver.rtol = sol.number_or("rtol", Range::kPositive, s.solver.rtol);
     s.solver.atol = sol.number_or("atol", Range::kPositive, s.solver.atol);
     s.solver.max_step_s = sol.number_or("max_step_s", Range::kPositive, s.solver.max_step_s);
