@@ -5,7 +5,7 @@ set -u
 exe=$1; src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0
-for f in "$src"/scenarios/paper/*.json; do
+for f in "$src"/scenarios/paper/*.json "$src"/scenarios/examples/*.json; do
   name=$(basename "$f" .json)
   "$exe" run "$f" --out "$tmp/$name" >/dev/null || { echo "FAIL $name: exit $?"; fail=1; continue; }
   head -1 "$tmp/$name/timeseries.csv" | grep -q '^t_s,x_m,y_m,pitch_rad,vx_mps,vy_mps,pitch_rate_radps,alpha1_rad,contact1,normal_force1_N,' \
