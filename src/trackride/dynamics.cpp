@@ -1,5 +1,6 @@
 #include "trackride/dynamics.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace trackride {
@@ -46,6 +47,7 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   const double weight_w = p.wheel_mass_kg * p.gravity_mps2;
   const double band_speed = p.sprocket_radius_m * sprocket_speed_radps_;
   const Rotation chassis(psi);
+  ev.unreachable_wheel = -1;
 
   // Position and velocity stage: arms (eq 18), contact frames, slip (eq 10).
   for (int i = 0; i < n; ++i) {
@@ -62,7 +64,10 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
       w.arm.cos_theta = std::cos(w.theta_rad);
       w.arm.sin_theta = std::sin(w.theta_rad);
     } else {
-      if (!solve_arm_on_trajectory(*trajectory_, w.p_B, l, ev.arm_guess[i], w.arm)) return false;
+      if (!solve_arm_on_trajectory(*trajectory_, w.p_B, l, ev.arm_guess[i], w.arm)) {
+        ev.unreachable_wheel = i;
+        return false;
+      }
       ev.arm_guess[i] = w.arm;
       w.theta_rad = w.arm.theta_rad;
       w.theta_rate_radps = arm_rate_on_trajectory(w.arm, w.v_B, l);
@@ -101,21 +106,18 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   }
 
   // Tension stage: eqs 3, 12, 13, 19. A held wheel carries no load, but the
-  // load it would carry in contact decides when it goes back to contact, so
-  // that is solved for first, with the same system.
+  // load it would carry if it alone went back to contact decides when it
+  // does, so that is solved first, one held wheel at a time (O(N) each).
   TensionInputs inputs = tension_inputs_;
   inputs.prescribed_rear_tension_N = prescribed_tension_N_;
-  bool any_held = false;
-  for (int i = 0; i < n; ++i)
-    if (modes[i] == WheelMode::kHeld) {
-      ev.terms[i].loaded = true;
-      any_held = true;
-    }
-  if (any_held) {
+  for (int i = 0; i < n; ++i) {
+    if (modes[i] != WheelMode::kHeld) continue;
+    ev.terms[i].loaded = true;
     if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N,
                                  ev.contact_load_N))
       return false;
-    for (int i = 0; i < n; ++i) ev.terms[i].loaded = modes[i] == WheelMode::kContact;
+    ev.wheels[i].contact_load_N = ev.contact_load_N[i];
+    ev.terms[i].loaded = false;
   }
   if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N, ev.load_N))
     return false;
@@ -137,7 +139,7 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   for (int i = 0; i < n; ++i) {
     WheelState& w = ev.wheels[i];
     w.load_N = ev.load_N[i];
-    w.contact_load_N = modes[i] == WheelMode::kHeld ? ev.contact_load_N[i] : w.load_N;
+    if (modes[i] != WheelMode::kHeld) w.contact_load_N = w.load_N;
     w.friction_N = ev.terms[i].phi * w.load_N;
     const Vec2 road_force = w.load_N * w.normal + w.friction_N * w.tangent;
     force += road_force;
@@ -188,20 +190,21 @@ void Model::roots(const std::vector<WheelMode>& modes, const Evaluation& ev, dou
   for (int i = 0; i < wheel_count(); ++i) {
     const WheelState& w = ev.wheels[i];
     double* gi = g + kRootsPerWheel * i;
+    const double reach_margin = std::min(w.arm.reach, w.arm.cos_theta) - kReachMargin;
     switch (modes[i]) {
       case WheelMode::kContact:
         gi[0] = w.load_N;
-        gi[1] = w.arm.reach;
+        gi[1] = reach_margin;
         gi[2] = 1.0;
         break;
       case WheelMode::kHeld:
         gi[0] = -w.contact_load_N;
-        gi[1] = w.arm.reach;
+        gi[1] = reach_margin;
         gi[2] = -w.separation();
         break;
       case WheelMode::kAirborne:
         gi[0] = w.gap_m + landing_depth_m_;
-        gi[1] = 1.0;
+        gi[1] = w.arm.cos_theta - kReachMargin;  // a free arm swinging past vertical: stop
         gi[2] = 1.0;
         break;
     }

@@ -24,6 +24,10 @@ namespace trackride {
 constexpr int kChassisStates = 6;
 /// Root functions per wheel (see Model::roots).
 constexpr int kRootsPerWheel = 3;
+/// A wheel on the road lifts off once min(reach, cos theta) falls to this: the
+/// arm is nearly tangent to the curve (the kinematic solution is about to
+/// vanish and its rate grows as 1/reach) or nearly vertical.
+constexpr double kReachMargin = 0.05;
 
 enum class WheelMode : std::uint8_t {
   kContact,   ///< centre on the trajectory, load from eq 19 (>= 0)
@@ -44,8 +48,8 @@ struct WheelState {
   Vec2 p_G{0, 0};                              ///< contact point G = W - R_w n
   double slip_speed_mps = 0;                   ///< v_a of eq 10
   double load_N = 0;                           ///< F_N (eq 19), 0 when not loaded
-  double contact_load_N = 0;                   ///< F_N eq 19 gives with this wheel in contact
-                                               ///< (= load_N for contact wheels)
+  double contact_load_N = 0;                   ///< F_N eq 19 gives if this wheel alone is put in
+                                               ///< contact (= load_N for contact wheels)
   double friction_N = 0;                       ///< F_f along t (eq 9 regularised)
   double moment_known_Nm = 0;                  ///< M_tb + M_G
   double moment_tension_Nm = 0;                ///< M_tk (eq 14)
@@ -68,7 +72,8 @@ struct Evaluation {
   TensionWorkspace tension_ws;
   std::vector<double> tension_N;  ///< span tensions T_1 .. T_{N+2}
   std::vector<double> load_N;
-  std::vector<double> contact_load_N;  ///< loads with held wheels counted as in contact
+  std::vector<double> contact_load_N;  ///< scratch: loads with one held wheel put back in contact
+  int unreachable_wheel = -1;      ///< after a failed evaluate: the wheel whose arm missed
   Vec2 chassis_acc{0, 0};          ///< m/s^2, ground frame
   double pitch_acc = 0;            ///< rad/s^2
   double sprocket_torque_Nm = 0;   ///< (T_1 - T_{N+2}) R_spr
@@ -85,6 +90,7 @@ class Model {
 
   const VehicleParams& vehicle() const { return vehicle_; }
   const Trajectory& trajectory() const { return *trajectory_; }
+  const std::shared_ptr<const Trajectory>& trajectory_ptr() const { return trajectory_; }
   int wheel_count() const { return vehicle_.wheel_count(); }
   int state_size() const { return kChassisStates + 2 * wheel_count(); }
   int root_count() const { return kRootsPerWheel * wheel_count(); }
@@ -109,8 +115,10 @@ class Model {
   void derivatives(const double* y, const std::vector<WheelMode>& modes, const Evaluation& ev,
                    double* ydot) const;
   /// Switching functions; a mode changes where one crosses from + to -:
-  /// contact: [F_N, reach, 1]; held: [-contact F_N, reach, -separation];
-  /// airborne: [gap + landing depth, 1, 1].
+  /// contact: [F_N, reach margin, 1]; held: [-contact F_N, reach margin,
+  /// -separation]; airborne: [gap + landing depth, cos theta - kReachMargin,
+  /// 1] (the second stops the run); reach margin = min(reach, cos theta) -
+  /// kReachMargin.
   void roots(const std::vector<WheelMode>& modes, const Evaluation& ev, double* g) const;
 
  private:

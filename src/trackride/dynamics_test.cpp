@@ -222,6 +222,24 @@ TEST(Dynamics, FasterPitCrossingDisturbsLess) {
             slow.summary["max_abs_pitch_rad"].get<double>());
 }
 
+TEST(Dynamics, FallingIntoARoadStopsWithAReason) {
+  // A pit 2.4 m deep and 4 m wide at 20 km/h swallows the vehicle. The model
+  // has no hull contact and no bump stops, so it must stop, saying when and
+  // why, rather than integrate nonsense.
+  const Scenario s = scenario({{"type", "pit"}, {"depth_m", 2.41}, {"sigma2_m2", 1.82},
+                               {"center_m", 8.0}}, 20.0, 3.0);
+  try {
+    run_scenario(s);
+    FAIL() << "expected a SolverError";
+  } catch (const SolverError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("solver failed at t = "), std::string::npos) << m;
+    EXPECT_NE(m.find("swings past vertical"), std::string::npos) << m;
+    EXPECT_GT(e.t_s(), 2.0);
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+}
+
 TEST(Dynamics, SolverMethodsAgree) {
   const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.2}};
   const double adams = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2"}))

@@ -1,9 +1,12 @@
 #include "trackride/equilibrium.hpp"
 
+#include "trackride/integrator.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <limits>
 #include <set>
 #include <string>
 
@@ -56,10 +59,16 @@ class Residual {
   std::vector<int> airborne_;
 };
 
-// Damped Newton with a forward-difference Jacobian; returns the residual norm.
-double newton_solve(Residual& res) {
+struct NewtonOutcome {
+  double residual_norm;
+  int blocked_wheel;  ///< a wheel that could not reach the road on the way, or -1
+};
+
+// Damped Newton with a forward-difference Jacobian. Stops early when every
+// trial step is blocked by a wheel that cannot reach the road, and names it.
+NewtonOutcome newton_solve(Residual& res) {
   Eigen::VectorXd u = res.unknowns(), r, r_trial, u_trial;
-  if (!res.eval(u, r)) throw std::runtime_error("static equilibrium: the start pose is infeasible");
+  if (!res.eval(u, r)) return {std::numeric_limits<double>::infinity(), res.evaluation().unreachable_wheel};
   for (int it = 0; it < 60 && r.norm() > 1e-10; ++it) {
     Eigen::MatrixXd jac(res.size(), res.size());
     for (int k = 0; k < res.size(); ++k) {
@@ -67,27 +76,34 @@ double newton_solve(Residual& res) {
       const double h = 1e-7 * std::max(1.0, std::abs(u(k)));
       up(k) += h;
       Eigen::VectorXd rp;
-      if (!res.eval(up, rp)) throw std::runtime_error("static equilibrium: Jacobian failed");
+      if (!res.eval(up, rp)) return {r.norm(), res.evaluation().unreachable_wheel};
       jac.col(k) = (rp - r) / h;
     }
     const Eigen::VectorXd step = jac.fullPivLu().solve(-r);
     double lambda = 1.0;
     bool accepted = false;
+    int blocked = -1;
     for (int ls = 0; ls < 40 && !accepted; ++ls, lambda *= 0.5) {
       u_trial = u + lambda * step;
-      accepted = res.eval(u_trial, r_trial) && r_trial.norm() < r.norm();
+      const bool feasible = res.eval(u_trial, r_trial);
+      if (!feasible && blocked < 0) blocked = res.evaluation().unreachable_wheel;
+      accepted = feasible && r_trial.norm() < r.norm();
     }
-    if (!accepted) break;
+    if (!accepted) {
+      res.eval(u, r);
+      return {r.norm(), blocked};
+    }
     u = u_trial;
     r = r_trial;
   }
   res.eval(u, r);
-  return r.norm();
+  return {r.norm(), -1};
 }
 
-}  // namespace
-
-InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
+// A level chassis where the arm at its free angle just touches the road for
+// the wheel needing the lowest (`low`: every other arm reaches by swinging
+// up, none stretches down) or the highest chassis (every wheel clear above).
+InitialState level_guess(const Model& model, double x_m, double vx_mps, bool low) {
   const VehicleParams& p = model.vehicle();
   const int n = model.wheel_count();
   InitialState s;
@@ -95,41 +111,64 @@ InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
   s.modes.assign(n, WheelMode::kContact);
   s.y[0] = x_m;
   s.y[3] = vx_mps;
-  // First guess: level chassis, high enough that every arm at its free angle
-  // reaches the trajectory from above.
-  double y_c = -1e300;
+  double y_c = low ? 1e300 : -1e300;
   for (int i = 0; i < n; ++i) {
     const Vec2 w = p.p_CB_C[i] - p.arm_length_m * unit(p.arm_free_angle_rad);
-    y_c = std::max(y_c, model.trajectory().at(x_m + w.x()).y_m - w.y());
+    const double touching = model.trajectory().at(x_m + w.x()).y_m - w.y();
+    y_c = low ? std::min(y_c, touching) : std::max(y_c, touching);
   }
   s.y[1] = y_c;
   for (int i = 0; i < n; ++i) s.y[kChassisStates + 2 * i] = p.arm_free_angle_rad;
+  return s;
+}
 
+// Newton on y_c, psi (and free arms) from `s`, with the contact set updated
+// between solves until it is consistent.
+InitialState solve_from(const Model& model, InitialState s) {
+  const VehicleParams& p = model.vehicle();
+  const int n = model.wheel_count();
+  // At rest a wheel that eq 19 would have pulled hangs free (alpha'' = 0).
   // At speed the torsion dampers make this a non-symmetric complementarity
-  // problem, which can have no consistent contact set (a wheel pressed when
-  // held, pulled when loaded). Once a set repeats, held wheels stay held, so
-  // the iteration ends; the integrator's switching rules take it from t = 0.
+  // problem: a freed wheel can hang into the road while in contact it would
+  // be pulled. Such a wheel is held (touching at zero load); whether it flies
+  // off is decided by the integrator's first settle at t = 0. Once a contact
+  // set repeats, held wheels stay held, so the iteration ends.
   std::set<std::vector<WheelMode>> seen;
+  std::vector<bool> freed(n, false);
   bool monotone = false;
-  for (int round = 0; round <= 3 * n; ++round) {
+  for (int round = 0; round <= 4 * n + 4; ++round) {
     monotone = monotone || !seen.insert(s.modes).second;
     Residual res(model, s.y, s.modes);
-    const double norm = newton_solve(res);
+    const NewtonOutcome outcome = newton_solve(res);
+    const double norm = outcome.residual_norm;
     s.y = res.state();
+    if (outcome.blocked_wheel >= 0) {
+      // That arm cannot reach the road from where the chassis is heading: it
+      // hangs free, starting at its free angle.
+      const int i = outcome.blocked_wheel;
+      s.modes[i] = WheelMode::kAirborne;
+      s.y[kChassisStates + 2 * i] = p.arm_free_angle_rad;
+      s.y[kChassisStates + 2 * i + 1] = 0.0;
+      freed[i] = true;
+      continue;
+    }
     const Evaluation& ev = res.evaluation();
-    // At rest the only question is whether a wheel on the road is pressed
-    // (contact) or would need a pull (held, zero load); whether a held wheel
-    // then flies off is decided by the integrator's first settle at t = 0.
     bool changed = false;
     for (int i = 0; i < n; ++i) {
       const WheelState& w = ev.wheels[i];
+      WheelMode next = s.modes[i];
       if (s.modes[i] == WheelMode::kContact && w.load_N < 0.0) {
-        s.modes[i] = WheelMode::kHeld;
-        changed = true;
+        next = WheelMode::kAirborne;
+        s.y[kChassisStates + 2 * i] = w.alpha_rad;  // from where it was, on the road
+        s.y[kChassisStates + 2 * i + 1] = 0.0;
+        freed[i] = true;
+      } else if (s.modes[i] == WheelMode::kAirborne && w.gap_m < 0.0) {
+        next = freed[i] ? WheelMode::kHeld : WheelMode::kContact;
       } else if (!monotone && s.modes[i] == WheelMode::kHeld && w.contact_load_N > 0.0) {
-        s.modes[i] = WheelMode::kContact;
-        changed = true;
+        next = WheelMode::kContact;
       }
+      changed = changed || next != s.modes[i];
+      s.modes[i] = next;
     }
     if (!changed) {
       if (norm > 1e-8)
@@ -145,6 +184,50 @@ InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
   }
   throw std::runtime_error("static equilibrium: contact set did not settle");
 }
+
+// Lets the vehicle settle at rest with the chassis damping raised twentyfold:
+// the dynamics find a rest state and its contact set where Newton from a
+// level chassis does not.
+InitialState relaxed_at_rest(const Model& model, double x_m) {
+  VehicleParams damped = model.vehicle();
+  damped.damping_y_Ns_per_m = 20.0 * damped.damping_y_Ns_per_m + 1e5;
+  damped.damping_pitch_Nms_per_rad = 20.0 * damped.damping_pitch_Nms_per_rad + 1e5;
+  damped.damping_x_Ns_per_m = 20.0 * damped.damping_x_Ns_per_m + 1e5;
+  const Model settling(damped, model.trajectory_ptr(), 0.0, model.unstretched_band_length_m());
+  InitialState start = level_guess(settling, x_m, 0.0, false);
+  start.y[1] += 0.02;  // set down from just above the road: the wheels hang, then land
+  for (int i = 0; i < model.wheel_count(); ++i) start.modes[i] = WheelMode::kAirborne;
+  const RunResult r = simulate(settling, start, 3.0, 3.0, SolverOptions{});
+  InitialState s{r.samples.back().y, r.samples.back().modes, ""};
+  for (int k = 3; k < kChassisStates; ++k) s.y[k] = 0.0;
+  for (int i = 0; i < model.wheel_count(); ++i) s.y[kChassisStates + 2 * i + 1] = 0.0;
+  return s;
+}
+
+}  // namespace
+
+InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
+  try {
+    InitialState s = solve_from(model, level_guess(model, x_m, vx_mps, true));
+    s.method = "at speed";
+    return s;
+  } catch (const std::runtime_error&) {
+  }
+  InitialState relaxed = relaxed_at_rest(model, x_m);
+  relaxed.y[3] = vx_mps;
+  try {
+    InitialState s = solve_from(model, relaxed);
+    s.method = "relaxed, at speed";
+    return s;
+  } catch (const std::runtime_error&) {
+  }
+  relaxed.y[3] = 0.0;
+  InitialState s = solve_from(model, relaxed);  // throws if there is none even at rest
+  s.y[3] = vx_mps;
+  s.method = "relaxed, at rest";
+  return s;
+}
+
 
 double unstretched_band_length_m(const VehicleParams& vehicle) {
   const double extent = vehicle.half_length_m() + 1.0;

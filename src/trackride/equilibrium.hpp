@@ -2,6 +2,7 @@
 // equilibrium the run starts from (no start-up drop or bounce).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "trackride/dynamics.hpp"
@@ -11,13 +12,21 @@ namespace trackride {
 struct InitialState {
   std::vector<double> y;          ///< Model state layout
   std::vector<WheelMode> modes;
+  /// How it was found: "at speed" (quasi-steady, the speed's arm rates
+  /// included), "at rest" (no quasi-steady state exists at this speed: the
+  /// static state, then started at the speed), or either after "relaxed"
+  /// (Newton needed a start from damped settling).
+  std::string method;
 };
 
 /// Equilibrium of the vehicle with its centre of mass at `x_m`, moving at
 /// `vx_mps` with no vertical or pitch motion: y_c and psi are found so that
 /// y_c'' = psi'' = 0 with every wheel on the road, pressed (contact, load
-/// >= 0) or touching at zero load (held). Throws std::runtime_error when no
-/// equilibrium is found.
+/// >= 0) or touching at zero load (held), except arms that cannot reach it,
+/// which hang free (alpha'' = 0). When Newton cannot find it from a level
+/// chassis (a road much rougher than the suspension), the vehicle is first
+/// let settle at rest with twenty times the chassis damping. Throws
+/// std::runtime_error when no equilibrium is found.
 InitialState static_equilibrium(const Model& model, double x_m, double vx_mps);
 
 /// S_0 of eq 13 (m): the band is cut to the length that gives

@@ -30,7 +30,19 @@ struct Callbacks {
   std::vector<WheelMode> modes;
   Evaluation ev;
   long rhs_calls = 0, root_calls = 0;
+  long warnings = 0;       // SUNDIALS warnings (e.g. t + h = t), counted, not printed
+  std::string last_error;  // SUNDIALS' own message, folded into SolverError
 };
+
+// SUNDIALS reports through this instead of printing to stderr, so that a
+// failure is one line and warnings are counted in the summary.
+void on_sundials_message(int code, const char*, const char*, char* msg, void* data) {
+  auto* cb = static_cast<Callbacks*>(data);
+  if (code > 0)
+    ++cb->warnings;
+  else
+    cb->last_error = msg;
+}
 
 int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
   auto* cb = static_cast<Callbacks*>(data);
@@ -91,6 +103,14 @@ std::string worst_component(N_Vector y, int n, int (*weights)(void*, N_Vector),
   return out;
 }
 
+// SUNDIALS' last message on one line, e.g. "the error test failed repeatedly".
+std::string detail(const Callbacks& cb) {
+  std::string m = cb.last_error;
+  for (char& ch : m)
+    if (ch == '\n') ch = ' ';
+  return m.empty() ? "" : " (" + m + ")";
+}
+
 const char* cvode_name(int flag) { return CVodeGetReturnFlagName(flag); }
 const char* erk_name(int flag) { return ERKStepGetReturnFlagName(flag); }
 
@@ -98,13 +118,14 @@ class CvodeStepper final : public Stepper {
  public:
   CvodeStepper(SUNContext ctx, N_Vector y, const SolverOptions& o, double duration_s,
                int roots, Callbacks& cb)
-      : n_(static_cast<int>(N_VGetLength(y))) {
+      : n_(static_cast<int>(N_VGetLength(y))), cb_(cb) {
     const bool adams = o.method == "adams";
     mem_ = CVodeCreate(adams ? CV_ADAMS : CV_BDF, ctx);
     if (!mem_) throw SolverError(0, "CVodeCreate failed");
     check(CVodeInit(mem_, rhs, 0.0, y), 0, "CVodeInit", cvode_name);
     check(CVodeSStolerances(mem_, o.rtol, o.atol), 0, "CVodeSStolerances", cvode_name);
     check(CVodeSetUserData(mem_, &cb), 0, "CVodeSetUserData", cvode_name);
+    check(CVodeSetErrHandlerFn(mem_, on_sundials_message, &cb), 0, "CVodeSetErrHandlerFn", cvode_name);
     if (adams) {
       nonlinear_ = SUNNonlinSol_FixedPoint(y, 0, ctx);
       check(CVodeSetNonlinearSolver(mem_, nonlinear_), 0, "CVodeSetNonlinearSolver", cvode_name);
@@ -130,7 +151,7 @@ class CvodeStepper final : public Stepper {
   Outcome advance(double t_out, N_Vector y, double& t) override {
     const int flag = CVode(mem_, t_out, y, &t, CV_NORMAL);
     if (flag < 0)
-      throw SolverError(t, std::string(cvode_name(flag)) +
+      throw SolverError(t, std::string(cvode_name(flag)) + detail(cb_) +
                                worst_component(y, n_, CVodeGetErrWeights, CVodeGetEstLocalErrors, mem_));
     return flag == CV_ROOT_RETURN ? kRoot : kReached;
   }
@@ -148,6 +169,7 @@ class CvodeStepper final : public Stepper {
 
  private:
   int n_;
+  Callbacks& cb_;
   void* mem_ = nullptr;
   SUNMatrix matrix_ = nullptr;
   SUNLinearSolver linear_ = nullptr;
@@ -160,12 +182,13 @@ class ErkStepper final : public Stepper {
  public:
   ErkStepper(SUNContext ctx, N_Vector y, const SolverOptions& o, double duration_s, int roots,
              Callbacks& cb)
-      : n_(static_cast<int>(N_VGetLength(y))) {
+      : n_(static_cast<int>(N_VGetLength(y))), cb_(cb) {
     mem_ = ERKStepCreate(rhs, 0.0, y, ctx);
     if (!mem_) throw SolverError(0, "ERKStepCreate failed");
     check(ERKStepSetTableNum(mem_, ARKODE_DORMAND_PRINCE_7_4_5), 0, "ERKStepSetTableNum", erk_name);
     check(ERKStepSStolerances(mem_, o.rtol, o.atol), 0, "ERKStepSStolerances", erk_name);
     check(ERKStepSetUserData(mem_, &cb), 0, "ERKStepSetUserData", erk_name);
+    check(ERKStepSetErrHandlerFn(mem_, on_sundials_message, &cb), 0, "ERKStepSetErrHandlerFn", erk_name);
     check(ERKStepSetMaxNumSteps(mem_, o.max_steps), 0, "ERKStepSetMaxNumSteps", erk_name);
     check(ERKStepSetMaxStep(mem_, o.max_step_s), 0, "ERKStepSetMaxStep", erk_name);
     check(ERKStepSetStopTime(mem_, duration_s), 0, "ERKStepSetStopTime", erk_name);
@@ -177,7 +200,7 @@ class ErkStepper final : public Stepper {
   Outcome advance(double t_out, N_Vector y, double& t) override {
     const int flag = ERKStepEvolve(mem_, t_out, y, &t, ARK_NORMAL);
     if (flag < 0)
-      throw SolverError(t, std::string(erk_name(flag)) +
+      throw SolverError(t, std::string(erk_name(flag)) + detail(cb_) +
                                worst_component(y, n_, ERKStepGetErrWeights, ERKStepGetEstLocalErrors, mem_));
     return flag == ARK_ROOT_RETURN ? kRoot : kReached;
   }
@@ -198,6 +221,7 @@ class ErkStepper final : public Stepper {
 
  private:
   int n_;
+  Callbacks& cb_;
   void* mem_ = nullptr;
 };
 
@@ -225,7 +249,7 @@ SolverError::SolverError(double t_s, const std::string& why)
 RunResult simulate(const Model& model, const InitialState& start, double duration_s,
                    double output_interval_s, const SolverOptions& options) {
   const int n_state = model.state_size();
-  Callbacks cb{&model, start.modes, model.make_evaluation()};
+  Callbacks cb{&model, start.modes, model.make_evaluation(), 0, 0, 0, {}};
   std::vector<double> y = start.y;
   RunResult result;
   // A wheel the start-up equilibrium left touching at zero load may already be
@@ -285,6 +309,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   result.stats.steps = steps_before + stepper->steps();
   result.stats.rhs_evaluations = cb.rhs_calls;
   result.stats.root_evaluations = cb.root_calls;
+  result.stats.solver_warnings = cb.warnings;
   result.stats.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;

@@ -37,6 +37,7 @@ struct RunStats {
   long root_evaluations = 0;
   long contact_switches = 0;  ///< mode changes of any wheel
   long reinitialisations = 0;
+  long solver_warnings = 0;   ///< SUNDIALS warnings, e.g. a step too small to advance t
   double wall_time_s = 0;     ///< integration alone, output excluded
 };
 

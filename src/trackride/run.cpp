@@ -130,12 +130,14 @@ RunArtifacts run_scenario(const Scenario& s) {
   j["rhs_evaluations"] = st.rhs_evaluations;
   j["root_evaluations"] = st.root_evaluations;
   j["reinitialisations"] = st.reinitialisations;
+  j["solver_warnings"] = st.solver_warnings;
   j["wall_time_s"] = st.wall_time_s;
   j["trajectory_build_s"] = trajectory_s;
   j["total_mass_kg"] = s.vehicle.total_mass_kg();
   j["band_unstretched_length_m"] = s0;
   j["amplitude_after_s"] = s.amplitude_after_s;
   j["wheels_held_at_start"] = std::count(start.modes.begin(), start.modes.end(), WheelMode::kHeld);
+  j["start_equilibrium"] = start.method;
   j["vertical_amplitude_m"] = peak_to_peak(run, "y_m", s.amplitude_after_s);
   j["pitch_amplitude_rad"] = peak_to_peak(run, "pitch_rad", s.amplitude_after_s);
   j["min_y_m"] = min_y;

@@ -53,6 +53,12 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
   if (!model.evaluate(y.data(), modes, ev)) throw std::runtime_error("state at the switch is infeasible");
   if (fired) {
     for (int i = 0; i < n; ++i) {
+      if (modes[i] == WheelMode::kAirborne && fired[kRootsPerWheel * i + 1])
+        throw std::runtime_error(
+            "the arm of wheel " + std::to_string(i + 1) +
+            " swings past vertical (theta = " + std::to_string(ev.wheels[i].theta_rad) +
+            " rad): outside the trailing-arm model, which has no bump stops and no hull "
+            "contact; the vehicle has probably fallen into the road");
       const WheelMode next = fired_mode(modes[i], fired + kRootsPerWheel * i);
       if (next == modes[i]) continue;
       if (trace)
@@ -66,8 +72,18 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
   // Each round moves a wheel one step along airborne -> contact -> held ->
   // airborne at most; a consistent set settles within a few rounds.
   for (int round = 0; round <= 4 * n + 4; ++round) {
-    if (!model.evaluate(y.data(), modes, ev))
-      throw std::runtime_error("a wheel on the road cannot reach it after a switch");
+    if (!model.evaluate(y.data(), modes, ev)) {
+      // A wheel put on the road that cannot be placed on the curve (a landing
+      // at a fold): it flies on from its last evaluated angle and rate.
+      const int i = ev.unreachable_wheel;
+      if (i < 0 || modes[i] == WheelMode::kAirborne)
+        throw std::runtime_error("the state after a switch is infeasible");
+      if (trace) std::fprintf(stderr, "switch wheel %d: cannot reach the curve -> 1\n", i + 1);
+      set_free(y, i, ev.wheels[i]);
+      modes[i] = WheelMode::kAirborne;
+      ++changes;
+      continue;
+    }
     bool changed = false;
     for (int i = 0; i < n; ++i) {
       const WheelState& w = ev.wheels[i];

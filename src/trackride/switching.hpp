@@ -24,7 +24,8 @@ using RootFlags = const int*;
 ///   held,     separation > 0          -> airborne
 ///   airborne, centre below the curve  -> contact (plastic landing: the arm
 ///             takes the trajectory's rate), then the rules above
-///   contact or held, arm cannot reach -> airborne (from the root only)
+///   contact or held, min(reach, cos theta) below kReachMargin -> airborne
+///   (from the root), or the arm cannot be placed on the curve -> airborne
 /// with dead bands of 1 mN and 1e-9 rad/s^2, and the model's landing depth.
 /// Arms leaving the road start free at their kinematic angle and rate. Updates
 /// y and modes; returns the number of mode changes. Throws std::runtime_error
