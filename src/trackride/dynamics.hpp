@@ -37,6 +37,15 @@ enum class WheelMode : std::uint8_t {
               ///< model drops carries the difference)
 };
 
+inline const char* mode_name(WheelMode mode) {
+  switch (mode) {
+    case WheelMode::kContact: return "contact";
+    case WheelMode::kAirborne: return "airborne";
+    case WheelMode::kHeld: return "held";
+  }
+  return "?";
+}
+
 /// Everything the pipeline computes for one wheel at one instant.
 struct WheelState {
   double alpha_rad = 0, alpha_rate_radps = 0;  ///< arm angle in the chassis frame and its rate

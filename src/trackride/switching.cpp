@@ -62,8 +62,8 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
       const WheelMode next = fired_mode(modes[i], fired + kRootsPerWheel * i);
       if (next == modes[i]) continue;
       if (trace)
-        std::fprintf(stderr, "root switch wheel %d: %d -> %d\n", i + 1, static_cast<int>(modes[i]),
-                     static_cast<int>(next));
+        std::fprintf(stderr, "root switch wheel %d: %s -> %s\n", i + 1, mode_name(modes[i]),
+                     mode_name(next));
       if (next == WheelMode::kAirborne) set_free(y, i, ev.wheels[i]);
       modes[i] = next;
       ++changes;
@@ -78,7 +78,7 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
       const int i = ev.unreachable_wheel;
       if (i < 0 || modes[i] == WheelMode::kAirborne)
         throw std::runtime_error("the state after a switch is infeasible");
-      if (trace) std::fprintf(stderr, "switch wheel %d: cannot reach the curve -> 1\n", i + 1);
+      if (trace) std::fprintf(stderr, "switch wheel %d: cannot reach the curve -> airborne\n", i + 1);
       set_free(y, i, ev.wheels[i]);
       modes[i] = WheelMode::kAirborne;
       ++changes;
@@ -90,9 +90,9 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
       const WheelMode next = next_mode(modes[i], w, model.landing_depth_m());
       if (next == modes[i]) continue;
       if (trace)
-        std::fprintf(stderr, "switch wheel %d: %d -> %d (load %.6g N, contact load %.6g N, "
-                     "separation %.6g rad/s^2, gap %.3g m)\n", i + 1, static_cast<int>(modes[i]),
-                     static_cast<int>(next), w.load_N, w.contact_load_N, w.separation(), w.gap_m);
+        std::fprintf(stderr, "switch wheel %d: %s -> %s (load %.6g N, contact load %.6g N, "
+                     "separation %.6g rad/s^2, gap %.3g m)\n", i + 1, mode_name(modes[i]),
+                     mode_name(next), w.load_N, w.contact_load_N, w.separation(), w.gap_m);
       if (next == WheelMode::kAirborne) set_free(y, i, w);
       modes[i] = next;
       changed = true;
