@@ -53,10 +53,11 @@ class Rasteriser {
     std::size_t j0, j1;
     if (!cover(a.x, b.x, j0, j1)) return;
     const double dx = b.x - a.x;
+    const double inv_dx = dx != 0.0 ? 1.0 / dx : 0.0;
     const double h = b.s - a.s;
     for (std::size_t j = j0; j <= j1; ++j) {
       const double x = node_x(j);
-      const double t = dx != 0.0 ? (x - a.x) / dx : 0.5;
+      const double t = dx != 0.0 ? (x - a.x) * inv_dx : 0.5;
       const double t2 = t * t, t3 = t2 * t;
       const double f = (2 * t3 - 3 * t2 + 1) * a.road_y + (t3 - 2 * t2 + t) * h * a.road_slope +
                        (-2 * t3 + 3 * t2) * b.road_y + (t3 - t2) * h * b.road_slope;
@@ -83,12 +84,22 @@ class Rasteriser {
  private:
   double node_x(std::size_t j) const { return x_begin_ + static_cast<double>(j) * step_; }
 
+  // Grid nodes j0..j1 with x in [min(xa, xb), max(xa, xb)]; false if none.
+  // Integer rounding instead of ceil/floor (library calls on baseline x86-64).
   bool cover(double xa, double xb, std::size_t& j0, std::size_t& j1) const {
-    const double j_lo = std::ceil((std::min(xa, xb) - x_begin_) * inv_step_);
-    const double j_hi = std::floor((std::max(xa, xb) - x_begin_) * inv_step_);
-    if (j_hi < 0.0 || j_lo > static_cast<double>(y_.size() - 1) || j_lo > j_hi) return false;
-    j0 = static_cast<std::size_t>(std::max(j_lo, 0.0));
-    j1 = std::min(static_cast<std::size_t>(j_hi), y_.size() - 1);
+    const double u_lo = (std::min(xa, xb) - x_begin_) * inv_step_;
+    const double u_hi = (std::max(xa, xb) - x_begin_) * inv_step_;
+    const double last = static_cast<double>(y_.size() - 1);
+    if (u_hi < 0.0 || u_lo > last) return false;
+    std::size_t lo = 0;
+    if (u_lo > 0.0) {
+      lo = static_cast<std::size_t>(u_lo);
+      if (static_cast<double>(lo) < u_lo) ++lo;  // ceil
+    }
+    const std::size_t hi = u_hi >= last ? y_.size() - 1 : static_cast<std::size_t>(u_hi);  // floor
+    if (lo > hi) return false;
+    j0 = lo;
+    j1 = hi;
     return true;
   }
 
