@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <memory>
 
@@ -31,6 +32,8 @@ struct Callbacks {
   Evaluation ev;
   long rhs_calls = 0, root_calls = 0;
   long warnings = 0;       // SUNDIALS warnings (e.g. t + h = t), counted, not printed
+  std::vector<double> evaluated_y;  // the state `ev` holds, for reuse by the root function
+  long reused = 0;         // root calls answered from `ev` (ERK's FSAL stage)
   std::string last_error;  // SUNDIALS' own message, folded into SolverError
 };
 
@@ -48,7 +51,9 @@ int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
   auto* cb = static_cast<Callbacks*>(data);
   ++cb->rhs_calls;
   const double* yv = N_VGetArrayPointer(y);
+  cb->evaluated_y.clear();
   if (!cb->model->evaluate(yv, cb->modes, cb->ev)) return 1;  // recoverable: the step is cut
+  cb->evaluated_y.assign(yv, yv + N_VGetLength(y));
   cb->model->derivatives(yv, cb->modes, cb->ev, N_VGetArrayPointer(ydot));
   return 0;
 }
@@ -56,7 +61,17 @@ int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
 int root_fn(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
   auto* cb = static_cast<Callbacks*>(data);
   ++cb->root_calls;
-  if (!cb->model->evaluate(N_VGetArrayPointer(y), cb->modes, cb->ev)) return 1;
+  const double* yv = N_VGetArrayPointer(y);
+  // An FSAL method (Dormand-Prince) has just evaluated this very state.
+  const bool same = cb->evaluated_y.size() == static_cast<std::size_t>(N_VGetLength(y)) &&
+                    std::equal(cb->evaluated_y.begin(), cb->evaluated_y.end(), yv);
+  if (same) {
+    ++cb->reused;
+  } else {
+    cb->evaluated_y.clear();
+    if (!cb->model->evaluate(yv, cb->modes, cb->ev)) return 1;
+    cb->evaluated_y.assign(yv, yv + N_VGetLength(y));
+  }
   cb->model->roots(cb->modes, cb->ev, g);
   return 0;
 }
@@ -249,7 +264,8 @@ SolverError::SolverError(double t_s, const std::string& why)
 RunResult simulate(const Model& model, const InitialState& start, double duration_s,
                    double output_interval_s, const SolverOptions& options) {
   const int n_state = model.state_size();
-  Callbacks cb{&model, start.modes, model.make_evaluation(), 0, 0, 0, {}};
+  Callbacks cb{.model = &model, .modes = start.modes, .ev = model.make_evaluation(),
+               .evaluated_y = {}, .last_error = {}};
   std::vector<double> y = start.y;
   RunResult result;
   // A wheel the start-up equilibrium left touching at zero load may already be
@@ -288,6 +304,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
       stepper->root_info(root_info.data());
       if (trace) trace_roots(t, root_info);
       y.assign(yv, yv + n_state);
+      cb.evaluated_y.clear();  // the settle evaluates other states and modes in cb.ev
       try {
         result.stats.contact_switches +=
             settle_contact_modes(model, root_info.data(), y, cb.modes, cb.ev);
@@ -308,7 +325,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   }
   result.stats.steps = steps_before + stepper->steps();
   result.stats.rhs_evaluations = cb.rhs_calls;
-  result.stats.root_evaluations = cb.root_calls;
+  result.stats.root_evaluations = cb.root_calls - cb.reused;
   result.stats.solver_warnings = cb.warnings;
   result.stats.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
