@@ -76,7 +76,11 @@ NewtonOutcome newton_solve(Residual& res) {
       const double h = 1e-7 * std::max(1.0, std::abs(u(k)));
       up(k) += h;
       Eigen::VectorXd rp;
-      if (!res.eval(up, rp)) return {r.norm(), res.evaluation().unreachable_wheel};
+      if (!res.eval(up, rp)) {
+        const int blocked = res.evaluation().unreachable_wheel;
+        res.eval(u, r);  // leave the state at u, not at the failed probe
+        return {r.norm(), blocked};
+      }
       jac.col(k) = (rp - r) / h;
     }
     const Eigen::VectorXd step = jac.fullPivLu().solve(-r);

@@ -84,11 +84,15 @@ RunArtifacts run_scenario(const Scenario& s) {
   run.columns.push_back("sprocket_torque_Nm");
 
   Evaluation ev = model.make_evaluation();
-  double min_load = std::numeric_limits<double>::infinity(), max_load = 0.0;
-  double min_tension = std::numeric_limits<double>::infinity(), max_tension = 0.0;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double min_load = kInf, max_load = 0.0, min_tension = kInf, max_tension = 0.0;
+  double min_y = kInf, max_y = -kInf, max_pitch = 0.0;
   for (const Sample& smp : run.result.samples) {
     if (!model.evaluate(smp.y.data(), smp.modes, ev))
       throw SolverError(smp.t_s, "output state is infeasible");
+    min_y = std::min(min_y, smp.y[1]);
+    max_y = std::max(max_y, smp.y[1]);
+    max_pitch = std::max(max_pitch, std::abs(smp.y[2]));
     std::vector<double> row(smp.y.begin(), smp.y.begin() + kChassisStates);
     row.insert(row.begin(), smp.t_s);
     for (int i = 0; i < n; ++i) {
@@ -109,12 +113,6 @@ RunArtifacts run_scenario(const Scenario& s) {
   if (final_x + s.vehicle.half_length_m() > trajectory->x_end_m())
     throw SolverError(s.duration_s, "the vehicle left the precomputed trajectory");
 
-  double min_y = std::numeric_limits<double>::infinity(), max_y = -min_y, max_pitch = 0.0;
-  for (const auto& row : run.rows) {
-    min_y = std::min(min_y, row[2]);
-    max_y = std::max(max_y, row[2]);
-    max_pitch = std::max(max_pitch, std::abs(row[3]));
-  }
   const RunStats& st = run.result.stats;
   nlohmann::json& j = run.summary;
   j["model"] = s.model;

@@ -125,20 +125,19 @@ class Rasteriser {
 constexpr double kSampleSteps = 2.0;
 constexpr double kLongChord = 4.0;
 
-// Chords from `from` to the centre at s1, bisected in s until consecutive
-// centres are at most kLongChord grid steps apart.
-void refine_chord(const Road& road, const Centre& from, double s1, const RoadSample& r1,
-                  double radius, double step, int depth, std::size_t& hint, Rasteriser& raster) {
-  const Centre to = offset_centre(s1, r1, radius);
+// The chord from `from` to `to`, bisected in s until consecutive centres are
+// at most kLongChord grid steps apart; chords on a dominated fold (both ends,
+// and the midpoint of a long one, moving backwards) are skipped.
+void refine_chord(const Road& road, const Centre& from, const Centre& to, double radius,
+                  double step, int depth, std::size_t& hint, Rasteriser& raster) {
   const bool long_chord = distance2(from, to) > kLongChord * kLongChord * step * step;
   if (!long_chord && from.backward() && to.backward()) return;
   if (depth < 48 && long_chord) {
-    const double mid = 0.5 * (from.s + s1);
-    const RoadSample rm = road.at(mid, hint);
-    const Centre cm = offset_centre(mid, rm, radius);
-    if (from.backward() && cm.backward() && to.backward()) return;  // a dominated fold
-    refine_chord(road, from, mid, rm, radius, step, depth + 1, hint, raster);
-    refine_chord(road, cm, s1, r1, radius, step, depth + 1, hint, raster);
+    const double mid = 0.5 * (from.s + to.s);
+    const Centre cm = offset_centre(mid, road.at(mid, hint), radius);
+    if (from.backward() && cm.backward() && to.backward()) return;
+    refine_chord(road, from, cm, radius, step, depth + 1, hint, raster);
+    refine_chord(road, cm, to, radius, step, depth + 1, hint, raster);
     return;
   }
   raster.chord(from, to);
@@ -157,10 +156,7 @@ void rasterise_piece(const Road& road, double a, double b, double radius, double
     RoadSample r1 = road.at(s1, hint);
     if (k == pieces) r1.slope = road.slope_left(b);
     const Centre next = offset_centre(s1, r1, radius);
-    if (distance2(prev, next) > kLongChord * kLongChord * step * step)
-      refine_chord(road, prev, s1, r1, radius, step, 0, hint, raster);
-    else if (!(prev.backward() && next.backward()))
-      raster.chord(prev, next);
+    refine_chord(road, prev, next, radius, step, 0, hint, raster);
     prev = next;
   }
 }
