@@ -23,6 +23,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 add_library(trackride_lib
   src/trackride/road.cpp
   src/trackride/trajectory.cpp
+  src/trackride/contact.cpp
   src/trackride/geometry.cpp
   src/trackride/band.cpp
   src/trackride/tension.cpp
@@ -33,13 +34,14 @@ add_library(trackride_lib
   src/trackride/scenario.cpp
   src/trackride/json_input.cpp
   src/trackride/output.cpp
-  src/trackride/run.cpp)
+  src/trackride/run.cpp
+  src/trackride/validation.cpp)
 target_include_directories(trackride_lib PUBLIC src ${SUNDIALS_INCLUDE_DIR})
 target_link_libraries(trackride_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   ${SUNDIALS_CVODE_LIB} ${SUNDIALS_ARKODE_LIB} ${SUNDIALS_NVECSERIAL_LIB})
 set_target_properties(trackride_lib PROPERTIES OUTPUT_NAME trackride)
 
-add_executable(trackride app/main.cpp)
+add_executable(trackride app/main.cpp app/validate.cpp)
 target_link_libraries(trackride PRIVATE trackride_lib CLI11::CLI11)
 
 include(CTest)
@@ -48,6 +50,7 @@ if(BUILD_TESTING)
   add_executable(trackride_tests
     src/trackride/road_test.cpp
     src/trackride/trajectory_test.cpp
+    src/trackride/contact_test.cpp
     src/trackride/band_test.cpp
     src/trackride/geometry_test.cpp
     src/trackride/dynamics_test.cpp

@@ -9,6 +9,7 @@
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/trajectory.hpp"
+#include "validate.hpp"
 
 namespace {
 
@@ -47,7 +48,7 @@ int trajectory_command(const std::string& scenario_path, const std::vector<std::
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"trackride: reduced tracked-vehicle ride dynamics"};
+  CLI::App app{"trackride: tracked-vehicle ride dynamics, reduced and traditional models"};
   app.require_subcommand(1);
 
   std::string scenario, out;
@@ -66,6 +67,14 @@ int main(int argc, char** argv) {
   auto* from_opt = traj->add_option("--from-m", from_m, "first x, m (default: the scenario's range)");
   auto* to_opt = traj->add_option("--to-m", to_m, "last x, m");
 
+  ValidateOptions vo;
+  auto* val = app.add_subcommand("validate",
+                                 "reduced against traditional model: Table 2, convergence, matched-accuracy speed");
+  val->add_option("--scenarios", vo.scenario_dir, "directory of the paper scenarios")->capture_default_str();
+  val->add_option("--out", vo.out_dir, "output directory")->capture_default_str();
+  val->add_option("--doc", vo.doc_path, "Markdown file whose marked section is replaced by the report");
+  val->add_option("--repeats", vo.repeats, "timing repeats (best kept)")->check(CLI::PositiveNumber)->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -73,6 +82,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return run_command(scenario, sets, out);
+    if (*val) return validate_command(vo);
     return trajectory_command(scenario, sets, out, step_m, *from_opt ? &from_m : nullptr,
                               *to_opt ? &to_m : nullptr);
   } catch (const std::exception& e) {

@@ -22,6 +22,7 @@ const std::string kSource = TRACKRIDE_SOURCE_DIR;
 void integrate_scenario(benchmark::State& state, const std::string& file,
                         std::vector<std::string> overrides) {
   const Scenario s = load_scenario(kSource + "/scenarios/paper/" + file, overrides);
+  // (the traditional model starts from the same equilibrium, pressed into the road)
   const std::unique_ptr<Model> model_ptr = make_model(s, make_trajectory(s));
   const Model& model = *model_ptr;
   const InitialState start = static_equilibrium(model, s.start_x_m, s.speed_mps());
@@ -57,10 +58,46 @@ BENCHMARK(BM_Table2Omega02)->Unit(benchmark::kMillisecond);
 void BM_Pit30(benchmark::State& state) { integrate_scenario(state, "pit_30kmh.json", {}); }
 BENCHMARK(BM_Pit30)->Unit(benchmark::kMillisecond);
 
+// Reduced against traditional model at matched accuracy on the Table 2 roads
+// (range(0) = 0, 1, 2 for omega = 0.05, 0.2, 0.5 1/m): each at the method and
+// tolerance `trackride validate` found to keep its amplitude within 1 % of its
+// own rtol 1e-9 answer (results/validation/matched_speed.csv).
+struct MatchedSetting {
+  const char* file;
+  const char *reduced_method, *reduced_rtol, *full_method, *full_rtol;
+};
+const MatchedSetting kMatched[] = {
+    {"table2_sine005_30kmh.json", "bdf", "3e-3", "bdf", "1e-2"},
+    {"table2_sine02_30kmh.json", "adams", "1e-3", "adams", "1e-2"},
+    {"table2_sine05_30kmh.json", "adams", "1e-3", "adams", "1e-2"},
+};
+
+std::vector<std::string> solver_overrides(const char* method, const char* rtol) {
+  return {std::string("solver.method=") + method, std::string("solver.rtol=") + rtol,
+          std::string("solver.atol=") + std::to_string(std::stod(rtol) / 100.0)};
+}
+
+void BM_Table2MatchedReduced(benchmark::State& state) {
+  const MatchedSetting& m = kMatched[state.range(0)];
+  integrate_scenario(state, m.file, solver_overrides(m.reduced_method, m.reduced_rtol));
+}
+BENCHMARK(BM_Table2MatchedReduced)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+void BM_Table2MatchedFull(benchmark::State& state) {
+  const MatchedSetting& m = kMatched[state.range(0)];
+  std::vector<std::string> o = solver_overrides(m.full_method, m.full_rtol);
+  o.push_back("model=full");
+  integrate_scenario(state, m.file, o);
+}
+BENCHMARK(BM_Table2MatchedFull)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
 // One evaluation of the whole pipeline (eq 18 for six wheels, band, tension
-// solve, forces), the unit of the integrator's cost.
+// solve, forces), the unit of the integrator's cost; range(0) = 1: the
+// traditional model's (contact search for six wheels instead of eq 18).
 void BM_ModelEvaluate(benchmark::State& state) {
-  const Scenario s = load_scenario(kSource + "/scenarios/paper/fig4_sine015_60kmh.json", {});
+  std::vector<std::string> o;
+  if (state.range(0) == 1) o.push_back("model=full");
+  const Scenario s = load_scenario(kSource + "/scenarios/paper/fig4_sine015_60kmh.json", o);
   const std::unique_ptr<Model> model_ptr = make_model(s, make_trajectory(s));
   const Model& model = *model_ptr;
   const InitialState start = static_equilibrium(model, 1.0, s.speed_mps());
@@ -71,7 +108,7 @@ void BM_ModelEvaluate(benchmark::State& state) {
     benchmark::DoNotOptimize(model.evaluate(y.data(), start.modes, ev));
   }
 }
-BENCHMARK(BM_ModelEvaluate);
+BENCHMARK(BM_ModelEvaluate)->Arg(0)->Arg(1);
 
 // 1 km of measured-like road sampled every 5 cm (C1 cubic fit), its
 // trajectory tabulated at 1 mm (10^6 nodes).

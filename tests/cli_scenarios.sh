@@ -17,6 +17,16 @@ for f in "$src"/scenarios/paper/*.json "$src"/scenarios/examples/*.json; do
     grep -q "\"$key\":" "$tmp/$name/summary.json" || { echo "FAIL $name: summary lacks $key"; fail=1; }
   done
 done
+# The traditional model runs every paper scenario with the same outputs.
+for f in "$src"/scenarios/paper/*.json; do
+  name=full_$(basename "$f" .json)
+  "$exe" run "$f" --set model=full --out "$tmp/$name" >/dev/null || { echo "FAIL $name: exit $?"; fail=1; continue; }
+  cmp -s <(head -1 "$tmp/$name/timeseries.csv") <(head -1 "$tmp/${name#full_}/timeseries.csv") \
+    || { echo "FAIL $name: header differs from the reduced model's"; fail=1; }
+  if grep -qiE 'nan|inf' "$tmp/$name/timeseries.csv"; then echo "FAIL $name: non-finite value"; fail=1; fi
+  grep -q '"model": "full"' "$tmp/$name/summary.json" || { echo "FAIL $name: summary model"; fail=1; }
+  grep -q '"max_penetration_m":' "$tmp/$name/summary.json" || { echo "FAIL $name: summary lacks max_penetration_m"; fail=1; }
+done
 "$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" --step-m 0.01 --from-m 0 --to-m 20 --out "$tmp/t.csv" >/dev/null \
   || { echo "FAIL trajectory: exit"; fail=1; }
 [ "$(grep -v '^#' "$tmp/t.csv" | head -1)" = "x_m,y_m,normal_angle_rad" ] || { echo "FAIL trajectory header"; fail=1; }

@@ -7,7 +7,10 @@ src=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out"
 for f in "$src"/scenarios/paper/*.json; do
   "$exe" run "$f" --out "$out/$(basename "$f" .json)"
+  "$exe" run "$f" --set model=full --out "$out/full/$(basename "$f" .json)"
 done
+# Reduced against traditional model: Table 2, convergence, matched-accuracy speed.
+"$exe" validate --scenarios "$src/scenarios/paper" --out "$out/validation"
 # Fig 5: vertical amplitude against road frequency at 30 and 60 km/h.
 sweep="$out/fig5_sweep.csv.tmp"
 echo "speed_kmh,frequency_per_m,vertical_amplitude_m,pitch_amplitude_rad,contact_switches,wall_time_s" >"$sweep"

@@ -5,6 +5,66 @@
 
 namespace trackride {
 
+namespace {
+
+// What eq 10 needs of the chassis motion.
+struct ChassisMotion {
+  Vec2 r_c, v_c;           // centre of mass position and velocity, ground frame
+  double psi_dot;          // rad/s
+  double band_speed_mps;   // R_spr omega, the band's speed along the chassis
+  // Eq 10: slip of the band at a contact point, the chassis-carried velocity
+  // there minus the band's speed along the chassis.
+  double slip_speed(const Vec2& p_G, const Vec2& tangent) const {
+    return (v_c + psi_dot * perp(p_G - r_c)).dot(tangent) - band_speed_mps;
+  }
+};
+
+// Eq 8 and eqs 9-11 for one penalty wheel whose centre state is set in w;
+// false when its centre is below the road.
+bool penalty_forces(const VehicleParams& p, const PenaltyContact& penalty, const ChassisMotion& chassis,
+                    WheelState& w, WheelLoadTerms& terms) {
+  if (!find_road_contacts(*penalty.road, w.p_W, p.wheel_radius_m, w.contacts)) return false;
+  w.gap_m = w.contacts.clearance_m;
+  w.load_N = w.friction_N = w.road_moment_B_Nm = w.penetration_m = w.slip_speed_mps = 0.0;
+  w.road_force = Vec2{0.0, 0.0};
+  // Frame for the outputs: the deepest contact's, else the road's under W.
+  const RoadSample under = penalty.road->at(w.p_W.x());
+  w.normal = Vec2{-under.slope, 1.0}.normalized();
+  for (int k = 0; k < w.contacts.count; ++k) {
+    const RoadContact& c = w.contacts.contact[k];
+    // Eq 8 with the sign from the force balance: the road pushes the wheel out
+    // along n with k delta + c delta_dot, delta_dot = -n . v_W (the road is
+    // fixed and |W - P| is stationary in P), and never pulls.
+    const double rate = -c.normal.dot(w.v_W);
+    const double normal_N =
+        std::max(0.0, penalty.stiffness_N_per_m * c.penetration_m + penalty.damping_Ns_per_m * rate);
+    const Vec2 tangent{c.normal.y(), -c.normal.x()};  // t = n x k
+    const Vec2 p_G = w.p_W - p.wheel_radius_m * c.normal;
+    const double slip = chassis.slip_speed(p_G, tangent);
+    // Eq 9 regularised, as in the reduced model.
+    const double friction_N =
+        -p.road_friction_coefficient * normal_N * std::tanh(slip / p.friction_slip_speed_mps);
+    const Vec2 f = normal_N * c.normal + friction_N * tangent;
+    w.road_force += f;
+    w.road_moment_B_Nm += cross(p_G - w.p_B, f);  // eq 11
+    w.load_N += normal_N;
+    w.friction_N += friction_N;
+    if (c.penetration_m > w.penetration_m) {
+      w.penetration_m = c.penetration_m;
+      w.normal = c.normal;
+      w.slip_speed_mps = slip;
+    }
+  }
+  w.tangent = Vec2{w.normal.y(), -w.normal.x()};
+  w.p_G = w.p_W - p.wheel_radius_m * w.normal;
+  terms.given_friction_N = w.friction_N;  // eq 3: the band loses it across this wheel
+  terms.phi = terms.a = 0.0;
+  return true;
+}
+
+}  // namespace
+
+
 Model::Model(VehicleParams vehicle, std::shared_ptr<const Trajectory> trajectory,
              double sprocket_speed_radps, double unstretched_band_length_m)
     : vehicle_(std::move(vehicle)), trajectory_(std::move(trajectory)),
@@ -49,13 +109,18 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   const Rotation chassis(psi);
   ev.unreachable_wheel = -1;
 
-  // Position and velocity stage: arms (eq 18), contact frames, slip (eq 10).
+  const ChassisMotion motion{r_c, v_c, psi_dot, band_speed};
+
+  // Position and velocity stage: arms (eq 18 on the road, integrated when
+  // free), contact frames, slip (eq 10), road forces of penalty wheels (eq 8).
   for (int i = 0; i < n; ++i) {
     WheelState& w = ev.wheels[i];
+    const WheelMode mode = modes[i];
+    const bool integrated = mode == WheelMode::kAirborne || mode == WheelMode::kPenalty;
     const Vec2 r_B = chassis * p.p_CB_C[i];
     w.p_B = r_c + r_B;
     w.v_B = v_c + psi_dot * perp(r_B);
-    if (modes[i] == WheelMode::kAirborne) {
+    if (integrated) {
       w.alpha_rad = y[kChassisStates + 2 * i];
       w.alpha_rate_radps = y[kChassisStates + 2 * i + 1];
       w.theta_rad = w.alpha_rad + psi;
@@ -77,19 +142,26 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
     const Vec2 u{w.arm.cos_theta, w.arm.sin_theta};
     w.p_W = w.p_B - l * u;
     w.v_W = w.v_B - l * w.theta_rate_radps * perp(u);
-    const TrajectorySample at_w =
-        modes[i] == WheelMode::kAirborne ? trajectory_->at(w.p_W.x()) : w.arm.centre;
-    w.gap_m = w.p_W.y() - at_w.y_m;
-    w.normal = Vec2{-at_w.slope, 1.0}.normalized();
-    w.tangent = Vec2{w.normal.y(), -w.normal.x()};
-    w.p_G = w.p_W - p.wheel_radius_m * w.normal;
-    // Eq 10: chassis-carried point at G, minus the band's speed along the chassis.
-    w.slip_speed_mps = (v_c + psi_dot * perp(w.p_G - r_c)).dot(w.tangent) - band_speed;
     WheelLoadTerms& t = ev.terms[i];
-    t.loaded = modes[i] == WheelMode::kContact;
-    // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
-    t.phi = -p.road_friction_coefficient * std::tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
-    t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton
+    t.loaded = mode == WheelMode::kContact;
+    t.given_friction_N = 0.0;
+    if (mode == WheelMode::kPenalty) {
+      if (!penalty_forces(p, penalty_, motion, w, t)) {
+        ev.unreachable_wheel = i;
+        return false;
+      }
+    } else {
+      const TrajectorySample at_w =
+          mode == WheelMode::kAirborne ? trajectory_->at(w.p_W.x()) : w.arm.centre;
+      w.gap_m = w.p_W.y() - at_w.y_m;
+      w.normal = Vec2{-at_w.slope, 1.0}.normalized();
+      w.tangent = Vec2{w.normal.y(), -w.normal.x()};
+      w.p_G = w.p_W - p.wheel_radius_m * w.normal;
+      w.slip_speed_mps = motion.slip_speed(w.p_G, w.tangent);
+      // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
+      t.phi = -p.road_friction_coefficient * std::tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
+      t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton
+    }
     // Eq 6 (alpha_0 read as the free angle) and eq 7 with g restored.
     t.m_known = -p.torsion_stiffness_Nm_per_rad * (w.alpha_rad - p.arm_free_angle_rad) -
                 p.torsion_damping_Nms_per_rad * w.alpha_rate_radps - (w.p_W - w.p_B).x() * weight_w;
@@ -138,12 +210,15 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
                       inputs.idler_jump_N * band_speed;
   for (int i = 0; i < n; ++i) {
     WheelState& w = ev.wheels[i];
-    w.load_N = ev.load_N[i];
+    if (modes[i] != WheelMode::kPenalty) {
+      w.load_N = ev.load_N[i];
+      w.friction_N = ev.terms[i].phi * w.load_N;
+      w.road_force = w.load_N * w.normal + w.friction_N * w.tangent;
+      w.road_moment_B_Nm = cross(w.p_G - w.p_B, w.road_force);
+    }
     if (modes[i] != WheelMode::kHeld) w.contact_load_N = w.load_N;
-    w.friction_N = ev.terms[i].phi * w.load_N;
-    const Vec2 road_force = w.load_N * w.normal + w.friction_N * w.tangent;
-    force += road_force;
-    moment += cross(w.p_G - r_c, road_force);
+    force += w.road_force;
+    moment += w.road_moment_B_Nm + cross(w.p_B - r_c, w.road_force);
     add_weight(w.p_W, p.wheel_mass_kg);
     w.moment_tension_Nm = ev.terms[i].b * ev.tension_N[i] + ev.terms[i].c * ev.tension_N[i + 1];
     dissipated += p.torsion_damping_Nms_per_rad * w.alpha_rate_radps * w.alpha_rate_radps -
@@ -154,13 +229,15 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   ev.sprocket_power_W = ev.sprocket_torque_Nm * sprocket_speed_radps_;
   ev.dissipated_W = dissipated;
 
-  // Arm accelerations: free (eq 5 with F_N = 0, i.e. eq 20 keeping psi'') and
-  // the one that keeps a wheel on the trajectory (eq 18 twice differentiated).
+  // Arm accelerations: free (eq 5 with F_N = 0, i.e. eq 20 keeping psi''),
+  // with the penalty road force (eq 5 in full), and the one that keeps a
+  // wheel on the trajectory (eq 18 twice differentiated).
   const double j_w = p.arm_inertia_kgm2();
   for (int i = 0; i < n; ++i) {
     WheelState& w = ev.wheels[i];
     w.free_theta_acc = (w.moment_known_Nm + w.moment_tension_Nm) / j_w;
-    w.alpha_acc = w.free_theta_acc - ev.pitch_acc;
+    const double road_theta_acc = modes[i] == WheelMode::kPenalty ? w.road_moment_B_Nm / j_w : 0.0;
+    w.alpha_acc = w.free_theta_acc + road_theta_acc - ev.pitch_acc;
     if (modes[i] != WheelMode::kAirborne) {
       const Vec2 r_B = w.p_B - r_c;
       const Vec2 a_B = ev.chassis_acc + ev.pitch_acc * perp(r_B) - psi_dot * psi_dot * r_B;
@@ -180,7 +257,7 @@ void Model::derivatives(const double* y, const std::vector<WheelMode>& modes,
   ydot[4] = ev.chassis_acc.y();
   ydot[5] = ev.pitch_acc;
   for (int i = 0; i < wheel_count(); ++i) {
-    const bool free = modes[i] == WheelMode::kAirborne;
+    const bool free = modes[i] == WheelMode::kAirborne || modes[i] == WheelMode::kPenalty;
     ydot[kChassisStates + 2 * i] = free ? y[kChassisStates + 2 * i + 1] : 0.0;
     ydot[kChassisStates + 2 * i + 1] = free ? ev.wheels[i].alpha_acc : 0.0;
   }
@@ -206,6 +283,9 @@ void Model::roots(const std::vector<WheelMode>& modes, const Evaluation& ev, dou
         gi[0] = w.gap_m + landing_depth_m_;
         gi[1] = w.arm.cos_theta - kReachMargin;  // a free arm swinging past vertical: stop
         gi[2] = 1.0;
+        break;
+      case WheelMode::kPenalty:
+        gi[0] = gi[1] = gi[2] = 1.0;
         break;
     }
   }

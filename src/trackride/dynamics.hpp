@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "trackride/band.hpp"
+#include "trackride/contact.hpp"
 #include "trackride/geometry.hpp"
 #include "trackride/tension.hpp"
 #include "trackride/trajectory.hpp"
@@ -35,6 +36,8 @@ enum class WheelMode : std::uint8_t {
   kHeld,      ///< centre on the trajectory at zero load: eq 19 would need a pull from the
               ///< road, yet the free arm would move into it (the wheel inertia the reduced
               ///< model drops carries the difference)
+  kPenalty,   ///< traditional model: arm integrated (eq 5), road force from the wheel
+              ///< circle's penetration into the road itself (eq 8); never switches
 };
 
 inline const char* mode_name(WheelMode mode) {
@@ -42,6 +45,7 @@ inline const char* mode_name(WheelMode mode) {
     case WheelMode::kContact: return "contact";
     case WheelMode::kAirborne: return "airborne";
     case WheelMode::kHeld: return "held";
+    case WheelMode::kPenalty: return "penalty";
   }
   return "?";
 }
@@ -65,7 +69,11 @@ struct WheelState {
   double gap_m = 0;                            ///< height of the centre above the trajectory
   double free_theta_acc = 0;                   ///< theta'' the arm would have if free (eq 5, F_N = 0)
   double held_theta_acc = 0;                   ///< theta'' that keeps the centre on the curve
-  double alpha_acc = 0;                        ///< alpha'' (airborne wheels)
+  double alpha_acc = 0;                        ///< alpha'' (airborne and penalty wheels)
+  Vec2 road_force{0, 0};                       ///< normal plus friction from the road, N, ground frame
+  double road_moment_B_Nm = 0;                 ///< its moment about the pivot B (eq 11)
+  WheelContacts contacts;                      ///< penalty wheels: where the circle overlaps the road
+  double penetration_m = 0;                    ///< penalty wheels: deepest delta (eq 8), 0 if clear
 
   /// > 0: a free arm would rise off the curve (its centre accelerates away).
   double separation() const { return held_theta_acc - free_theta_acc; }
@@ -90,6 +98,15 @@ struct Evaluation {
   double sprocket_power_W = 0, dissipated_W = 0;
 };
 
+/// The traditional model's road: penalty force F_N = k delta + c delta_dot
+/// along the normal while delta > 0, never pulling (eq 8, sign as derived in
+/// docs/MODEL.md).
+struct PenaltyContact {
+  std::shared_ptr<const Road> road;
+  double stiffness_N_per_m = 0;  ///< k, > 0
+  double damping_Ns_per_m = 0;   ///< c, >= 0
+};
+
 class Model {
  public:
   /// `sprocket_speed_radps` >= 0 turns the band at R_spr omega relative to
@@ -112,6 +129,14 @@ class Model {
   void set_landing_depth(double depth_m) { landing_depth_m_ = depth_m; }
   double landing_depth_m() const { return landing_depth_m_; }
 
+  /// Makes this the traditional model: every wheel in kPenalty mode pushes
+  /// against `contact.road` (the trajectory then only serves the start-up).
+  void use_penalty_contact(PenaltyContact contact) { penalty_ = std::move(contact); }
+  bool full() const { return penalty_.road != nullptr; }
+  const PenaltyContact& penalty_contact() const { return penalty_; }
+  /// Root functions the integrator must watch: none in the full model.
+  int active_root_count() const { return full() ? 0 : root_count(); }
+
   /// Replaces eq 13 by T_1 = value (calibration of S_0 at a given pretension).
   void prescribe_rear_tension(std::optional<double> tension_N) { prescribed_tension_N_ = tension_N; }
 
@@ -123,7 +148,8 @@ class Model {
   /// dy/dt from a successful evaluate().
   void derivatives(const double* y, const std::vector<WheelMode>& modes, const Evaluation& ev,
                    double* ydot) const;
-  /// Switching functions; a mode changes where one crosses from + to -:
+  /// Switching functions; a mode changes where one crosses from + to -
+  /// (penalty wheels: all 1, they never switch):
   /// contact: [F_N, reach margin, 1]; held: [-contact F_N, reach margin,
   /// -separation]; airborne: [gap + landing depth, cos theta - kReachMargin,
   /// 1] (the second stops the run); reach margin = min(reach, cos theta) -
@@ -137,6 +163,8 @@ class Model {
   TensionInputs tension_inputs_;
   std::optional<double> prescribed_tension_N_;
   double landing_depth_m_ = 1e-6;
+  PenaltyContact penalty_;
+
 };
 
 }  // namespace trackride

@@ -302,7 +302,8 @@ TEST(Tension, StructuredSolveMatchesDenseLu) {
   for (auto& s : band.segment_m) band.total_m += (s = 1.0 + u(rng));
   std::vector<WheelLoadTerms> w(n);
   for (int i = 0; i < n; ++i)
-    w[i] = {i != 2, -0.4 + 0.05 * u(rng), 0.3 * u(rng), 0.2 * u(rng), 0.2 * u(rng), 5e3 * u(rng)};
+    w[i] = {i != 2, -0.4 + 0.05 * u(rng), 0.3 * u(rng), 0.2 * u(rng), 0.2 * u(rng), 5e3 * u(rng),
+            i == 2 ? 700.0 : 0.0};  // wheel 3: a penalty wheel's friction, given
   TensionInputs in{8e5, band.total_m - 0.02, 40.0, std::nullopt};
   TensionWorkspace ws;
   ws.resize(n);
@@ -313,7 +314,8 @@ TEST(Tension, StructuredSolveMatchesDenseLu) {
   for (int k = 0; k < n + 2; ++k) stretch += t[k] * band.segment_m[k] / in.axial_stiffness_N;
   EXPECT_NEAR(stretch, band.total_m - in.unstretched_length_m, 1e-12);  // eq 13
   for (int i = 0; i < n; ++i) {
-    EXPECT_NEAR(t[i + 1], t[i] - w[i].phi * load[i], 1e-9);              // eq 3 corrected
+    const double friction = w[i].loaded ? w[i].phi * load[i] : w[i].given_friction_N;
+    EXPECT_NEAR(t[i + 1], t[i] - friction, 1e-9);                        // eq 3 corrected
     if (w[i].loaded)
       EXPECT_NEAR(w[i].a * load[i] + w[i].b * t[i] + w[i].c * t[i + 1] + w[i].m_known, 0.0, 1e-8);
     else

@@ -13,14 +13,16 @@
 namespace trackride {
 namespace {
 
-// Residual accelerations [y'', psi'', alpha'' of airborne arms] at the state
-// whose free coordinates are u = [y_c, psi, alpha of airborne arms].
+// Residual accelerations [y'', psi'', alpha'' of integrated arms] at the
+// state whose free coordinates are u = [y_c, psi, alpha of integrated arms].
+// Airborne arms are sought at rest; penalty arms keep the rate they have (at
+// speed on a slope the wheel follows the road).
 class Residual {
  public:
   Residual(const Model& model, std::vector<double> y0, const std::vector<WheelMode>& modes)
       : model_(model), y_(std::move(y0)), modes_(modes), ev_(model.make_evaluation()) {
     for (int i = 0; i < model.wheel_count(); ++i)
-      if (modes[i] == WheelMode::kAirborne) airborne_.push_back(i);
+      if (modes[i] == WheelMode::kAirborne || modes[i] == WheelMode::kPenalty) airborne_.push_back(i);
   }
   int size() const { return 2 + static_cast<int>(airborne_.size()); }
   Eigen::VectorXd unknowns() const {
@@ -36,7 +38,7 @@ class Residual {
     y_[2] = u(1);
     for (std::size_t k = 0; k < airborne_.size(); ++k) {
       y_[kChassisStates + 2 * airborne_[k]] = u(2 + k);
-      y_[kChassisStates + 2 * airborne_[k] + 1] = 0.0;
+      if (modes_[airborne_[k]] == WheelMode::kAirborne) y_[kChassisStates + 2 * airborne_[k] + 1] = 0.0;
     }
   }
   bool eval(const Eigen::VectorXd& u, Eigen::VectorXd& r) {
@@ -208,9 +210,41 @@ InitialState relaxed_at_rest(const Model& model, double x_m) {
   return s;
 }
 
-}  // namespace
+// The traditional model's start: the reduced model's equilibrium (the
+// trajectory is the rigid-road limit), then Newton on y_c, psi and every arm
+// with the wheels pressed into the road by the penalty force.
+InitialState settle_penalty_contact(const Model& model, InitialState s) {
+  // The penalty force is zero, and its derivative one-sided, at zero
+  // penetration: start Newton with each loaded wheel pressed in by load / k
+  // (an arm turned by dalpha lowers its wheel centre by l cos(theta) dalpha).
+  Evaluation ev = model.make_evaluation();
+  if (!model.evaluate(s.y.data(), s.modes, ev))
+    throw std::runtime_error("static equilibrium: the reduced start state is infeasible");
+  const double l = model.vehicle().arm_length_m;
+  for (int i = 0; i < model.wheel_count(); ++i) {
+    const WheelState& w = ev.wheels[i];
+    const double press_m = w.load_N / model.penalty_contact().stiffness_N_per_m;
+    s.y[kChassisStates + 2 * i] += press_m / (l * std::max(w.arm.cos_theta, 0.2));
+  }
+  s.modes.assign(model.wheel_count(), WheelMode::kPenalty);
+  Residual res(model, s.y, s.modes);
+  const NewtonOutcome outcome = newton_solve(res);
+  // Round-off in k delta at k = 1e9 N/m leaves about 1e-8 rad/s^2 on the
+  // arms; 1e-6 moves nothing visibly over a run.
+  if (outcome.residual_norm < 1e-6) {
+    s.y = res.state();
+    s.method += ", penalty contact settled";
+  } else {
+    // At speed on short waves the reduced start has wheels held or hanging
+    // with rates the road imposes; with the penalty law's one-sided damping
+    // there may be no quasi-steady state. Start pressed in as above: the
+    // transient is what the amplitude window (amplitude_after_s) excludes.
+    s.method += ", penalty contact pressed in (not settled)";
+  }
+  return s;
+}
 
-InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
+InitialState reduced_equilibrium(const Model& model, double x_m, double vx_mps) {
   try {
     InitialState s = solve_from(model, level_guess(model, x_m, vx_mps, true));
     s.method = "at speed";
@@ -230,6 +264,13 @@ InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
   s.y[3] = vx_mps;
   s.method = "relaxed, at rest";
   return s;
+}
+
+}  // namespace
+
+InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
+  InitialState s = reduced_equilibrium(model, x_m, vx_mps);
+  return model.full() ? settle_penalty_contact(model, std::move(s)) : s;
 }
 
 

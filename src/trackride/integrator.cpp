@@ -153,9 +153,11 @@ class CvodeStepper final : public Stepper {
     if (o.max_order > 0) check(CVodeSetMaxOrd(mem_, o.max_order), 0, "CVodeSetMaxOrd", cvode_name);
     check(CVodeSetMaxStep(mem_, o.max_step_s), 0, "CVodeSetMaxStep", cvode_name);
     check(CVodeSetStopTime(mem_, duration_s), 0, "CVodeSetStopTime", cvode_name);
-    check(CVodeRootInit(mem_, roots, root_fn), 0, "CVodeRootInit", cvode_name);
-    std::vector<int> direction(roots, -1);  // every switch: + to -
-    check(CVodeSetRootDirection(mem_, direction.data()), 0, "CVodeSetRootDirection", cvode_name);
+    if (roots > 0) {
+      check(CVodeRootInit(mem_, roots, root_fn), 0, "CVodeRootInit", cvode_name);
+      std::vector<int> direction(roots, -1);  // every switch: + to -
+      check(CVodeSetRootDirection(mem_, direction.data()), 0, "CVodeSetRootDirection", cvode_name);
+    }
   }
   ~CvodeStepper() override {
     CVodeFree(&mem_);
@@ -207,9 +209,11 @@ class ErkStepper final : public Stepper {
     check(ERKStepSetMaxNumSteps(mem_, o.max_steps), 0, "ERKStepSetMaxNumSteps", erk_name);
     check(ERKStepSetMaxStep(mem_, o.max_step_s), 0, "ERKStepSetMaxStep", erk_name);
     check(ERKStepSetStopTime(mem_, duration_s), 0, "ERKStepSetStopTime", erk_name);
-    check(ERKStepRootInit(mem_, roots, root_fn), 0, "ERKStepRootInit", erk_name);
-    std::vector<int> direction(roots, -1);
-    check(ERKStepSetRootDirection(mem_, direction.data()), 0, "ERKStepSetRootDirection", erk_name);
+    if (roots > 0) {
+      check(ERKStepRootInit(mem_, roots, root_fn), 0, "ERKStepRootInit", erk_name);
+      std::vector<int> direction(roots, -1);
+      check(ERKStepSetRootDirection(mem_, direction.data()), 0, "ERKStepSetRootDirection", erk_name);
+    }
   }
   ~ErkStepper() override { ERKStepFree(&mem_); }
   Outcome advance(double t_out, N_Vector y, double& t) override {
@@ -285,10 +289,10 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   std::copy(y.begin(), y.end(), N_VGetArrayPointer(c.y));
   std::unique_ptr<Stepper> stepper;
   if (options.method == "erk")
-    stepper = std::make_unique<ErkStepper>(c.ctx, c.y, options, duration_s, model.root_count(), cb);
+    stepper = std::make_unique<ErkStepper>(c.ctx, c.y, options, duration_s, model.active_root_count(), cb);
   else
-    stepper = std::make_unique<CvodeStepper>(c.ctx, c.y, options, duration_s, model.root_count(), cb);
-  std::vector<int> root_info(model.root_count());
+    stepper = std::make_unique<CvodeStepper>(c.ctx, c.y, options, duration_s, model.active_root_count(), cb);
+  std::vector<int> root_info(model.active_root_count());
   const bool trace = std::getenv("TRACKRIDE_TRACE_SWITCHES") != nullptr;
 
   long steps_before = 0;

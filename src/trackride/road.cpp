@@ -95,6 +95,11 @@ double ProfileRoad::slope_left(double x_m) const {
   return (y_[k] - y_[k - 1]) / (x_[k] - x_[k - 1]);
 }
 
+void ProfileRoad::append_knots_m(double from_m, double to_m, std::vector<double>& out) const {
+  for (auto it = std::lower_bound(x_.begin(), x_.end(), from_m); it != x_.end() && *it <= to_m; ++it)
+    out.push_back(*it);
+}
+
 std::vector<double> ProfileRoad::kinks_m() const {
   if (interpolation_ == Interpolation::kCubic) return {};
   return x_;  // every vertex, the two ends included (joins to the flat continuation)

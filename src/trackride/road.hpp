@@ -33,6 +33,9 @@ class Road {
   virtual double slope_left(double x_m) const { return at(x_m).slope; }
   /// Abscissae (m, ascending) where the slope is discontinuous.
   virtual std::vector<double> kinks_m() const { return {}; }
+  /// Appends the abscissae in [from_m, to_m] (ascending) where the pieces of a
+  /// measured profile join; analytic roads have none.
+  virtual void append_knots_m(double /*from_m*/, double /*to_m*/, std::vector<double>& /*out*/) const {}
 };
 
 /// f(x) = height.
@@ -78,6 +81,7 @@ class ProfileRoad final : public Road {
   RoadSample at(double x_m, std::size_t& hint) const override;
   double slope_left(double x_m) const override;
   std::vector<double> kinks_m() const override;
+  void append_knots_m(double from_m, double to_m, std::vector<double>& out) const override;
   double x_begin_m() const { return x_.front(); }
   double x_end_m() const { return x_.back(); }
 

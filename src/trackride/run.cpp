@@ -58,6 +58,8 @@ std::unique_ptr<Model> make_model(const Scenario& s, std::shared_ptr<const Traje
   // Landing hysteresis: a few times the wheel-centre error the tolerances
   // allow on an arm angle of order 1 rad.
   model->set_landing_depth(4.0 * s.vehicle.arm_length_m * (s.solver.rtol + s.solver.atol));
+  if (s.model == "full")
+    model->use_penalty_contact({s.road, s.road_stiffness_N_per_m, s.road_damping_Ns_per_m});
   return model;
 }
 
@@ -86,7 +88,9 @@ RunArtifacts run_scenario(const Scenario& s) {
   Evaluation ev = model.make_evaluation();
   constexpr double kInf = std::numeric_limits<double>::infinity();
   double min_load = kInf, max_load = 0.0, min_tension = kInf, max_tension = 0.0;
-  double min_y = kInf, max_y = -kInf, max_pitch = 0.0;
+  double min_y = kInf, max_y = -kInf, max_pitch = 0.0, max_penetration = 0.0;
+  long contact_flips = 0;  // full model: contact changes seen between output samples
+  std::vector<double> last_contact;
   for (const Sample& smp : run.result.samples) {
     if (!model.evaluate(smp.y.data(), smp.modes, ev))
       throw SolverError(smp.t_s, "output state is infeasible");
@@ -97,7 +101,10 @@ RunArtifacts run_scenario(const Scenario& s) {
     row.insert(row.begin(), smp.t_s);
     for (int i = 0; i < n; ++i) {
       const WheelState& w = ev.wheels[i];
-      row.insert(row.end(), {w.alpha_rad, smp.modes[i] == WheelMode::kAirborne ? 0.0 : 1.0, w.load_N});
+      const bool touching = smp.modes[i] == WheelMode::kPenalty ? w.penetration_m > 0.0
+                                                               : smp.modes[i] != WheelMode::kAirborne;
+      row.insert(row.end(), {w.alpha_rad, touching ? 1.0 : 0.0, w.load_N});
+      max_penetration = std::max(max_penetration, w.penetration_m);
       min_load = std::min(min_load, w.load_N);
       max_load = std::max(max_load, w.load_N);
     }
@@ -107,6 +114,10 @@ RunArtifacts run_scenario(const Scenario& s) {
       max_tension = std::max(max_tension, t);
     }
     row.push_back(ev.sprocket_torque_Nm);
+    for (int i = 0; i < n && !last_contact.empty(); ++i)
+      contact_flips += row[kChassisStates + 3 * i + 2] != last_contact[i];
+    last_contact.resize(n);
+    for (int i = 0; i < n; ++i) last_contact[i] = row[kChassisStates + 3 * i + 2];
     run.rows.push_back(std::move(row));
   }
   const double final_x = run.result.samples.back().y[0];
@@ -141,7 +152,13 @@ RunArtifacts run_scenario(const Scenario& s) {
   j["min_y_m"] = min_y;
   j["max_y_m"] = max_y;
   j["max_abs_pitch_rad"] = max_pitch;
-  j["contact_switches"] = st.contact_switches;
+  j["contact_switches"] = model.full() ? contact_flips : st.contact_switches;
+  if (model.full()) {
+    j["road_stiffness_N_per_m"] = s.road_stiffness_N_per_m;
+    j["road_damping_Ns_per_m"] = s.road_damping_Ns_per_m;
+    j["max_penetration_m"] = max_penetration;
+  }
+  j["wheel_inertia_scale"] = s.vehicle.wheel_inertia_scale;
   j["final_x_m"] = final_x;
   j["min_normal_force_N"] = min_load;
   j["max_normal_force_N"] = max_load;

@@ -154,9 +154,15 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
   s.speed_kmh = r.number("speed_kmh", Range::kNonNegative);
   s.duration_s = r.number("duration_s", Range::kPositive);
   s.model = r.string_or("model", "reduced");
-  if (s.model == "full")
-    r.fail("model", "the traditional penalty-contact model is not implemented yet; use \"reduced\"");
-  if (s.model != "reduced") r.fail("model", "must be \"reduced\", got \"" + s.model + "\"");
+  if (s.model != "reduced" && s.model != "full")
+    r.fail("model", "must be \"reduced\" or \"full\", got \"" + s.model + "\"");
+  s.road_stiffness_N_per_m =
+      r.number_or("road_stiffness_N_per_m", Range::kPositive, s.road_stiffness_N_per_m);
+  s.road_damping_Ns_per_m =
+      r.number_or("road_damping_Ns_per_m", Range::kNonNegative, s.road_damping_Ns_per_m);
+  s.vehicle.wheel_inertia_scale = r.number_or("wheel_inertia_scale", Range::kPositive, 1.0);
+  // Penalty contact is stiff: the traditional model defaults to BDF.
+  if (s.model == "full") s.solver.method = "bdf";
   s.output_interval_s = r.number_or("output_interval_s", Range::kPositive, s.output_interval_s);
   if (s.output_interval_s > s.duration_s) r.fail("output_interval_s", "must not exceed duration_s");
   s.start_x_m = r.number_or("start_x_m", Range::kAny, s.start_x_m);

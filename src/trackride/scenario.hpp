@@ -26,7 +26,9 @@ struct Scenario {
                                  ///< (default min(2 s, duration / 2))
   double trajectory_step_m = 0.001;
   std::string trajectory_file;   ///< optional precomputed trajectory (trackride trajectory)
-  std::string model = "reduced";
+  std::string model = "reduced";  ///< "reduced" or "full" (the traditional penalty-contact model)
+  double road_stiffness_N_per_m = 1e7;  ///< full model: k of eq 8, > 0
+  double road_damping_Ns_per_m = 5e4;   ///< full model: c of eq 8, >= 0
   SolverOptions solver;
 
   double speed_mps() const { return speed_kmh / 3.6; }

@@ -64,8 +64,11 @@ TEST(Scenario, BadInputsNameTheFileTheKeyAndTheProblem) {
   j.erase("duration_s");
   EXPECT_EQ(error_of(j), "s.json: duration_s: missing");
   j = base();
+  j["model"] = "penalty";
+  EXPECT_NE(error_of(j).find("s.json: model: must be \"reduced\" or \"full\""), std::string::npos);
   j["model"] = "full";
-  EXPECT_NE(error_of(j).find("s.json: model: the traditional"), std::string::npos);
+  j["road_stiffness_N_per_m"] = 0;
+  EXPECT_NE(error_of(j).find("s.json: road_stiffness_N_per_m: "), std::string::npos);
   EXPECT_NE(error_of(base(), {"vehicle.chassis.mass_kg=-5"})
                 .find("paper.json (with --set vehicle.*): chassis.mass_kg: must be > 0, got -5"),
             std::string::npos);

@@ -26,6 +26,8 @@ WheelMode next_mode(WheelMode mode, const WheelState& w, double landing_depth_m)
       return w.separation() > kSeparationBand ? WheelMode::kAirborne : mode;
     case WheelMode::kAirborne:
       return w.gap_m < -landing_depth_m ? WheelMode::kContact : mode;
+    case WheelMode::kPenalty:
+      return mode;
   }
   return mode;
 }
@@ -39,6 +41,8 @@ WheelMode fired_mode(WheelMode mode, const int* r) {
       return r[1] || r[2] ? WheelMode::kAirborne : r[0] ? WheelMode::kContact : mode;
     case WheelMode::kAirborne:
       return r[0] ? WheelMode::kContact : mode;
+    case WheelMode::kPenalty:
+      return mode;
   }
   return mode;
 }
@@ -76,7 +80,7 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
       // A wheel put on the road that cannot be placed on the curve (a landing
       // at a fold): it flies on from its last evaluated angle and rate.
       const int i = ev.unreachable_wheel;
-      if (i < 0 || modes[i] == WheelMode::kAirborne)
+      if (i < 0 || modes[i] == WheelMode::kAirborne || modes[i] == WheelMode::kPenalty)
         throw std::runtime_error("the state after a switch is infeasible");
       if (trace) std::fprintf(stderr, "switch wheel %d: cannot reach the curve -> airborne\n", i + 1);
       set_free(y, i, ev.wheels[i]);
@@ -100,7 +104,7 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
     }
     if (!changed) {
       for (int i = 0; i < n; ++i)  // arms on the road keep their kinematic angle in y
-        if (modes[i] != WheelMode::kAirborne) set_free(y, i, ev.wheels[i]);
+        if (modes[i] == WheelMode::kContact || modes[i] == WheelMode::kHeld) set_free(y, i, ev.wheels[i]);
       return changes;
     }
   }

@@ -32,7 +32,7 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
     } else {
       ws.u[i] = ws.v[i] = 0.0;
     }
-    taken_u += w.phi * ws.u[i];
+    taken_u += w.loaded ? w.phi * ws.u[i] : w.given_friction_N;
     taken_v += w.phi * ws.v[i];
   }
   double t1;
@@ -48,6 +48,10 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
     double tail = band.total_m;
     for (int i = 0; i < n; ++i) {
       tail -= band.segment_m[i];
+      if (!wheels[i].loaded) {
+        r0 += wheels[i].given_friction_N * tail;
+        continue;
+      }
       const double a0i = -wheels[i].phi * tail;
       a00 -= a0i * ws.v[i];
       r0 -= a0i * ws.u[i];
@@ -60,7 +64,7 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
     tension_N[i] = t;
     load_N[i] = wheels[i].loaded ? ws.u[i] - ws.v[i] * t1 : 0.0;
     if (!std::isfinite(load_N[i])) return false;
-    t -= wheels[i].phi * load_N[i];
+    t -= wheels[i].loaded ? wheels[i].phi * load_N[i] : wheels[i].given_friction_N;
   }
   tension_N[n] = t;
   tension_N[n + 1] = t - in.idler_jump_N;

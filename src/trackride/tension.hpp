@@ -12,12 +12,14 @@ namespace trackride {
 /// What one road wheel contributes to the system. Moments are k-components
 /// (counter-clockwise positive) about the wheel's pivot B_i, in N m.
 struct WheelLoadTerms {
-  bool loaded = false;  ///< true: load N_i unknown (eq 19); false: N_i = 0 (eq 20)
+  bool loaded = false;  ///< true: load N_i unknown (eq 19); false: road force given
   double a = 0;         ///< moment of the road force per newton of load (eq 11), m
   double phi = 0;       ///< road friction per newton of load, F_f = phi N (eq 9 regularised)
   double b = 0;         ///< moment of the rear span's tension per newton (eq 14), m
   double c = 0;         ///< moment of the front span's tension per newton (eq 14), m
   double m_known = 0;   ///< torsion bar plus weight moment, M_tb + M_G (eqs 6, 7), N m
+  double given_friction_N = 0;  ///< unloaded wheels: road friction along t already known (0 for
+                                ///< an airborne wheel, the penalty contact's in the full model)
 };
 
 struct TensionInputs {
@@ -37,6 +39,7 @@ struct TensionWorkspace {
 /// segment 1): across wheel i the element balance gives
 /// T_{i+1} = T_i - F_f,i (eq 3 corrected); across the idler
 /// T_{N+2} = T_{N+1} - idler_jump (eq 12 corrected); eq 13 closes the loop.
+/// A wheel that is not loaded takes out its given_friction_N instead.
 /// Writes tension_N (N + 2 spans) and load_N (N wheels, 0 where not loaded).
 /// The wheel rows form a lower-triangular block (a wheel's tensions depend only
 /// on the loads behind it) whose rows below the diagonal are rank one,

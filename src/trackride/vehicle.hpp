@@ -34,6 +34,9 @@ struct VehicleParams {
   double arm_free_angle_rad = 0;     ///< alpha_0: arm angle below +x_C with the bar untwisted
   double torsion_stiffness_Nm_per_rad = 0;   ///< k_tb, > 0
   double torsion_damping_Nms_per_rad = 0;    ///< c_tb, >= 0
+  /// Multiplies J_w in both models (1 = eq 5's; < 1 for the convergence study
+  /// toward the reduced model's massless wheels in contact), > 0.
+  double wheel_inertia_scale = 1;
 
   double damping_x_Ns_per_m = 0;       ///< c_x, horizontal, >= 0
   double damping_y_Ns_per_m = 0;       ///< c_y, vertical, >= 0
@@ -56,9 +59,11 @@ struct VehicleParams {
     for (const Vec2& b : p_CB_C) extent = std::max(extent, std::abs(b.x()));
     return extent + arm_length_m + wheel_radius_m;
   }
-  /// J_w = m_w R_w^2 / 2 + m_w l_e^2: arm-and-wheel inertia about the pivot.
+  /// J_w = m_w R_w^2 / 2 + m_w l_e^2: arm-and-wheel inertia about the pivot
+  /// (times wheel_inertia_scale).
   double arm_inertia_kgm2() const {
-    return wheel_mass_kg * (0.5 * wheel_radius_m * wheel_radius_m + arm_length_m * arm_length_m);
+    return wheel_inertia_scale * wheel_mass_kg *
+           (0.5 * wheel_radius_m * wheel_radius_m + arm_length_m * arm_length_m);
   }
 };
 

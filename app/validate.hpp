@@ -1,0 +1,13 @@
+// `trackride validate`: see validate.cpp.
+#pragma once
+
+#include <string>
+
+struct ValidateOptions {
+  std::string scenario_dir = "scenarios/paper";  ///< holds table2_*.json and pit_30kmh.json
+  std::string out_dir = "results/validation";
+  std::string doc_path;  ///< if set, its marked section is replaced by the report
+  int repeats = 3;       ///< timings: best of this many runs
+};
+
+int validate_command(const ValidateOptions& options);
