@@ -11,6 +11,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 # Debian's SUNDIALSConfig.cmake drags in MPI, hypre and PETSc; the serial CVODE
 # libraries and headers are all trackride needs, so find them directly.
 find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h REQUIRED)
@@ -19,6 +20,11 @@ find_library(SUNDIALS_ARKODE_LIB sundials_arkode REQUIRED)
 find_library(SUNDIALS_NVECSERIAL_LIB sundials_nvecserial REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+
+# The animation viewer's page, compiled in so that the tool writes it anywhere.
+file(READ ${CMAKE_SOURCE_DIR}/src/trackride/viewer.html TRACKRIDE_VIEWER_HTML)
+configure_file(src/trackride/viewer_html.hpp.in ${CMAKE_BINARY_DIR}/generated/trackride/viewer_html.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/trackride/viewer.html)
 
 add_library(trackride_lib
   src/trackride/road.cpp
@@ -35,13 +41,16 @@ add_library(trackride_lib
   src/trackride/json_input.cpp
   src/trackride/output.cpp
   src/trackride/run.cpp
-  src/trackride/validation.cpp)
-target_include_directories(trackride_lib PUBLIC src ${SUNDIALS_INCLUDE_DIR})
+  src/trackride/validation.cpp
+  src/trackride/sweep.cpp
+  src/trackride/scene.cpp)
+target_include_directories(trackride_lib PUBLIC src ${SUNDIALS_INCLUDE_DIR}
+  PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(trackride_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  ${SUNDIALS_CVODE_LIB} ${SUNDIALS_ARKODE_LIB} ${SUNDIALS_NVECSERIAL_LIB})
+  ${SUNDIALS_CVODE_LIB} ${SUNDIALS_ARKODE_LIB} ${SUNDIALS_NVECSERIAL_LIB} Threads::Threads)
 set_target_properties(trackride_lib PROPERTIES OUTPUT_NAME trackride)
 
-add_executable(trackride app/main.cpp app/validate.cpp)
+add_executable(trackride app/main.cpp app/validate.cpp app/sweep.cpp)
 target_link_libraries(trackride PRIVATE trackride_lib CLI11::CLI11)
 
 include(CTest)
@@ -54,7 +63,8 @@ if(BUILD_TESTING)
     src/trackride/band_test.cpp
     src/trackride/geometry_test.cpp
     src/trackride/dynamics_test.cpp
-    src/trackride/scenario_test.cpp)
+    src/trackride/scenario_test.cpp
+    src/trackride/sweep_test.cpp)
   target_link_libraries(trackride_tests PRIVATE trackride_lib GTest::gtest_main)
   target_compile_definitions(trackride_tests PRIVATE
     TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -62,6 +72,12 @@ if(BUILD_TESTING)
   gtest_discover_tests(trackride_tests DISCOVERY_TIMEOUT 60)
   add_test(NAME cli_bad_input
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_bad_input.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  add_test(NAME cli_sweep
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_sweep.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  add_test(NAME viewer_in_chromium
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/viewer_test.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  add_test(NAME figures_and_results_page
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/figures_test.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_paper_scenarios
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_scenarios.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
 endif()

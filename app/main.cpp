@@ -1,24 +1,57 @@
 // trackride command line: thin over the library; every error is one line on
 // stderr and a non-zero exit, with nothing half-written left behind.
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "trackride/json_input.hpp"
+#include "trackride/output.hpp"
 #include "trackride/run.hpp"
+#include "trackride/scene.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/trajectory.hpp"
+#include "sweep.hpp"
 #include "validate.hpp"
 
 namespace {
 
+// Set by SIGINT / SIGTERM: runs stop at their next output instant and keep
+// what they finished.
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
+
+void write_file(const std::string& path, const std::string& text) {
+  trackride::AtomicFile f(path);
+  std::fputs(text.c_str(), f.handle());
+  f.commit();
+}
+
 int run_command(const std::string& scenario_path, const std::vector<std::string>& sets,
-                const std::string& out_dir) {
-  const trackride::Scenario s = trackride::load_scenario(scenario_path, sets);
+                const std::string& out_dir, const std::string& animate_html,
+                const std::string& scene_file) {
+  trackride::Scenario s = trackride::load_scenario(scenario_path, sets);
+  s.solver.stop_signal = &g_stop_signal;
   const trackride::RunArtifacts run = trackride::run_scenario(s);
   trackride::write_run(run, out_dir);
+  if (!animate_html.empty() || !scene_file.empty()) {
+    const nlohmann::json scene = trackride::scene_json(*run.model, *s.road, run.result);
+    if (!scene_file.empty()) write_file(scene_file, scene.dump() + "\n");
+    if (!animate_html.empty())
+      write_file(animate_html, trackride::viewer_html(
+                                   scene, std::filesystem::path(scenario_path).stem().string() + " (" +
+                                              s.model + " model, " + std::to_string(static_cast<int>(s.speed_kmh)) +
+                                              " km/h)"));
+  }
   const auto& j = run.summary;
+  if (!run.failure.empty()) {
+    std::fprintf(stderr, "trackride: %s; the results up to t = %.6f s are in %s, marked \"complete\": false\n",
+                 run.failure.c_str(), run.failure_t_s, out_dir.c_str());
+    const int sig = g_stop_signal.load();
+    return sig ? 128 + sig : 3;
+  }
   std::printf(
       "%s: %.2f s simulated in %.4f s (%ld steps, %ld rhs, %ld switches); vertical amplitude "
       "%.4f m, pitch amplitude %.4f rad -> %s\n",
@@ -57,6 +90,9 @@ int main(int argc, char** argv) {
   run->add_option("scenario", scenario, "scenario JSON file")->required();
   run->add_option("--set", sets, "override a scenario key by dotted path, e.g. road.frequency_per_m=0.2");
   run->add_option("--out", out, "output directory")->required();
+  std::string animate_html, scene_file;
+  run->add_option("--animate", animate_html, "also write a self-contained HTML animation of the run");
+  run->add_option("--scene", scene_file, "also write the run's geometry per frame as JSON (for plots)");
 
   double step_m = 0.001, from_m = 0, to_m = 0;
   auto* traj = app.add_subcommand("trajectory", "write the nominal wheel-centre trajectory as CSV");
@@ -67,24 +103,49 @@ int main(int argc, char** argv) {
   auto* from_opt = traj->add_option("--from-m", from_m, "first x, m (default: the scenario's range)");
   auto* to_opt = traj->add_option("--to-m", to_m, "last x, m");
 
+  SweepOptions so;
+  auto* sweep = app.add_subcommand("sweep", "run every combination of a scenario's \"sweep\" keys in parallel; "
+                                   "writes DIR/sweep.csv");
+  sweep->add_option("scenario", so.scenario, "scenario JSON file with a \"sweep\" list")->required();
+  sweep->add_option("--set", so.sets, "override a scenario key in every case");
+  sweep->add_option("--out", so.out_dir, "output directory")->required();
+  sweep->add_option("--jobs", so.jobs, "threads (default: every core)")->check(CLI::NonNegativeNumber);
+  sweep->add_flag("--resume", so.resume, "skip the cases DIR/sweep.csv or sweep.partial.csv already has");
+  sweep->add_flag("--keep-runs", so.keep_runs, "also write DIR/cases/case_<k>/{timeseries.csv,summary.json}");
+
   ValidateOptions vo;
   auto* val = app.add_subcommand("validate",
                                  "reduced against traditional model: Table 2, convergence, matched-accuracy speed");
   val->add_option("--scenarios", vo.scenario_dir, "directory of the paper scenarios")->capture_default_str();
   val->add_option("--out", vo.out_dir, "output directory")->capture_default_str();
   val->add_option("--doc", vo.doc_path, "Markdown file whose marked section is replaced by the report");
+  val->add_option("--set", vo.sets, "override a key in every scenario (e.g. duration_s=2 for a quick look)");
   val->add_option("--repeats", vo.repeats, "timing repeats (best kept)")->check(CLI::PositiveNumber)->capture_default_str();
 
+  double max_wall_s = 0;
+  for (auto* command : {run, sweep})
+    command->add_option("--max-wall-s", max_wall_s, "stop a run after this much wall-clock time, s (sweeps: per case)")
+        ->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (max_wall_s > 0) {
+    sets.push_back("solver.max_wall_s=" + std::to_string(max_wall_s));
+    so.sets.push_back(sets.back());
+  }
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
   try {
-    if (*run) return run_command(scenario, sets, out);
+    if (*run) return run_command(scenario, sets, out, animate_html, scene_file);
     if (*val) return validate_command(vo);
+    if (*sweep) return sweep_command(so, g_stop_signal);
     return trajectory_command(scenario, sets, out, step_m, *from_opt ? &from_m : nullptr,
                               *to_opt ? &to_m : nullptr);
+  } catch (const trackride::SolverError& e) {
+    std::fprintf(stderr, "trackride: %s\n", e.what());
+    return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "trackride: %s\n", e.what());
     return 2;

@@ -44,6 +44,11 @@ int validate_command(const ValidateOptions& o) {
   md << kBegin << "\n\n_Written by `trackride validate` (" << o.repeats
      << " repeats per timing, best kept); times are integration only, measured in one run "
         "on one machine._\n\n";
+  if (!o.sets.empty()) {
+    md << "_Every scenario overridden by:";
+    for (const auto& set : o.sets) md << " `" << set << "`";
+    md << " (not the paper's settings)._\n\n";
+  }
 
   // Table 2 side by side, default tolerances.
   table_csv << "frequency_per_m,reduced_amplitude_m,full_amplitude_m,paper_reduced_amplitude_m,"
@@ -56,7 +61,7 @@ int validate_command(const ValidateOptions& o) {
      << "| omega (1/m) | reduced (m) | full (m) | paper reduced | paper traditional | "
         "reduced time (s) | full time (s) | full / reduced |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& paper : trackride::paper_table2()) {
-    const Scenario s = trackride::load_scenario(table2_scenario(o.scenario_dir, paper.frequency_per_m), {});
+    const Scenario s = trackride::load_scenario(table2_scenario(o.scenario_dir, paper.frequency_per_m), o.sets);
     const Scenario full = trackride::as_full_model(s);
     const auto r = trackride::run_model(s, o.repeats);
     const auto f = trackride::run_model(full, o.repeats);
@@ -84,7 +89,7 @@ int validate_command(const ValidateOptions& o) {
      << "| scenario | k (N/m) | s | reduced A (m) | full A (m) | |dA|/A | max dy (mm) | rms dy (mm) |\n"
         "|---|---|---|---|---|---|---|---|\n";
   for (const char* name : {"table2_sine02_30kmh.json", "table2_sine05_30kmh.json", "pit_30kmh.json"}) {
-    Scenario base = trackride::load_scenario((fs::path(o.scenario_dir) / name).string(), {});
+    Scenario base = trackride::load_scenario((fs::path(o.scenario_dir) / name).string(), o.sets);
     base.solver.rtol = 1e-8;
     base.solver.atol = 1e-10;
     Scenario full_base = base;
@@ -117,7 +122,7 @@ int validate_command(const ValidateOptions& o) {
      << "| omega (1/m) | reduced method, rtol | reduced time (s) | full method, rtol | full time (s) | "
         "full / reduced |\n|---|---|---|---|---|---|\n";
   for (const auto& paper : trackride::paper_table2()) {
-    const Scenario s = trackride::load_scenario(table2_scenario(o.scenario_dir, paper.frequency_per_m), {});
+    const Scenario s = trackride::load_scenario(table2_scenario(o.scenario_dir, paper.frequency_per_m), o.sets);
     const Scenario full = trackride::as_full_model(s);
     const auto r = trackride::matched_accuracy_run(s, methods, ladder, 1e-9, 0.01, o.repeats);
     const auto f = trackride::matched_accuracy_run(full, methods, ladder, 1e-9, 0.01, o.repeats);

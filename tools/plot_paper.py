@@ -1,14 +1,18 @@
 #!/usr/bin/python3
-"""Pictures and a summary table of the paper's scenarios (run by tools/run-paper.sh).
+"""The paper's figures and the results page, from trackride's outputs (run by tools/run-paper.sh).
 
-Usage: plot_paper.py RESULTS_DIR VEHICLE_JSON
-Reads RESULTS_DIR/<scenario>/{timeseries.csv,summary.json} and fig5_sweep.csv;
-writes fig4.png, table2.png, fig5.png, fig6_7_pit_snapshots.png, fig8.png,
-pit_contacts.png and summary.md into RESULTS_DIR.
+Usage: plot_paper.py RESULTS_DIR
+Reads RESULTS_DIR/<scenario>/{timeseries.csv,summary.json,scene.json} (reduced model),
+RESULTS_DIR/full/<scenario>/... (traditional model), RESULTS_DIR/validation/*.csv,
+RESULTS_DIR/fig5/sweep.csv and RESULTS_DIR/timings.csv. Writes fig4, table2, fig5,
+fig6_7_pit_snapshots, fig8 and pit_contacts as PNG and SVG, summary.md and index.html.
 """
+import csv
+import html
 import json
 import math
 import sys
+import time
 from pathlib import Path
 
 import matplotlib
@@ -17,198 +21,264 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+t_start = time.monotonic()
 out = Path(sys.argv[1])
-vehicle = json.loads(Path(sys.argv[2]).read_text())
+PAPER_TABLE2 = {0.05: (0.10, 0.17), 0.2: (0.37, 0.45), 0.5: (0.07, 0.13)}
+TABLE2 = [("table2_sine005_30kmh", 0.05), ("table2_sine02_30kmh", 0.2), ("table2_sine05_30kmh", 0.5)]
+figures = []
 
 
-def load(name):
-    d = out / name
+def run_dir(name, model="reduced"):
+    return out / name if model == "reduced" else out / "full" / name
+
+
+def load(name, model="reduced"):
+    d = run_dir(name, model)
     return (np.genfromtxt(d / "timeseries.csv", delimiter=",", names=True),
             json.loads((d / "summary.json").read_text()))
 
 
-def save(fig, name):
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def save(fig, stem, caption):
     fig.tight_layout()
-    fig.savefig(out / name, dpi=110)
+    for ext in ("png", "svg"):
+        fig.savefig(out / f"{stem}.{ext}", dpi=110)
     plt.close(fig)
-    print(f"picture: {out / name}")
+    figures.append((stem, caption))
+    print(f"figure: {out / stem}.png, .svg")
 
 
-# Fig 4: y_c and pitch over 4 s, sine 0.15 1/m at 60 km/h.
-ts, sm = load("fig4_sine015_60kmh")
+# Fig 4: y_c and pitch, sine 0.15 1/m at 60 km/h, both models.
 fig, ax = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
-ax[0].plot(ts["t_s"], ts["y_m"])
+fig4 = {}
+for model, style in [("reduced", "-"), ("full", "--")]:
+    ts, sm = load("fig4_sine015_60kmh", model)
+    fig4[model] = sm
+    ax[0].plot(ts["t_s"], ts["y_m"], style, label=f"{model}: p-p {sm['vertical_amplitude_m']:.3f} m")
+    ax[1].plot(ts["t_s"], np.degrees(ts["pitch_rad"]), style,
+               label=f"{model}: p-p {math.degrees(sm['pitch_amplitude_rad']):.2f} deg")
 ax[0].set_ylabel("y_c (m)")
-ax[1].plot(ts["t_s"], np.degrees(ts["pitch_rad"]))
 ax[1].set_ylabel("pitch (deg, nose up +)")
 ax[1].set_xlabel("t (s)")
-ax[0].set_title(f"Fig 4: sine 0.15 1/m, A = 0.05 m, 60 km/h; p-p after 1 s "
-                f"{sm['vertical_amplitude_m']:.3f} m, {math.degrees(sm['pitch_amplitude_rad']):.2f} deg",
-                fontsize=10)
-save(fig, "fig4.png")
+ax[0].legend(fontsize=8)
+ax[1].legend(fontsize=8)
+ax[0].set_title("Fig 4: sine 0.15 1/m, A = 0.05 m, 60 km/h (peak-to-peak after 1 s)", fontsize=10)
+save(fig, "fig4", "Fig 4: chassis height and pitch on the 0.15 1/m sine road at 60 km/h, "
+     "reduced (solid) and traditional (dashed) models.")
 
-# Table 2 roads at 30 km/h.
-paper = {"0.05": (0.10, 0.17), "0.2": (0.37, 0.45), "0.5": (0.07, 0.13)}
-rows = []
-fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-for k, (tag, w) in enumerate([("005", "0.05"), ("02", "0.2"), ("05", "0.5")]):
-    ts, sm = load(f"table2_sine{tag}_30kmh")
-    ax[k].plot(ts["t_s"], ts["y_m"])
-    ax[k].axvline(sm["amplitude_after_s"], color="0.6", ls=":")
-    ax[k].set_ylabel("y_c (m)")
-    ax[k].set_title(f"omega = {w} 1/m: peak-to-peak {sm['vertical_amplitude_m']:.3f} m "
-                    f"(paper: reduced {paper[w][0]}, traditional {paper[w][1]})", fontsize=9)
-    rows.append((w, sm, paper[w]))
-ax[-1].set_xlabel("t (s)")
-save(fig, "table2.png")
+# Table 2: time histories, and both models' amplitudes and times beside the paper's.
+val = {float(r["frequency_per_m"]): r for r in read_csv(out / "validation" / "table2.csv")}
+fig = plt.figure(figsize=(11, 7))
+grid = fig.add_gridspec(3, 2, width_ratios=[1.6, 1])
+for k, (name, w) in enumerate(TABLE2):
+    a = fig.add_subplot(grid[k, 0])
+    for model, style in [("reduced", "-"), ("full", "--")]:
+        ts, sm = load(name, model)
+        a.plot(ts["t_s"], ts["y_m"], style, lw=1, label=model)
+    a.axvline(sm["amplitude_after_s"], color="0.6", ls=":")
+    a.set_ylabel("y_c (m)")
+    a.set_title(f"omega = {w} 1/m", fontsize=9)
+    if k == 0:
+        a.legend(fontsize=8)
+a.set_xlabel("t (s)")
+ws = [w for _, w in TABLE2]
+x = np.arange(len(ws))
+a = fig.add_subplot(grid[0:2, 1])
+bars = [("trackride reduced", [float(val[w]["reduced_amplitude_m"]) for w in ws]),
+        ("trackride traditional", [float(val[w]["full_amplitude_m"]) for w in ws]),
+        ("paper reduced", [PAPER_TABLE2[w][0] for w in ws]),
+        ("paper traditional", [PAPER_TABLE2[w][1] for w in ws])]
+for j, (label, v) in enumerate(bars):
+    a.bar(x + (j - 1.5) * 0.2, v, 0.2, label=label)
+a.set_xticks(x, [str(w) for w in ws])
+a.set_ylabel("peak-to-peak y_c (m)")
+a.set_title("Table 2 amplitudes (30 km/h, A = 0.05 m)", fontsize=9)
+a.legend(fontsize=7)
+a = fig.add_subplot(grid[2, 1])
+a.bar(x - 0.15, [1e3 * float(val[w]["reduced_integration_s"]) for w in ws], 0.3, label="reduced")
+a.bar(x + 0.15, [1e3 * float(val[w]["full_integration_s"]) for w in ws], 0.3, label="traditional")
+a.set_xticks(x, [str(w) for w in ws])
+a.set_xlabel("omega (1/m)")
+a.set_ylabel("integration (ms)")
+a.legend(fontsize=7)
+save(fig, "table2", "Table 2: chassis height on the three sine roads at 30 km/h in both models, "
+     "amplitudes beside the paper's, and integration times measured in one run.")
 
-# Fig 5: amplitude against road frequency.
-sweep = np.genfromtxt(out / "fig5_sweep.csv", delimiter=",", names=True)
+# Fig 5: amplitude against road frequency, from the parallel sweep.
+sweep = [r for r in read_csv(out / "fig5" / "sweep.csv") if r["status"] == "ok"]
 fig, ax = plt.subplots(figsize=(8, 4.5))
 for v, style in [(30, "o-"), (60, "s-")]:
-    sel = sweep[sweep["speed_kmh"] == v]
-    ax.plot(sel["frequency_per_m"], sel["vertical_amplitude_m"], style, label=f"{v} km/h")
+    sel = sorted((float(r["road.frequency_per_m"]), float(r["vertical_amplitude_m"]))
+                 for r in sweep if float(r["speed_kmh"]) == v)
+    if sel:
+        ax.plot(*zip(*sel), style, ms=3, label=f"{v} km/h")
 ax.axhline(0.1, color="0.7", ls="--", label="road peak-to-peak 2A")
-ax.axvline(1 / 4.2, color="0.5", ls=":", label="1 / (first-to-last bar spacing 4.2 m)")
+ax.axvline(1 / 4.2, color="0.4", ls=":", label="omega_0 = 1 / 4.2 m = 0.238 1/m (first-to-last bar)")
 ax.set_xlabel("road frequency omega (1/m)")
-ax.set_ylabel("peak-to-peak y_c after 4 s (m)")
+ax.set_ylabel("peak-to-peak y_c (m)")
 ax.set_title("Fig 5: vertical amplitude against road frequency (A = 0.05 m)")
-ax.legend()
-save(fig, "fig5.png")
+ax.legend(fontsize=8)
+save(fig, "fig5", "Fig 5: vertical amplitude against road frequency at 30 and 60 km/h (reduced model), "
+     "with the 4.2 m torsion-bar spacing marked.")
 
 
-# Figs 6-7: snapshots of the pit crossing, the vehicle drawn from its state.
-def road_height(x, spec):
-    return -spec["depth_m"] * np.exp(-(x - spec["center_m"]) ** 2 / spec["sigma2_m2"])
-
-
-def rot(psi, p):
+# Figs 6-7: snapshots of the pit crossing, drawn from the run's own geometry (scene.json).
+def draw_frame(a, scene, k, colour):
+    f, veh = scene["frames"][k], scene["vehicle"]
+    cx, cy, psi = f["c"]
     c, s = math.cos(psi), math.sin(psi)
-    return np.array([c * p[0] - s * p[1], s * p[0] + c * p[1]])
-
-
-def band(circles):
-    """Lower tangents, the top run and wrap arcs, as trackride computes them."""
-    pts = []
-    n = len(circles)
-    tangents = []
+    hull = np.array([[cx + c * p[0] - s * p[1], cy + s * p[0] + c * p[1]] for p in veh["hull"] + veh["hull"][:1]])
+    a.plot(hull[:, 0], hull[:, 1], color=colour, lw=0.8)
+    centres = [f["s"]] + [w[:2] for w in f["w"]] + [f["i"]]
+    radii = [veh["sprocket_radius_m"]] + [veh["wheel_radius_m"]] * len(f["w"]) + [veh["idler_radius_m"]]
+    for i, w in enumerate(f["w"]):
+        a.plot([f["p"][i][0], w[0]], [f["p"][i][1], w[1]], color="0.2", lw=1.2)
+        airborne = w[2] == 0
+        a.add_patch(plt.Circle(w[:2], veh["wheel_radius_m"], fill=airborne, color="C3" if airborne else colour,
+                               lw=1, alpha=0.6 if airborne else 1))
+    for centre, r in ((f["s"], radii[0]), (f["i"], radii[-1])):
+        a.add_patch(plt.Circle(centre, r, fill=False, color="0.3", lw=1))
+    band, n = [], len(centres)
     for j in range(n):
-        (a, ra), (b, rb) = circles[j], circles[(j + 1) % n]
-        d = b - a
-        dist = np.hypot(*d)
-        e = d / dist
-        cb = (ra - rb) / dist
-        m = cb * e + math.sqrt(1 - cb * cb) * np.array([e[1], -e[0]])
-        tangents.append((a + ra * m, b + rb * m, m))
-    for j in range(n):
-        c, r = circles[j]
-        m_in, m_out = tangents[j - 1][2], tangents[j][2]
-        a0, a1 = math.atan2(m_in[1], m_in[0]), math.atan2(m_out[1], m_out[0])
-        wrap = math.atan2(m_in[0] * m_out[1] - m_in[1] * m_out[0], m_in @ m_out)
-        if j in (0, n - 1) and wrap < -math.pi / 2:
-            wrap += 2 * math.pi
-        for t in np.linspace(0, 1, 12):
-            pts.append(c + r * np.array([math.cos(a0 + wrap * t), math.sin(a0 + wrap * t)]))
-        pts.append(tangents[j][0])
-        pts.append(tangents[j][1])
-    pts.append(pts[0])
-    return np.array(pts)
+        arrive = f["band"][(j - 1) % n][2:]
+        a0 = math.atan2(arrive[1] - centres[j][1], arrive[0] - centres[j][0])
+        for t in np.linspace(0, 1, 13):
+            ang = a0 + f["wrap"][j] * t
+            band.append([centres[j][0] + radii[j] * math.cos(ang), centres[j][1] + radii[j] * math.sin(ang)])
+        band += [f["band"][j][:2], f["band"][j][2:]]
+    band.append(band[0])
+    band = np.array(band)
+    a.plot(band[:, 0], band[:, 1], color="k", lw=1.2)
 
 
-def draw_vehicle(ax, row, names, spec, colour):
-    c = np.array([row["x_m"], row["y_m"]])
-    psi = row["pitch_rad"]
-    rw = vehicle["road_wheels"]
-    circles = [(c + rot(psi, vehicle["sprocket"]["position_m"]), vehicle["sprocket"]["radius_m"])]
-    for i, p in enumerate(rw["pivot_positions_m"], start=1):
-        th = row[f"alpha{i}_rad"] + psi
-        w = c + rot(psi, p) - rw["arm_length_m"] * np.array([math.cos(th), math.sin(th)])
-        circles.append((w, rw["radius_m"]))
-        ax.plot(*zip(c + rot(psi, p), w), color=colour, lw=1)
-    circles.append((c + rot(psi, vehicle["idler"]["position_m"]), vehicle["idler"]["radius_m"]))
-    for k, (centre, r) in enumerate(circles):
-        airborne = 0 < k < len(circles) - 1 and row[f"contact{k}"] == 0
-        ax.add_patch(plt.Circle(centre, r, fill=airborne, color="C3" if airborne else colour, lw=1))
-    b = band(circles)
-    ax.plot(b[:, 0], b[:, 1], color=colour, lw=1.5)
-    hull = np.array([[-3.2, -0.5], [3.3, -0.3], [3.1, 0.6], [-3.0, 0.6], [-3.2, -0.5]])
-    ax.plot(*np.array([c + rot(psi, p) for p in hull]).T, color=colour, lw=1)
+cases = [("pit_10kmh", "10 km/h"), ("pit_30kmh", "30 km/h")]
+fig, axes = plt.subplots(len(cases), 5, figsize=(15, 5.4))
+for row_axes, (name, label) in zip(axes, cases):
+    scene = json.loads((run_dir(name) / "scene.json").read_text())
+    t = np.array(scene["t_s"])
+    xs = np.array([f["c"][0] for f in scene["frames"]])
+    road = np.array(scene["road"])
+    # Five instants from the first wheel reaching the pit (x = 10 m - 3 m) to the last leaving it.
+    targets = np.linspace(7.0, 13.0, 5)
+    for a, xt in zip(row_axes, targets):
+        k = int(np.argmin(np.abs(xs - xt)))
+        xc = xs[k]
+        a.fill_between(road[:, 0], road[:, 1], -2.3, color="0.88")
+        a.plot(road[:, 0], road[:, 1], color="0.3", lw=1)
+        draw_frame(a, scene, k, "C0")
+        a.set_aspect("equal")
+        a.set_xlim(xc - 4.2, xc + 4.2)
+        a.set_ylim(-2.2, 2.6)
+        a.set_title(f"{label}, t = {t[k]:.2f} s", fontsize=9)
+        a.tick_params(labelsize=7)
+fig.suptitle("Figs 6-7: crossing the pit, 2 m deep (filled red wheels: airborne)", fontsize=11)
+save(fig, "fig6_7_pit_snapshots", "Figs 6-7: the pit crossing at 10 and 30 km/h: road, chassis outline "
+     "(schematic), arms, wheels (airborne ones in red) and the track band, from the run's own geometry.")
 
-
-cases = [("pit_10kmh", "10 km/h", [2.4, 3.3, 4.0, 4.8, 5.8]),
-         ("pit_30kmh", "30 km/h", [0.8, 1.1, 1.35, 1.6, 1.95])]
-fig, axes = plt.subplots(len(cases), 5, figsize=(15, 5.2))
-for row_axes, (name, label, times) in zip(axes, cases):
-    ts, sm = load(name)
-    spec = sm["road"]
-    for ax, t in zip(row_axes, times):
-        k = int(np.argmin(np.abs(ts["t_s"] - t)))
-        xc = ts["x_m"][k]
-        x = np.linspace(xc - 5, xc + 5, 800)
-        ax.fill_between(x, road_height(x, spec), -2.3, color="0.85")
-        ax.plot(x, road_height(x, spec), color="0.3", lw=1)
-        draw_vehicle(ax, ts[k], ts.dtype.names, spec, "C0")
-        ax.set_aspect("equal")
-        ax.set_xlim(xc - 4.2, xc + 4.2)
-        ax.set_ylim(-2.2, 2.2)
-        ax.set_title(f"{label}, t = {ts['t_s'][k]:.2f} s", fontsize=9)
-        ax.tick_params(labelsize=7)
-fig.suptitle("Figs 6-7: crossing a pit 2 m deep (filled wheels: airborne)", fontsize=11)
-save(fig, "fig6_7_pit_snapshots.png")
-
-# Fig 8: vertical and pitch response crossing the pit, against position.
+# Fig 8: vertical and pitch response crossing the pit, both speeds, both models.
 fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
 pits = {}
-for name, label in [("pit_10kmh", "10 km/h"), ("pit_30kmh", "30 km/h")]:
-    ts, sm = load(name)
-    pits[label] = sm
-    ax[0].plot(ts["x_m"], ts["y_m"], label=label)
-    ax[1].plot(ts["x_m"], np.degrees(ts["pitch_rad"]), label=label)
+for name, label in cases:
+    for model, style in [("reduced", "-"), ("full", "--")]:
+        ts, sm = load(name, model)
+        pits[(label, model)] = sm
+        ax[0].plot(ts["x_m"], ts["y_m"], style, label=f"{label}, {model}")
+        ax[1].plot(ts["x_m"], np.degrees(ts["pitch_rad"]), style, label=f"{label}, {model}")
 ax[0].set_ylabel("y_c (m)")
 ax[1].set_ylabel("pitch (deg)")
 ax[1].set_xlabel("x_c (m); pit centre at 10 m")
-ax[0].legend()
+ax[0].legend(fontsize=8)
 ax[0].set_title("Fig 8: crossing the pit")
-save(fig, "fig8.png")
+save(fig, "fig8", "Fig 8: chassis height and pitch crossing the pit at 10 and 30 km/h, both models.")
 
 # Wheel loads and contact over the pit at 30 km/h.
 ts, sm = load("pit_30kmh")
+n = sum(1 for c in ts.dtype.names if c.startswith("contact"))
 fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
-for i in range(1, 7):
+for i in range(1, n + 1):
     ax[0].plot(ts["t_s"], ts[f"normal_force{i}_N"] / 1e3, label=f"wheel {i}")
     ax[1].plot(ts["t_s"], ts[f"contact{i}"] * 0.8 + i, drawstyle="steps-post")
 ax[0].set_ylabel("F_N (kN)")
 ax[0].legend(ncol=3, fontsize=8)
 ax[1].set_ylabel("wheel (raised: on road)")
 ax[1].set_xlabel("t (s)")
-ax[0].set_title("Pit at 30 km/h: road-wheel loads and contact")
-save(fig, "pit_contacts.png")
+ax[0].set_title("Pit at 30 km/h: road-wheel loads and contact (reduced model)")
+save(fig, "pit_contacts", "Road-wheel loads and contact states crossing the pit at 30 km/h.")
 
-# summary.md
+# Tables for summary.md and index.html.
+table2_rows = [[str(w), f"{float(val[w]['reduced_amplitude_m']):.4f}", f"{float(val[w]['full_amplitude_m']):.4f}",
+                str(PAPER_TABLE2[w][0]), str(PAPER_TABLE2[w][1]),
+                f"{1e3 * float(val[w]['reduced_integration_s']):.1f}", f"{1e3 * float(val[w]['full_integration_s']):.1f}",
+                f"{float(val[w]['time_ratio_full_over_reduced']):.1f}"] for w in ws]
+table2_head = ["omega (1/m)", "reduced (m)", "traditional (m)", "paper reduced (m)", "paper traditional (m)",
+               "reduced (ms)", "traditional (ms)", "time ratio"]
+other_head = ["scenario", "model", "y_c peak-to-peak (m)", "pitch peak-to-peak (deg)", "min y_c (m)",
+              "contact changes", "integration (ms)"]
+other_rows = []
+for name in ["fig4_sine015_60kmh", "pit_10kmh", "pit_30kmh"]:
+    for model in ["reduced", "full"]:
+        _, sm = load(name, model)
+        other_rows.append([name, model, f"{sm['vertical_amplitude_m']:.4f}",
+                           f"{math.degrees(sm['pitch_amplitude_rad']):.2f}", f"{sm['min_y_m']:.4f}",
+                           str(sm["contact_switches"]), f"{1e3 * sm['wall_time_s']:.1f}"])
+conv = read_csv(out / "validation" / "convergence.csv")
+conv_head = ["scenario", "k (N/m)", "inertia scale", "reduced A (m)", "traditional A (m)", "|dA|/A", "max dy (mm)"]
+conv_rows = [[r["scenario"], f"{float(r['road_stiffness_N_per_m']):.0e}", r["wheel_inertia_scale"],
+              f"{float(r['reduced_amplitude_m']):.4f}", f"{float(r['full_amplitude_m']):.4f}",
+              f"{100 * float(r['amplitude_relative_difference']):.2f} %", f"{1e3 * float(r['max_dy_m']):.2f}"]
+             for r in conv]
+timings = [[r["study"], f"{float(r['seconds']):.1f}"] for r in read_csv(out / "timings.csv")]
+timings.append(["figures and this page", f"{time.monotonic() - t_start:.1f}"])
+
+
+def md_table(head, rows):
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + ["| " + " | ".join(r) + " |" for r in rows]
+
+
 lines = ["# trackride: the paper's scenarios", "",
-         "Produced by `make demo` (tools/run-paper.sh). Amplitudes are peak-to-peak of the",
-         "chassis centre-of-mass height y_c after the start-up window `amplitude_after_s`.", "",
-         "## Table 2 (sine roads, A = 0.05 m, 30 km/h, 10 s)", "",
-         "| omega (1/m) | trackride reduced (m) | paper reduced (m) | paper traditional (m) | pitch p-p (deg) | switches | integration (s) |",
-         "|---|---|---|---|---|---|---|"]
-for w, sm, (pr, pt) in rows:
-    lines.append(f"| {w} | {sm['vertical_amplitude_m']:.4f} | {pr} | {pt} | "
-                 f"{math.degrees(sm['pitch_amplitude_rad']):.2f} | {sm['contact_switches']} | {sm['wall_time_s']:.4f} |")
-ts, sm = load("fig4_sine015_60kmh")
-lines += ["", "## Fig 4 (sine 0.15 1/m, 60 km/h, 4 s)", "",
-          f"peak-to-peak y_c after 1 s: {sm['vertical_amplitude_m']:.4f} m; pitch "
-          f"{math.degrees(sm['pitch_amplitude_rad']):.2f} deg; {sm['contact_switches']} contact switches; "
-          f"integration {sm['wall_time_s']*1e3:.1f} ms ({sm['steps']} steps, {sm['rhs_evaluations']} rhs).",
-          "", "## Pit (2 m deep, sigma^2 = 0.5 m^2), Figs 6-8", "",
-          "| speed | y_c peak-to-peak (m) | min y_c (m) | max abs pitch (deg) | switches | final x (m) |",
-          "|---|---|---|---|---|---|"]
-for label, sm in pits.items():
-    lines.append(f"| {label} | {sm['vertical_amplitude_m']:.4f} | {sm['min_y_m']:.4f} | "
-                 f"{math.degrees(sm['max_abs_pitch_rad']):.2f} | {sm['contact_switches']} | {sm['final_x_m']:.2f} |")
-lines += ["", "## Fig 5 sweep", "", "| omega (1/m) | 30 km/h (m) | 60 km/h (m) |", "|---|---|---|"]
-for w in sorted(set(sweep["frequency_per_m"])):
-    a = {int(r["speed_kmh"]): r["vertical_amplitude_m"] for r in sweep if r["frequency_per_m"] == w}
-    lines.append(f"| {w:.2f} | {a[30]:.4f} | {a[60]:.4f} |")
-lines += ["", "Pictures: fig4.png, table2.png, fig5.png, fig6_7_pit_snapshots.png, fig8.png, pit_contacts.png."]
+         "Produced by `make demo`. Amplitudes are peak-to-peak of the chassis height y_c after the "
+         "start-up window.", "", "## Table 2 (sine roads, A = 0.05 m, 30 km/h)", ""]
+lines += md_table(table2_head, table2_rows)
+lines += ["", "## Fig 4 and the pit", ""] + md_table(other_head, other_rows)
+lines += ["", "## Convergence of the traditional model to the reduced one", ""] + md_table(conv_head, conv_rows)
+lines += ["", "## Time per study", ""] + md_table(["study", "s"], timings)
 (out / "summary.md").write_text("\n".join(lines) + "\n")
-print(f"summary: {out / 'summary.md'}")
+
+
+def html_table(head, rows):
+    h = "".join(f"<th>{html.escape(c)}</th>" for c in head)
+    b = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
+    return f"<table><tr>{h}</tr>{b}</table>"
+
+
+animations = []
+for d in sorted(p for p in out.glob("**/animation.html")):
+    rel = d.relative_to(out)
+    animations.append(f'<li><a href="{html.escape(str(rel))}">{html.escape(str(rel.parent))}</a></li>')
+page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>trackride results</title>
+<style>body{{font:14px sans-serif;margin:24px;max-width:1200px}} table{{border-collapse:collapse;margin:8px 0 20px}}
+td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}} th{{background:#eee}} img{{max-width:100%;border:1px solid #ddd}}
+figure{{margin:16px 0 28px}}</style></head><body>
+<h1>trackride: the paper's studies</h1>
+<p>Sun et al., reduced dynamic model of a tracked vehicle (J. Dynamics and Control, 2025), regenerated by
+<code>make demo</code>. "Traditional" is trackride's penalty-contact model (<code>model: full</code>).
+Amplitudes are peak-to-peak of the chassis height after the start-up window.</p>
+<h2>Table 2</h2>{html_table(table2_head, table2_rows)}
+<h2>Fig 4 and the pit</h2>{html_table(other_head, other_rows)}
+<h2>Convergence of the traditional model to the reduced one</h2>{html_table(conv_head, conv_rows)}
+<p>More: <a href="validation/validation.md">validation/validation.md</a> (speed at matched accuracy),
+<a href="summary.md">summary.md</a>, <a href="fig5/sweep.csv">fig5/sweep.csv</a>.</p>
+<h2>Figures</h2>
+{"".join(f'<figure><img src="{s}.png" alt="{html.escape(c)}"><figcaption>{html.escape(c)} '
+         f'(<a href="{s}.svg">SVG</a>)</figcaption></figure>' for s, c in figures)}
+<h2>Animations</h2><p>Each replays a run offline: play/pause, time slider, speed.</p><ul>{"".join(animations)}</ul>
+<h2>Time per study</h2>{html_table(["study", "s"], timings)}
+</body></html>
+"""
+(out / "index.html").write_text(page)
+print(f"page: {out / 'index.html'}")

@@ -1,34 +1,48 @@
 #!/usr/bin/env bash
-# The main job: the paper's headline scenarios, a Fig 5 frequency sweep, and
-# their pictures, all into RESULTS_DIR. Usage: tools/run-paper.sh TRACKRIDE RESULTS_DIR
+# The main job: the paper's scenarios in both models (with animations), the
+# validation study, the Fig 5 sweep, the figures and results/index.html.
+# Usage: tools/run-paper.sh TRACKRIDE RESULTS_DIR [quick]
+#   quick: short runs and a small sweep, to test the pipeline (tests/figures_test.sh)
 set -euo pipefail
-exe=$(realpath "$1"); out=$2
+exe=$(realpath "$1"); out=$2; quick=${3:-}
 src=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out"
-for f in "$src"/scenarios/paper/*.json; do
-  "$exe" run "$f" --out "$out/$(basename "$f" .json)"
-  "$exe" run "$f" --set model=full --out "$out/full/$(basename "$f" .json)"
-done
-# Reduced against traditional model: Table 2, convergence, matched-accuracy speed.
-"$exe" validate --scenarios "$src/scenarios/paper" --out "$out/validation"
-# Fig 5: vertical amplitude against road frequency at 30 and 60 km/h.
-sweep="$out/fig5_sweep.csv.tmp"
-echo "speed_kmh,frequency_per_m,vertical_amplitude_m,pitch_amplitude_rad,contact_switches,wall_time_s" >"$sweep"
-for v in 30 60; do
-  for w in 0.02 0.04 0.06 0.08 0.10 0.12 0.14 0.16 0.18 0.20 0.22 0.24 0.26 0.28 0.30 \
-           0.34 0.38 0.42 0.46 0.50 0.55 0.60; do
-    d=$(mktemp -d)
-    "$exe" run "$src/scenarios/paper/table2_sine02_30kmh.json" --set speed_kmh=$v \
-      --set road.frequency_per_m=$w --set duration_s=12 --set amplitude_after_s=4 --out "$d" >/dev/null
-    /usr/bin/python3 - "$d/summary.json" "$v" "$w" >>"$sweep" <<'PY'
-import json, sys
-j = json.load(open(sys.argv[1]))
-print(f"{sys.argv[2]},{sys.argv[3]},{j['vertical_amplitude_m']:.6g},{j['pitch_amplitude_rad']:.6g},"
-      f"{j['contact_switches']},{j['wall_time_s']:.6g}")
-PY
-    rm -rf "$d"
+timings="$out/timings.csv.tmp"
+echo "study,seconds" >"$timings"
+timed() {  # timed NAME COMMAND...: runs it and records its wall time
+  local name=$1; shift
+  local t0; t0=$(date +%s%N)
+  "$@"
+  local ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+  printf '"%s",%d.%03d\n' "$name" $((ms / 1000)) $((ms % 1000)) >>"$timings"
+}
+
+short=()
+[ "$quick" = quick ] && short=(--set duration_s=2 --set amplitude_after_s=1)
+paper_runs() {
+  for f in "$src"/scenarios/paper/*.json; do
+    local name; name=$(basename "$f" .json)
+    extra=("${short[@]}")
+    case $name in pit_*|fig4_*) extra=() ;; esac  # the pit must be crossed; Fig 4 is 4 s
+    "$exe" run "$f" "${extra[@]}" --out "$out/$name" --animate "$out/$name/animation.html" \
+      --scene "$out/$name/scene.json"
+    "$exe" run "$f" "${extra[@]}" --set model=full --out "$out/full/$name" \
+      --animate "$out/full/$name/animation.html" --scene "$out/full/$name/scene.json"
   done
-done
-mv "$sweep" "$out/fig5_sweep.csv"
-echo "fig 5 sweep: $out/fig5_sweep.csv"
-/usr/bin/python3 "$src/tools/plot_paper.py" "$out" "$src/vehicles/paper.json"
+}
+timed "paper scenarios, both models, with animations" paper_runs
+
+if [ "$quick" = quick ]; then
+  timed "validation study (quick)" "$exe" validate --scenarios "$src/scenarios/paper" --out "$out/validation" \
+    --repeats 1 --set duration_s=1 --set amplitude_after_s=0.5
+  sweep=$(mktemp -d)/fig5.json
+  sed 's/"from": 0.02, "to": 0.6, "step": 0.01/"from": 0.1, "to": 0.3, "step": 0.1/; s/"duration_s": 10/"duration_s": 2/; s/"amplitude_after_s": 3/"amplitude_after_s": 1/' \
+    "$src/scenarios/sweeps/fig5.json" | sed "s#\.\./\.\./vehicles#$src/vehicles#" >"$sweep"
+else
+  timed "validation study" "$exe" validate --scenarios "$src/scenarios/paper" --out "$out/validation"
+  sweep="$src/scenarios/sweeps/fig5.json"
+fi
+timed "Fig 5 sweep (parallel)" "$exe" sweep "$sweep" --out "$out/fig5"
+mv "$timings" "$out/timings.csv"
+/usr/bin/python3 "$src/tools/plot_paper.py" "$out"
+echo "results page: $out/index.html"

@@ -228,16 +228,19 @@ TEST(Dynamics, FallingIntoARoadStopsWithAReason) {
   // why, rather than integrate nonsense.
   const Scenario s = scenario({{"type", "pit"}, {"depth_m", 2.41}, {"sigma2_m2", 1.82},
                                {"center_m", 8.0}}, 20.0, 3.0);
-  try {
-    run_scenario(s);
-    FAIL() << "expected a SolverError";
-  } catch (const SolverError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("solver failed at t = "), std::string::npos) << m;
-    EXPECT_NE(m.find("swings past vertical"), std::string::npos) << m;
-    EXPECT_GT(e.t_s(), 2.0);
-    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
-  }
+  const RunArtifacts run = run_scenario(s);
+  const std::string& m = run.failure;
+  EXPECT_NE(m.find("solver failed at t = "), std::string::npos) << m;
+  EXPECT_NE(m.find("swings past vertical"), std::string::npos) << m;
+  EXPECT_NE(m.find("wheel modes: 1 "), std::string::npos) << m;
+  EXPECT_GT(run.failure_t_s, 2.0);
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  // What was computed is kept, up to the failure, and marked incomplete.
+  EXPECT_FALSE(run.summary["complete"].get<bool>());
+  EXPECT_EQ(run.summary["failure"].get<std::string>(), m);
+  ASSERT_FALSE(run.rows.empty());
+  EXPECT_LE(run.rows.back()[0], run.failure_t_s);
+  EXPECT_GT(run.rows.back()[0], run.failure_t_s - 0.02);
 }
 
 TEST(Dynamics, SolverMethodsAgree) {

@@ -9,6 +9,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <algorithm>
@@ -54,8 +55,10 @@ int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
   cb->evaluated_y.clear();
   if (!cb->model->evaluate(yv, cb->modes, cb->ev)) return 1;  // recoverable: the step is cut
   cb->evaluated_y.assign(yv, yv + N_VGetLength(y));
-  cb->model->derivatives(yv, cb->modes, cb->ev, N_VGetArrayPointer(ydot));
-  return 0;
+  double* dv = N_VGetArrayPointer(ydot);
+  cb->model->derivatives(yv, cb->modes, cb->ev, dv);
+  // Non-finite rates: recoverable, the step is cut (and fails if it persists).
+  return std::all_of(dv, dv + N_VGetLength(ydot), [](double v) { return std::isfinite(v); }) ? 0 : 1;
 }
 
 int root_fn(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
@@ -253,6 +256,14 @@ struct Context {
   }
 };
 
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    default: return "a signal";
+  }
+}
+
 void trace_roots(double t, const std::vector<int>& flags) {
   std::fprintf(stderr, "root at t = %.9f s:", t);
   for (std::size_t k = 0; k < flags.size(); ++k)
@@ -262,8 +273,9 @@ void trace_roots(double t, const std::vector<int>& flags) {
 
 }  // namespace
 
-SolverError::SolverError(double t_s, const std::string& why)
-    : std::runtime_error("solver failed at " + format_time(t_s) + ": " + why), t_s_(t_s) {}
+SolverError::SolverError(double t_s, const std::string& why, std::shared_ptr<const RunResult> partial)
+    : std::runtime_error("solver failed at " + format_time(t_s) + ": " + why), t_s_(t_s), why_(why),
+      partial_(std::move(partial)) {}
 
 RunResult simulate(const Model& model, const InitialState& start, double duration_s,
                    double output_interval_s, const SolverOptions& options) {
@@ -300,39 +312,58 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   double t = 0.0;
   long repeated_roots = 0;
   double last_root_t = -1.0;
-  while (t < duration_s) {
-    const double t_out = std::min(static_cast<double>(output_index) * output_interval_s, duration_s);
-    const Stepper::Outcome outcome = stepper->advance(t_out, c.y, t);
-    double* yv = N_VGetArrayPointer(c.y);
-    if (outcome == Stepper::kRoot) {
-      stepper->root_info(root_info.data());
-      if (trace) trace_roots(t, root_info);
-      y.assign(yv, yv + n_state);
-      cb.evaluated_y.clear();  // the settle evaluates other states and modes in cb.ev
-      try {
-        result.stats.contact_switches +=
-            settle_contact_modes(model, root_info.data(), y, cb.modes, cb.ev);
-      } catch (const std::runtime_error& e) {
-        throw SolverError(t, e.what());
+  auto finish_stats = [&] {
+    result.stats.steps = steps_before + stepper->steps();
+    result.stats.rhs_evaluations = cb.rhs_calls;
+    result.stats.root_evaluations = cb.root_calls - cb.reused;
+    result.stats.solver_warnings = cb.warnings;
+    result.stats.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
+  try {
+    while (t < duration_s) {
+      if (options.stop_signal && options.stop_signal->load() != 0)
+        throw SolverError(t, std::string("interrupted by ") + signal_name(options.stop_signal->load()));
+      if (options.max_wall_s > 0.0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() >
+              options.max_wall_s)
+        throw SolverError(t, "wall-clock limit of " + std::to_string(options.max_wall_s) + " s reached");
+      const double t_out = std::min(static_cast<double>(output_index) * output_interval_s, duration_s);
+      const Stepper::Outcome outcome = stepper->advance(t_out, c.y, t);
+      double* yv = N_VGetArrayPointer(c.y);
+      if (!std::all_of(yv, yv + n_state, [](double v) { return std::isfinite(v); }))
+        throw SolverError(t, "the state became non-finite");
+      if (outcome == Stepper::kRoot) {
+        stepper->root_info(root_info.data());
+        if (trace) trace_roots(t, root_info);
+        y.assign(yv, yv + n_state);
+        cb.evaluated_y.clear();  // the settle evaluates other states and modes in cb.ev
+        try {
+          result.stats.contact_switches +=
+              settle_contact_modes(model, root_info.data(), y, cb.modes, cb.ev);
+        } catch (const std::runtime_error& e) {
+          throw SolverError(t, e.what());
+        }
+        repeated_roots = (t - last_root_t < 1e-9) ? repeated_roots + 1 : 0;
+        last_root_t = t;
+        if (repeated_roots > 50) throw SolverError(t, "switches repeat at one instant (Zeno)");
+        std::copy(y.begin(), y.end(), yv);
+        steps_before += stepper->steps();
+        stepper->reinit(t, c.y);
+        ++result.stats.reinitialisations;
+        if (t < t_out) continue;
       }
-      repeated_roots = (t - last_root_t < 1e-9) ? repeated_roots + 1 : 0;
-      last_root_t = t;
-      if (repeated_roots > 50) throw SolverError(t, "switches repeat at one instant (Zeno)");
-      std::copy(y.begin(), y.end(), yv);
-      steps_before += stepper->steps();
-      stepper->reinit(t, c.y);
-      ++result.stats.reinitialisations;
-      if (t < t_out) continue;
+      result.samples.push_back({t, std::vector<double>(yv, yv + n_state), cb.modes});
+      ++output_index;
     }
-    result.samples.push_back({t, std::vector<double>(yv, yv + n_state), cb.modes});
-    ++output_index;
+  } catch (const SolverError& e) {
+    finish_stats();
+    std::string modes = "; wheel modes:";
+    for (std::size_t i = 0; i < cb.modes.size(); ++i)
+      modes += (i ? ", " : " ") + std::to_string(i + 1) + " " + mode_name(cb.modes[i]);
+    throw SolverError(e.t_s(), e.why() + modes, std::make_shared<RunResult>(std::move(result)));
   }
-  result.stats.steps = steps_before + stepper->steps();
-  result.stats.rhs_evaluations = cb.rhs_calls;
-  result.stats.root_evaluations = cb.root_calls - cb.reused;
-  result.stats.solver_warnings = cb.warnings;
-  result.stats.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  finish_stats();
   return result;
 }
 

@@ -4,6 +4,8 @@
 // settles the contact set at that instant, and re-initialises CVODE there.
 #pragma once
 
+#include <atomic>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,6 +24,10 @@ struct SolverOptions {
   double max_step_s = 0.005;   ///< longest step, s (bounds how long a lift-off can hide)
   long max_steps = 2000000;    ///< over the whole run
   int max_order = 0;           ///< method order cap, 0 = CVODE's default (12 Adams, 5 BDF)
+  double max_wall_s = 0;       ///< wall-clock limit of the integration, s (0: none)
+  /// Set (to the signal number) by a signal handler: the run stops at the
+  /// next output instant, as a failure "interrupted by ...".
+  const std::atomic<int>* stop_signal = nullptr;
 };
 
 /// The state at one output instant.
@@ -46,17 +52,24 @@ struct RunResult {
   RunStats stats;
 };
 
-/// Thrown when the integration cannot go on; says when and why.
+/// Thrown when the integration cannot go on; says when and why. From
+/// simulate() it carries the samples up to the failure and the statistics.
 class SolverError : public std::runtime_error {
  public:
-  SolverError(double t_s, const std::string& why);
+  SolverError(double t_s, const std::string& why, std::shared_ptr<const RunResult> partial = nullptr);
   double t_s() const { return t_s_; }
+  const std::string& why() const { return why_; }
+  const RunResult* partial() const { return partial_.get(); }
  private:
   double t_s_;
+  std::string why_;
+  std::shared_ptr<const RunResult> partial_;
 };
 
 /// Integrates from `start` at t = 0 to `duration_s`, sampling every
-/// `output_interval_s` (both s, > 0).
+/// `output_interval_s` (both s, > 0). On failure (the solver's, a wall-clock
+/// limit, a stop signal) throws SolverError naming the time, the cause and
+/// every wheel's mode, with the samples so far.
 RunResult simulate(const Model& model, const InitialState& start, double duration_s,
                    double output_interval_s, const SolverOptions& options);
 

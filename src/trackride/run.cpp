@@ -68,13 +68,21 @@ RunArtifacts run_scenario(const Scenario& s) {
   auto trajectory = make_trajectory(s);
   const double trajectory_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::unique_ptr<Model> model_ptr = make_model(s, trajectory);
+  const std::shared_ptr<const Model> model_ptr = make_model(s, trajectory);
   const Model& model = *model_ptr;
   const double s0 = model.unstretched_band_length_m();
   const InitialState start = static_equilibrium(model, s.start_x_m, s.speed_mps());
 
   RunArtifacts run;
-  run.result = simulate(model, start, s.duration_s, s.output_interval_s, s.solver);
+  run.model = model_ptr;
+  try {
+    run.result = simulate(model, start, s.duration_s, s.output_interval_s, s.solver);
+  } catch (const SolverError& e) {
+    if (!e.partial()) throw;
+    run.result = *e.partial();
+    run.failure = e.what();
+    run.failure_t_s = e.t_s();
+  }
   const int n = model.wheel_count();
 
   run.columns = {"t_s", "x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
@@ -122,10 +130,15 @@ RunArtifacts run_scenario(const Scenario& s) {
   }
   const double final_x = run.result.samples.back().y[0];
   if (final_x + s.vehicle.half_length_m() > trajectory->x_end_m())
-    throw SolverError(s.duration_s, "the vehicle left the precomputed trajectory");
+    throw SolverError(run.result.samples.back().t_s, "the vehicle left the precomputed trajectory");
 
   const RunStats& st = run.result.stats;
   nlohmann::json& j = run.summary;
+  j["complete"] = run.failure.empty();
+  if (!run.failure.empty()) {
+    j["failure"] = run.failure;
+    j["failure_t_s"] = run.failure_t_s;
+  }
   j["model"] = s.model;
   j["scenario"] = s.file;
   j["vehicle"] = s.vehicle.name;

@@ -34,9 +34,16 @@ struct RunArtifacts {
   std::vector<std::vector<double>> rows;
   nlohmann::json summary;             ///< summary.json
   RunResult result;
+  std::shared_ptr<const Model> model;  ///< the model that ran (for scene_json)
+  /// Empty when the run reached duration_s; else why and when it stopped (the
+  /// rows then end there, and the summary says "complete": false).
+  std::string failure;
+  double failure_t_s = 0;
 };
 
-/// Runs the scenario; throws InputError, SolverError or std::runtime_error.
+/// Runs the scenario. A run the solver cannot finish returns what it has, with
+/// `failure` set; throws InputError, or SolverError / std::runtime_error when
+/// not even the start could be computed.
 RunArtifacts run_scenario(const Scenario& scenario);
 
 /// Peak-to-peak of column `column` over rows with t >= after_s.

@@ -176,6 +176,7 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
     if (fs::path(s.trajectory_file).is_relative())
       s.trajectory_file = (fs::path(base_dir) / s.trajectory_file).string();
   }
+  if (r.has("sweep")) r.raw("sweep");  // read by `trackride sweep` (sweep.hpp); a run takes the base values
   if (r.has("solver")) {
     auto sol = r.object("solver");
     s.solver.method = sol.string_or("method", s.solver.method);
@@ -187,6 +188,7 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
     const double steps = sol.number_or("max_steps", Range::kPositive, s.solver.max_steps);
     s.solver.max_steps = static_cast<long>(steps);
     s.solver.max_order = static_cast<int>(sol.number_or("max_order", Range::kNonNegative, 0));
+    s.solver.max_wall_s = sol.number_or("max_wall_s", Range::kNonNegative, 0.0);
     sol.finish();
   }
   r.finish();

@@ -24,6 +24,7 @@ ModelRun run_model(const Scenario& s, int repeats) {
   ModelRun out;
   for (int k = 0; k < repeats; ++k) {
     const RunArtifacts run = run_scenario(s);
+    if (!run.failure.empty()) throw SolverError(run.failure_t_s, run.failure);
     const double wall = run.summary["wall_time_s"].get<double>();
     if (k > 0 && wall >= out.integration_s) continue;
     out.integration_s = wall;

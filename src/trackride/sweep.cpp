@@ -1,0 +1,138 @@
+#include "trackride/sweep.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "trackride/json_input.hpp"
+#include "trackride/run.hpp"
+#include "trackride/scenario.hpp"
+
+namespace trackride {
+namespace {
+
+double round_significant(double v) {
+  if (v == 0.0) return 0.0;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return std::strtod(buf, nullptr);
+}
+
+}  // namespace
+
+std::vector<SweepAxis> read_sweep_axes(const nlohmann::json& root, const std::string& file) {
+  std::vector<SweepAxis> axes;
+  if (!root.is_object() || !root.contains("sweep")) return axes;
+  const nlohmann::json& list = root["sweep"];
+  if (!list.is_array() || list.empty())
+    throw InputError(file, "sweep", "must be a non-empty list of {\"key\", \"values\" or \"from\"/\"to\"/\"step\"}");
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const std::string where = "sweep[" + std::to_string(k) + "]";
+    if (!list[k].is_object()) throw InputError(file, where, "must be an object");
+    JsonObjectReader r(list[k], file, where);
+    SweepAxis axis;
+    axis.key = r.string("key");
+    if (axis.key.empty() || axis.key == "sweep") r.fail("key", "must name a scenario key");
+    for (const SweepAxis& a : axes)
+      if (a.key == axis.key) r.fail("key", "\"" + axis.key + "\" is swept twice");
+    if (r.has("values")) {
+      const nlohmann::json& v = r.raw("values");
+      if (!v.is_array() || v.empty()) r.fail("values", "must be a non-empty list");
+      axis.values.assign(v.begin(), v.end());
+    } else {
+      const double from = r.number("from", Range::kAny);
+      const double to = r.number("to", Range::kAny);
+      const double step = r.number("step", Range::kPositive);
+      if (to < from) r.fail("to", "must be >= from");
+      const double count = std::floor((to - from) / step + 1e-3) + 1.0;
+      if (count > 1e6) r.fail("step", "gives more than 10^6 values");
+      for (long i = 0; i < static_cast<long>(count); ++i)
+        axis.values.emplace_back(round_significant(from + static_cast<double>(i) * step));
+    }
+    r.finish();
+    axes.push_back(std::move(axis));
+  }
+  return axes;
+}
+
+std::vector<SweepCase> expand_sweep(const std::vector<SweepAxis>& axes) {
+  std::vector<SweepCase> cases;
+  if (axes.empty()) return cases;
+  std::vector<std::size_t> at(axes.size(), 0);
+  for (int index = 0;; ++index) {
+    SweepCase c;
+    c.index = index;
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      c.values.push_back(axes[a].values[at[a]]);
+      c.overrides.push_back(axes[a].key + "=" + axes[a].values[at[a]].dump());
+    }
+    cases.push_back(std::move(c));
+    std::size_t a = axes.size();
+    while (a > 0 && ++at[a - 1] == axes[a - 1].values.size()) at[--a] = 0;
+    if (a == 0) return cases;
+  }
+}
+
+const std::vector<std::string>& sweep_summary_fields() {
+  static const std::vector<std::string> fields = {
+      "vertical_amplitude_m", "pitch_amplitude_rad", "min_y_m", "max_y_m", "max_abs_pitch_rad",
+      "contact_switches", "min_normal_force_N", "max_normal_force_N", "max_tension_N",
+      "final_x_m", "steps", "rhs_evaluations", "wall_time_s", "start_equilibrium"};
+  return fields;
+}
+
+void run_sweep(const std::string& path, const std::vector<std::string>& extra_overrides,
+               const std::vector<SweepCase>& cases, int jobs, const std::string& keep_runs_dir,
+               const std::function<void(const SweepCase&, const CaseOutcome&)>& on_done,
+               const std::atomic<int>* stop_signal) {
+  if (jobs < 1) throw std::invalid_argument("run_sweep: jobs must be >= 1");
+  // Parsed once; each case applies its overrides to its own copy.
+  const nlohmann::json root = parse_json_file(path);
+  const std::string base_dir = std::filesystem::path(path).parent_path().string();
+  std::atomic<std::size_t> next{0};
+  std::mutex report;
+  std::exception_ptr reporting_failed;  // on_done threw: stop handing out cases
+  auto worker = [&] {
+    for (std::size_t k = next++; k < cases.size(); k = next++) {
+      if (stop_signal && stop_signal->load() != 0) return;
+      const SweepCase& c = cases[k];
+      CaseOutcome out;
+      const auto t0 = std::chrono::steady_clock::now();
+      try {
+        std::vector<std::string> overrides = extra_overrides;
+        overrides.insert(overrides.end(), c.overrides.begin(), c.overrides.end());
+        Scenario s = scenario_from_json(root, path, base_dir, overrides);
+        s.solver.stop_signal = stop_signal;
+        const RunArtifacts run = run_scenario(s);
+        if (!keep_runs_dir.empty())
+          write_run(run, (std::filesystem::path(keep_runs_dir) / ("case_" + std::to_string(c.index))).string());
+        out.summary = run.summary;
+        out.ok = run.failure.empty();
+        out.error = run.failure;
+      } catch (const std::exception& e) {
+        out.error = e.what();
+      }
+      out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const std::lock_guard<std::mutex> lock(report);
+      if (reporting_failed) return;
+      try {
+        on_done(c, out);
+      } catch (...) {
+        reporting_failed = std::current_exception();
+        next = cases.size();
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  const int n = std::min<int>(jobs, static_cast<int>(cases.size()));
+  for (int t = 1; t < n; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (reporting_failed) std::rethrow_exception(reporting_failed);
+}
+
+}  // namespace trackride

@@ -1,0 +1,55 @@
+// Sweeps: a scenario with lists of values for any of its keys, expanded into
+// every combination and run in parallel on a thread pool over the library.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace trackride {
+
+/// One swept key: a dotted scenario path (as for --set) and its values.
+struct SweepAxis {
+  std::string key;
+  std::vector<nlohmann::json> values;
+};
+
+/// Reads the scenario's "sweep" list: [{"key": K, "values": [...]} or
+/// {"key": K, "from": a, "to": b, "step": h}, ...]; the first axis varies
+/// slowest. Ranges include both ends (to within step / 1000) and are rounded
+/// to 12 significant digits. Throws InputError naming the entry.
+std::vector<SweepAxis> read_sweep_axes(const nlohmann::json& scenario_root, const std::string& file);
+
+struct SweepCase {
+  int index = 0;                          ///< 0-based, in expansion order
+  std::vector<nlohmann::json> values;     ///< one per axis
+  std::vector<std::string> overrides;     ///< "key=value" for scenario_from_json
+};
+/// Every combination, the last axis fastest.
+std::vector<SweepCase> expand_sweep(const std::vector<SweepAxis>& axes);
+
+struct CaseOutcome {
+  bool ok = false;
+  std::string error;         ///< one line, when !ok
+  nlohmann::json summary;    ///< summary.json of the run, when ok
+  double wall_s = 0;         ///< whole case: load, trajectory, start, integration
+};
+
+/// Runs `cases` of the scenario in `path` on `jobs` threads (>= 1). Every case
+/// is run exactly once; a case that throws is reported with its message and
+/// the others go on. `on_done` is called once per case, one call at a time,
+/// in completion order. With `keep_runs_dir` set, case k's files go to
+/// keep_runs_dir/case_<k>/. `extra_overrides` apply to every case first.
+/// Once `*stop_signal` is non-zero no case is started, running ones stop at
+/// their next output instant (reported failed), and run_sweep returns.
+void run_sweep(const std::string& path, const std::vector<std::string>& extra_overrides,
+               const std::vector<SweepCase>& cases, int jobs, const std::string& keep_runs_dir,
+               const std::function<void(const SweepCase&, const CaseOutcome&)>& on_done,
+               const std::atomic<int>* stop_signal = nullptr);
+
+/// The summary fields a sweep table lists, after the swept keys.
+const std::vector<std::string>& sweep_summary_fields();
+
+}  // namespace trackride

@@ -1,0 +1,96 @@
+// Sweep expansion and the parallel runner: every case once, failures kept to
+// their own case, parallel results identical to serial ones.
+#include "trackride/sweep.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "trackride/json_input.hpp"
+
+namespace trackride {
+namespace {
+
+const std::string kSource = TRACKRIDE_SOURCE_DIR;
+
+std::string sweep_error(const nlohmann::json& sweep) {
+  try {
+    read_sweep_axes({{"sweep", sweep}}, "s.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Sweep, RangesIncludeBothEndsAndCombinationsRunLastAxisFastest) {
+  const nlohmann::json root = {{"sweep", {{{"key", "speed_kmh"}, {"values", {30, 60}}},
+                                          {{"key", "road.frequency_per_m"}, {"from", 0.02},
+                                           {"to", 0.6}, {"step", 0.01}}}}};
+  const auto axes = read_sweep_axes(root, "s.json");
+  ASSERT_EQ(axes.size(), 2u);
+  ASSERT_EQ(axes[1].values.size(), 59u);  // Fig 5's 59 frequencies
+  EXPECT_EQ(axes[1].values.back().get<double>(), 0.6);
+  EXPECT_EQ(axes[1].values[28].dump(), "0.3");  // rounded: no 0.30000000000000004
+  const auto cases = expand_sweep(axes);
+  ASSERT_EQ(cases.size(), 118u);
+  EXPECT_EQ(cases[0].overrides, (std::vector<std::string>{"speed_kmh=30", "road.frequency_per_m=0.02"}));
+  EXPECT_EQ(cases[1].overrides[1], "road.frequency_per_m=0.03");
+  EXPECT_EQ(cases[59].overrides[0], "speed_kmh=60");
+  for (std::size_t k = 0; k < cases.size(); ++k) EXPECT_EQ(cases[k].index, static_cast<int>(k));
+}
+
+TEST(Sweep, BadEntriesNameTheEntryAndTheProblem) {
+  EXPECT_EQ(sweep_error(nlohmann::json::array()),
+            "s.json: sweep: must be a non-empty list of {\"key\", \"values\" or \"from\"/\"to\"/\"step\"}");
+  EXPECT_EQ(sweep_error({{{"key", "speed_kmh"}, {"from", 1}, {"to", 0}, {"step", 1}}}),
+            "s.json: sweep[0].to: must be >= from");
+  EXPECT_EQ(sweep_error({{{"key", "speed_kmh"}, {"from", 0}, {"to", 1}, {"step", 0}}}),
+            "s.json: sweep[0].step: must be > 0, got 0");
+  EXPECT_EQ(sweep_error({{{"key", "a"}, {"values", {1}}}, {{"key", "a"}, {"values", {2}}}}),
+            "s.json: sweep[1].key: \"a\" is swept twice");
+  EXPECT_EQ(sweep_error({{{"key", "a"}, {"values", {1}}, {"value", 2}}}), "s.json: sweep[0].value: unknown key");
+}
+
+// Summaries without the timing fields, which differ from run to run.
+std::string physics(nlohmann::json summary) {
+  for (const char* k : {"wall_time_s", "trajectory_build_s"}) summary.erase(k);
+  return summary.dump();
+}
+
+std::map<int, CaseOutcome> run_all(const std::vector<SweepCase>& cases, int jobs) {
+  std::map<int, CaseOutcome> out;
+  std::vector<int> calls;
+  run_sweep(kSource + "/scenarios/paper/pit_30kmh.json", {"duration_s=0.6", "amplitude_after_s=0.1"},
+            cases, jobs, "", [&](const SweepCase& c, const CaseOutcome& o) {
+              calls.push_back(c.index);
+              out[c.index] = o;
+            });
+  EXPECT_EQ(calls.size(), cases.size());  // each case reported exactly once
+  EXPECT_EQ(std::set<int>(calls.begin(), calls.end()).size(), cases.size());
+  return out;
+}
+
+TEST(Sweep, ParallelRunsEveryCaseOnceIsolatesFailuresAndMatchesSerial) {
+  // speed -5 km/h is refused when the case is read: that case fails alone.
+  const auto cases = expand_sweep(
+      {{"speed_kmh", {10, -5, 30}}, {"road.depth_m", {1.0, 2.0}}});
+  const auto serial = run_all(cases, 1);
+  const auto parallel = run_all(cases, 3);
+  for (const SweepCase& c : cases) {
+    const bool bad = c.values[0] == -5;
+    EXPECT_EQ(serial.at(c.index).ok, !bad) << c.index;
+    EXPECT_EQ(parallel.at(c.index).ok, !bad) << c.index;
+    if (bad) {
+      EXPECT_NE(parallel.at(c.index).error.find("speed_kmh: must be >= 0, got -5"), std::string::npos);
+      continue;
+    }
+    EXPECT_EQ(physics(serial.at(c.index).summary), physics(parallel.at(c.index).summary)) << c.index;
+  }
+  EXPECT_NE(physics(serial.at(0).summary), physics(serial.at(1).summary));  // the cases differ
+}
+
+}  // namespace
+}  // namespace trackride
