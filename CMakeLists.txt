@@ -20,6 +20,18 @@ find_library(SUNDIALS_ARKODE_LIB sundials_arkode REQUIRED)
 find_library(SUNDIALS_NVECSERIAL_LIB sundials_nvecserial REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# make sanitize-test: the whole suite under AddressSanitizer and UBSan.
+option(TRACKRIDE_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(TRACKRIDE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# tools/fuzz.sh: libFuzzer targets (clang), the library instrumented for coverage.
+option(TRACKRIDE_FUZZ "build the libFuzzer targets (needs clang)" OFF)
+if(TRACKRIDE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # The animation viewer's page, compiled in so that the tool writes it anywhere.
 file(READ ${CMAKE_SOURCE_DIR}/src/trackride/viewer.html TRACKRIDE_VIEWER_HTML)
@@ -53,8 +65,33 @@ set_target_properties(trackride_lib PROPERTIES OUTPUT_NAME trackride)
 add_executable(trackride app/main.cpp app/validate.cpp app/sweep.cpp)
 target_link_libraries(trackride PRIVATE trackride_lib CLI11::CLI11)
 
+set(TRACKRIDE_FUZZ_TARGETS fuzz_scenario fuzz_vehicle fuzz_overrides fuzz_profile_csv)
+if(TRACKRIDE_FUZZ)
+  foreach(target ${TRACKRIDE_FUZZ_TARGETS})
+    add_executable(${target} fuzz/${target}.cpp)
+    target_link_libraries(${target} PRIVATE trackride_lib)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(${target} PRIVATE TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endforeach()
+endif()
+
 include(CTest)
-if(BUILD_TESTING)
+if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
+  # Each fuzz target replayed over its seeds (the shipped files) and over every
+  # input that ever made it crash.
+  foreach(target ${TRACKRIDE_FUZZ_TARGETS})
+    add_executable(${target}_replay fuzz/${target}.cpp fuzz/replay_main.cpp)
+    target_link_libraries(${target}_replay PRIVATE trackride_lib)
+    target_compile_definitions(${target}_replay PRIVATE TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endforeach()
+  add_test(NAME fuzz_scenario_replay COMMAND fuzz_scenario_replay ${CMAKE_SOURCE_DIR}/scenarios
+           ${CMAKE_SOURCE_DIR}/fuzz/regressions/fuzz_scenario)
+  add_test(NAME fuzz_vehicle_replay COMMAND fuzz_vehicle_replay ${CMAKE_SOURCE_DIR}/vehicles
+           ${CMAKE_SOURCE_DIR}/fuzz/regressions/fuzz_vehicle)
+  add_test(NAME fuzz_overrides_replay COMMAND fuzz_overrides_replay ${CMAKE_SOURCE_DIR}/fuzz/seeds/overrides
+           ${CMAKE_SOURCE_DIR}/fuzz/regressions/fuzz_overrides)
+  add_test(NAME fuzz_profile_csv_replay COMMAND fuzz_profile_csv_replay ${CMAKE_SOURCE_DIR}/scenarios/examples
+           ${CMAKE_SOURCE_DIR}/tests/data ${CMAKE_SOURCE_DIR}/fuzz/regressions/fuzz_profile_csv)
   find_package(GTest REQUIRED)
   add_executable(trackride_tests
     src/trackride/road_test.cpp
@@ -64,7 +101,8 @@ if(BUILD_TESTING)
     src/trackride/geometry_test.cpp
     src/trackride/dynamics_test.cpp
     src/trackride/scenario_test.cpp
-    src/trackride/sweep_test.cpp)
+    src/trackride/sweep_test.cpp
+    src/trackride/reliability_test.cpp)
   target_link_libraries(trackride_tests PRIVATE trackride_lib GTest::gtest_main)
   target_compile_definitions(trackride_tests PRIVATE
     TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -74,6 +112,8 @@ if(BUILD_TESTING)
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_bad_input.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_sweep
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_sweep.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  add_test(NAME cli_signals_and_limits
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_signals.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME viewer_in_chromium
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/viewer_test.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME figures_and_results_page
@@ -83,7 +123,7 @@ if(BUILD_TESTING)
 endif()
 
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+if(benchmark_FOUND AND NOT TRACKRIDE_FUZZ)
   add_executable(trackride_bench bench/bench_trackride.cpp)
   target_link_libraries(trackride_bench PRIVATE trackride_lib benchmark::benchmark)
   target_compile_definitions(trackride_bench PRIVATE TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -4,7 +4,7 @@
 BUILD ?= build
 JOBS ?= 2
 
-.PHONY: deps build demo test bench clean
+.PHONY: deps build demo test sanitize-test fuzz ci bench clean
 
 deps:
 	bash tools/install-deps.sh
@@ -19,8 +19,22 @@ demo: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# The whole suite again under AddressSanitizer + UBSan (gcc), in build-asan.
+sanitize-test: deps
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRACKRIDE_SANITIZE=ON
+	cmake --build build-asan -j $(JOBS)
+	cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j $(JOBS)
+
+# libFuzzer targets (clang), FUZZ_SECONDS each (tools/fuzz.sh).
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	bash tools/fuzz.sh $(FUZZ_SECONDS)
+
+# What CI runs: the tests, the sanitizer build, and a bounded fuzzing run.
+ci: test sanitize-test fuzz
+
 bench: build
 	$(BUILD)/trackride_bench
 
 clean:
-	rm -rf $(BUILD) results
+	rm -rf $(BUILD) build-asan build-fuzz results

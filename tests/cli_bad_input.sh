@@ -27,6 +27,10 @@ check zero-radius "road_wheels.radius_m: must be > 0" run "$scen" --set vehicle.
 check nan "speed_kmh: must be a number" run "$scen" --set speed_kmh=NaN --out "$tmp/run"
 printf 'x_m,y_m\n0,0\n2,0\n1,0\n' >"$tmp/p.csv"
 check profile-order "p.csv: line 4: x_m is not strictly increasing" run "$scen" --set road='{"type":"profile","file":"'"$tmp/p.csv"'"}' --out "$tmp/run"
+check dev-zero-vehicle "/dev/zero: not a regular file" run "$scen" --set vehicle=/dev/zero --out "$tmp/run"
+check dev-zero-profile "/dev/zero: not a regular file" run "$scen" --set road='{"type":"profile","file":"/dev/zero"}' --out "$tmp/run"
+check bad-utf8 "--set: not valid UTF-8 text" run "$scen" --set "$(printf 'road.x=\xdb0')" --out "$tmp/run"
+check wall "road: rises almost vertically" run "$scen" --set road='{"type":"profile","x_m":[0,8,8.001,40],"y_m":[0,0,1,1],"interpolation":"linear"}' --out "$tmp/run"
 check trajectory-bad "road.type: unknown road type" trajectory "$scen" --set road.type=moon --out "$tmp/run/t.csv"
 [ $fail -eq 0 ] && echo "cli_bad_input: all checks passed"
 exit $fail

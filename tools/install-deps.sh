@@ -2,7 +2,8 @@
 # Installs the Debian packages trackride needs, only those missing.
 set -euo pipefail
 pkgs=(cmake g++ make libsundials-dev libeigen3-dev nlohmann-json3-dev libcli11-dev
-      libgtest-dev libbenchmark-dev python3-matplotlib python3-numpy hyperfine chromium)
+      libgtest-dev libbenchmark-dev python3-matplotlib python3-numpy hyperfine chromium
+      clang libclang-rt-14-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -133,14 +133,17 @@ def draw_frame(a, scene, k, colour):
     c, s = math.cos(psi), math.sin(psi)
     hull = np.array([[cx + c * p[0] - s * p[1], cy + s * p[0] + c * p[1]] for p in veh["hull"] + veh["hull"][:1]])
     a.plot(hull[:, 0], hull[:, 1], color=colour, lw=0.8)
-    centres = [f["s"]] + [w[:2] for w in f["w"]] + [f["i"]]
-    radii = [veh["sprocket_radius_m"]] + [veh["wheel_radius_m"]] * len(f["w"]) + [veh["idler_radius_m"]]
+    ends = [(f["s"], veh["sprocket_radius_m"]), (f["i"], veh["idler_radius_m"])]
+    if veh["sprocket_at_front"]:  # the band loop runs rear circle, wheels, front circle
+        ends.reverse()
+    centres = [ends[0][0]] + [w[:2] for w in f["w"]] + [ends[1][0]]
+    radii = [ends[0][1]] + [veh["wheel_radius_m"]] * len(f["w"]) + [ends[1][1]]
     for i, w in enumerate(f["w"]):
         a.plot([f["p"][i][0], w[0]], [f["p"][i][1], w[1]], color="0.2", lw=1.2)
         airborne = w[2] == 0
         a.add_patch(plt.Circle(w[:2], veh["wheel_radius_m"], fill=airborne, color="C3" if airborne else colour,
                                lw=1, alpha=0.6 if airborne else 1))
-    for centre, r in ((f["s"], radii[0]), (f["i"], radii[-1])):
+    for centre, r in ends:
         a.add_patch(plt.Circle(centre, r, fill=False, color="0.3", lw=1))
     band, n = [], len(centres)
     for j in range(n):

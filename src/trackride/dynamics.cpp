@@ -71,12 +71,14 @@ Model::Model(VehicleParams vehicle, std::shared_ptr<const Trajectory> trajectory
       sprocket_speed_radps_(sprocket_speed_radps) {
   tension_inputs_.axial_stiffness_N = vehicle_.track_axial_stiffness_N;
   tension_inputs_.unstretched_length_m = unstretched_band_length_m;
-  // Eq 12 corrected: the idler's friction moment resists the band, which runs
-  // from the top span over the idler into the front lower span when driving
-  // forward, so that span is the tighter one. No loss at standstill.
-  const double direction = sprocket_speed_radps_ > 0.0 ? 1.0 : 0.0;
+  // Eq 12 corrected: the idler's friction moment resists the band, so the
+  // span the band leaves the idler into is the tighter one: driving forward,
+  // the lower front span (front idler) or the top span (rear idler); the
+  // other way round when reversing. No loss at standstill.
+  const double direction = (sprocket_speed_radps_ > 0.0) - (sprocket_speed_radps_ < 0.0);
   tension_inputs_.idler_jump_N =
       direction * vehicle_.idler_friction_moment_Nm / vehicle_.idler_radius_m;
+  tension_inputs_.drive_at_front = vehicle_.sprocket_at_front;
 }
 
 Evaluation Model::make_evaluation() const {
@@ -85,8 +87,11 @@ Evaluation Model::make_evaluation() const {
   ev.wheels.resize(n);
   ev.arm_guess.assign(n, ArmOnTrajectory::at_angle(vehicle_.arm_free_angle_rad));
   ev.circles.resize(n + 2);
-  ev.circles[0] = {vehicle_.p_CS_C, vehicle_.sprocket_radius_m};
-  ev.circles[n + 1] = {vehicle_.p_CI_C, vehicle_.idler_radius_m};
+  // The band loop runs rear circle (k = 0), wheels, front circle (k = N+1).
+  const Circle sprocket{vehicle_.p_CS_C, vehicle_.sprocket_radius_m};
+  const Circle idler{vehicle_.p_CI_C, vehicle_.idler_radius_m};
+  ev.circles[0] = vehicle_.sprocket_at_front ? idler : sprocket;
+  ev.circles[n + 1] = vehicle_.sprocket_at_front ? sprocket : idler;
   ev.band.resize(n + 2);
   ev.terms.resize(n);
   ev.tension_ws.resize(n);
@@ -105,6 +110,7 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   const double psi_dot = y[5];
   const double l = p.arm_length_m;
   const double weight_w = p.wheel_mass_kg * p.gravity_mps2;
+  const double weight_arm = p.arm_mass_kg * p.gravity_mps2;
   const double band_speed = p.sprocket_radius_m * sprocket_speed_radps_;
   const Rotation chassis(psi);
   ev.unreachable_wheel = -1;
@@ -162,9 +168,10 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
       t.phi = -p.road_friction_coefficient * std::tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
       t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton
     }
-    // Eq 6 (alpha_0 read as the free angle) and eq 7 with g restored.
-    t.m_known = -p.torsion_stiffness_Nm_per_rad * (w.alpha_rad - p.arm_free_angle_rad) -
-                p.torsion_damping_Nms_per_rad * w.alpha_rate_radps - (w.p_W - w.p_B).x() * weight_w;
+    // Eq 6 (alpha_0 read as the free angle, stops added) and eq 7 with g
+    // restored, the arm's own weight at mid-arm.
+    t.m_known = p.suspension_moment_Nm(w.alpha_rad, w.alpha_rate_radps) -
+                (w.p_W - w.p_B).x() * (weight_w + 0.5 * weight_arm);
     w.moment_known_Nm = t.m_known;
     ev.circles[i + 1] = {chassis.inverse(w.p_W - r_c), p.wheel_radius_m};
   }
@@ -193,7 +200,10 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   }
   if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N, ev.load_N))
     return false;
-  ev.sprocket_torque_Nm = (ev.tension_N[0] - ev.tension_N[n + 1]) * p.sprocket_radius_m;
+  // The sprocket winds the band from its incoming span into its outgoing one.
+  ev.sprocket_torque_Nm = (p.sprocket_at_front ? ev.tension_N[n + 1] - ev.tension_N[n]
+                                               : ev.tension_N[0] - ev.tension_N[n + 1]) *
+                          p.sprocket_radius_m;
 
   // Force stage: whole-vehicle balance (eq 1, eq 2 as read in NOTES.md).
   Vec2 force{-p.damping_x_Ns_per_m * v_c.x(),
@@ -220,6 +230,7 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
     force += w.road_force;
     moment += w.road_moment_B_Nm + cross(w.p_B - r_c, w.road_force);
     add_weight(w.p_W, p.wheel_mass_kg);
+    add_weight(0.5 * (w.p_B + w.p_W), p.arm_mass_kg);
     w.moment_tension_Nm = ev.terms[i].b * ev.tension_N[i] + ev.terms[i].c * ev.tension_N[i + 1];
     dissipated += p.torsion_damping_Nms_per_rad * w.alpha_rate_radps * w.alpha_rate_radps -
                   w.friction_N * w.slip_speed_mps;

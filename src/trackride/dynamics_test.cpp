@@ -307,24 +307,29 @@ TEST(Tension, StructuredSolveMatchesDenseLu) {
   for (int i = 0; i < n; ++i)
     w[i] = {i != 2, -0.4 + 0.05 * u(rng), 0.3 * u(rng), 0.2 * u(rng), 0.2 * u(rng), 5e3 * u(rng),
             i == 2 ? 700.0 : 0.0};  // wheel 3: a penalty wheel's friction, given
-  TensionInputs in{8e5, band.total_m - 0.02, 40.0, std::nullopt};
-  TensionWorkspace ws;
-  ws.resize(n);
-  std::vector<double> t(n + 2), load(n);
-  ASSERT_TRUE(solve_tension_and_loads(w, band, in, ws, t, load));
-  // Residuals of the original equations, each written out independently.
-  double stretch = 0;
-  for (int k = 0; k < n + 2; ++k) stretch += t[k] * band.segment_m[k] / in.axial_stiffness_N;
-  EXPECT_NEAR(stretch, band.total_m - in.unstretched_length_m, 1e-12);  // eq 13
-  for (int i = 0; i < n; ++i) {
-    const double friction = w[i].loaded ? w[i].phi * load[i] : w[i].given_friction_N;
-    EXPECT_NEAR(t[i + 1], t[i] - friction, 1e-9);                        // eq 3 corrected
-    if (w[i].loaded)
-      EXPECT_NEAR(w[i].a * load[i] + w[i].b * t[i] + w[i].c * t[i + 1] + w[i].m_known, 0.0, 1e-8);
+  for (const bool front_drive : {false, true}) {
+    TensionInputs in{8e5, band.total_m - 0.02, 40.0, std::nullopt, front_drive};
+    TensionWorkspace ws;
+    ws.resize(n);
+    std::vector<double> t(n + 2), load(n);
+    ASSERT_TRUE(solve_tension_and_loads(w, band, in, ws, t, load));
+    // Residuals of the original equations, each written out independently.
+    double stretch = 0;
+    for (int k = 0; k < n + 2; ++k) stretch += t[k] * band.segment_m[k] / in.axial_stiffness_N;
+    EXPECT_NEAR(stretch, band.total_m - in.unstretched_length_m, 1e-12);  // eq 13
+    for (int i = 0; i < n; ++i) {
+      const double friction = w[i].loaded ? w[i].phi * load[i] : w[i].given_friction_N;
+      EXPECT_NEAR(t[i + 1], t[i] - friction, 1e-9);                        // eq 3 corrected
+      if (w[i].loaded)
+        EXPECT_NEAR(w[i].a * load[i] + w[i].b * t[i] + w[i].c * t[i + 1] + w[i].m_known, 0.0, 1e-8);
+      else
+        EXPECT_EQ(load[i], 0.0);                                           // eq 20: F_N = 0
+    }
+    if (front_drive)
+      EXPECT_NEAR(t[n + 1], t[0] + in.idler_jump_N, 1e-9);  // eq 12 at a rear idler
     else
-      EXPECT_EQ(load[i], 0.0);                                           // eq 20: F_N = 0
+      EXPECT_NEAR(t[n + 1], t[n] - in.idler_jump_N, 1e-9);  // eq 12 corrected, front idler
   }
-  EXPECT_NEAR(t[n + 1], t[n] - in.idler_jump_N, 1e-9);                   // eq 12 corrected
 }
 
 }  // namespace

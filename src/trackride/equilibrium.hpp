@@ -29,6 +29,14 @@ struct InitialState {
 /// std::runtime_error when no equilibrium is found.
 InitialState static_equilibrium(const Model& model, double x_m, double vx_mps);
 
+/// Why the vehicle cannot stand at rest on flat ground (no equilibrium, an arm
+/// pushed outside (0, pi/2), a slack span), and the vehicle key most to blame;
+/// an empty problem when it can.
+struct StandingProblem {
+  std::string key, problem;
+};
+StandingProblem standing_problem(const VehicleParams& vehicle);
+
 /// S_0 of eq 13 (m): the band is cut to the length that gives
 /// `vehicle.track_pretension_N` in every span when the vehicle stands on flat
 /// ground.

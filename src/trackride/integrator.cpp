@@ -27,6 +27,10 @@ std::string format_time(double t) {
   return buf;
 }
 
+// Beyond this pitch the hull of any tracked vehicle meets the road, which
+// neither model represents: the run stops rather than tumble on.
+constexpr double kMaxPitchRad = 1.0;
+
 struct Callbacks {
   const Model* model;
   std::vector<WheelMode> modes;
@@ -355,6 +359,9 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
       }
       result.samples.push_back({t, std::vector<double>(yv, yv + n_state), cb.modes});
       ++output_index;
+      if (std::abs(yv[2]) > kMaxPitchRad)
+        throw SolverError(t, "the chassis pitches past 1 rad (57 deg): its hull would strike the road, "
+                             "which the model does not have (no hull contact)");
     }
   } catch (const SolverError& e) {
     finish_stats();

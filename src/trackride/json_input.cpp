@@ -1,6 +1,7 @@
 #include "trackride/json_input.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -106,6 +107,10 @@ void JsonObjectReader::finish() const {
 }
 
 nlohmann::json parse_json_file(const std::string& path) {
+  // A device or a pipe (/dev/zero, /dev/stdin) could be read forever.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw InputError(path, "", "not a regular file");
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open file");
   try {
@@ -152,25 +157,92 @@ VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file
   v.wheel_radius_m = wheels.number("radius_m", Range::kPositive);
   v.wheel_mass_kg = wheels.number("mass_kg", Range::kPositive);
   v.arm_length_m = wheels.number("arm_length_m", Range::kPositive);
-  v.arm_free_angle_rad = wheels.number("arm_free_angle_rad", Range::kAny);
   v.torsion_stiffness_Nm_per_rad = wheels.number("torsion_stiffness_Nm_per_rad", Range::kPositive);
   v.torsion_damping_Nms_per_rad = wheels.number("torsion_damping_Nms_per_rad", Range::kNonNegative);
+  // The torsion law by its free angle, or by the moment it exerts at an angle
+  // (pushing the wheel down): M_pre = k (alpha_0 - alpha_pre).
+  if (wheels.has("torsion_preload")) {
+    if (wheels.has("arm_free_angle_rad"))
+      wheels.fail("torsion_preload", "give either arm_free_angle_rad or torsion_preload, not both");
+    auto pre = wheels.object("torsion_preload");
+    const double moment = pre.number("moment_Nm", Range::kAny);
+    const double at = pre.number("at_angle_rad", Range::kAny);
+    pre.finish();
+    v.arm_free_angle_rad = at + moment / v.torsion_stiffness_Nm_per_rad;
+  } else {
+    v.arm_free_angle_rad = wheels.number("arm_free_angle_rad", Range::kAny);
+  }
+  v.arm_mass_kg = wheels.number_or("arm_mass_kg", Range::kNonNegative, 0.0);
+  v.arm_own_inertia_kgm2 = wheels.number_or("arm_inertia_about_pivot_kgm2", Range::kNonNegative, 0.0);
+  for (const char* which : {"bump_stop", "rebound_stop"}) {
+    if (!wheels.has(which)) continue;
+    auto stop = wheels.object(which);
+    const double angle = stop.number("angle_rad", Range::kAny);
+    const double k = stop.number("stiffness_Nm_per_rad", Range::kPositive);
+    stop.finish();
+    if (std::string(which) == "bump_stop") {
+      v.bump_stop_angle_rad = angle;
+      v.bump_stop_stiffness_Nm_per_rad = k;
+    } else {
+      v.rebound_stop_angle_rad = angle;
+      v.rebound_stop_stiffness_Nm_per_rad = k;
+    }
+  }
   wheels.finish();
+  if (v.bump_stop_stiffness_Nm_per_rad > 0 && v.rebound_stop_stiffness_Nm_per_rad > 0 &&
+      !(v.bump_stop_angle_rad < v.rebound_stop_angle_rad))
+    wheels.fail("rebound_stop", "angle_rad must exceed bump_stop.angle_rad (no travel left between the stops)");
   if (v.p_CB_C.size() < 2) wheels.fail("pivot_positions_m", "needs at least 2 road wheels");
   for (std::size_t i = 1; i < v.p_CB_C.size(); ++i)
     if (!(v.p_CB_C[i].x() > v.p_CB_C[i - 1].x()))
       wheels.fail("pivot_positions_m", "pivots must be listed rear to front with increasing x");
-  if (!(v.arm_free_angle_rad > 0.0 && v.arm_free_angle_rad < 0.5 * std::numbers::pi))
-    wheels.fail("arm_free_angle_rad", "must lie in (0, pi/2): a trailing arm below the pivot");
-  if (!(v.p_CS_C.x() < v.p_CB_C.front().x()))
-    sprocket.fail("position_m", "the sprocket must be behind the rearmost pivot (rear drive)");
-  if (!(v.p_CI_C.x() > v.p_CB_C.back().x()))
-    idler.fail("position_m", "the idler must be ahead of the frontmost pivot");
+  // Full droop: the free angle, or the rebound stop if it comes first.
+  const double droop_angle = v.rebound_stop_stiffness_Nm_per_rad > 0
+                                 ? std::min(v.arm_free_angle_rad, v.rebound_stop_angle_rad)
+                                 : v.arm_free_angle_rad;
+  if (!(droop_angle > 0.0 && droop_angle < 0.5 * std::numbers::pi))
+    wheels.fail(wheels.has("torsion_preload") ? "torsion_preload" : "arm_free_angle_rad",
+                "the arm at full droop must lie in (0, pi/2) below the chassis axis (a trailing arm); got " +
+                    std::to_string(droop_angle) + " rad");
+  // The sprocket at one end of the running gear, the idler at the other.
+  const double rear = v.p_CB_C.front().x(), front = v.p_CB_C.back().x();
+  v.sprocket_at_front = v.p_CS_C.x() > front;
+  if (!(v.p_CS_C.x() < rear || v.sprocket_at_front))
+    sprocket.fail("position_m", "the sprocket must be behind the rearmost pivot or ahead of the frontmost");
+  if (v.sprocket_at_front ? !(v.p_CI_C.x() < rear) : !(v.p_CI_C.x() > front))
+    idler.fail("position_m", std::string("the idler must be at the other end from the sprocket: ") +
+                                 (v.sprocket_at_front ? "behind the rearmost pivot" : "ahead of the frontmost pivot"));
+  // Circles the band cannot wrap, judged with every arm at its free angle
+  // (full droop). Overlapping circles are legal (Table 1's own wheels overlap).
+  const Vec2 droop = -v.arm_length_m * Vec2{std::cos(droop_angle), std::sin(droop_angle)};
+  auto inside = [](const Vec2& a, double ra, const Vec2& b, double rb) {
+    return (a - b).norm() + std::min(ra, rb) <= std::max(ra, rb);
+  };
+  const double sprocket_bottom = v.p_CS_C.y() - v.sprocket_radius_m;
+  const double idler_bottom = v.p_CI_C.y() - v.idler_radius_m;
+  for (std::size_t i = 0; i < v.p_CB_C.size(); ++i) {
+    const Vec2 w = v.p_CB_C[i] + droop;
+    const std::string which = "wheel " + std::to_string(i + 1);
+    if (inside(w, v.wheel_radius_m, v.p_CS_C, v.sprocket_radius_m))
+      wheels.fail("pivot_positions_m", which + " lies wholly inside the sprocket or contains it: the band cannot wrap both");
+    if (inside(w, v.wheel_radius_m, v.p_CI_C, v.idler_radius_m))
+      wheels.fail("pivot_positions_m", which + " lies wholly inside the idler or contains it: the band cannot wrap both");
+    if (i > 0 && (w - (v.p_CB_C[i - 1] + droop)).norm() < 1e-9)
+      wheels.fail("pivot_positions_m", which + " coincides with wheel " + std::to_string(i));
+  }
+  for (std::size_t i = 0; i < v.p_CB_C.size(); ++i) {
+    const double bottom = v.p_CB_C[i].y() + droop.y() - v.wheel_radius_m;
+    if (bottom >= std::min(sprocket_bottom, idler_bottom))
+      wheels.fail("arm_free_angle_rad", "wheel " + std::to_string(i + 1) +
+                                            " cannot reach the ground: at full droop its bottom (" +
+                                            std::to_string(bottom) + " m) is not below the sprocket's and the idler's");
+  }
   auto track = top.object("track");
   v.track_axial_stiffness_N = track.number("axial_stiffness_N", Range::kPositive);
   v.track_pretension_N = track.number("pretension_N", Range::kPositive);
   v.road_friction_coefficient = track.number("road_friction_coefficient", Range::kNonNegative);
   v.friction_slip_speed_mps = track.number("friction_slip_speed_mps", Range::kPositive);
+  v.track_mass_kg = track.number_or("mass_kg", Range::kNonNegative, 0.0);
   track.finish();
   if (!(v.track_pretension_N < v.track_axial_stiffness_N))
     track.fail("pretension_N", "must be below axial_stiffness_N (strain < 1)");

@@ -24,14 +24,36 @@ std::size_t column_index(const RunArtifacts& run, const std::string& name) {
 XRange trajectory_range(const Scenario& s) {
   const double half = s.vehicle.half_length_m() + 2.0;
   // The band slips a little behind the sprocket speed; 10 % and 5 m cover it.
-  return {s.start_x_m - half, s.start_x_m + 1.1 * s.speed_mps() * s.duration_s + half + 5.0};
+  const double travel = 1.1 * std::abs(s.speed_mps()) * s.duration_s + 5.0;
+  return {s.start_x_m - half - (s.speed_mps() < 0 ? travel : 0.0),
+          s.start_x_m + half + (s.speed_mps() > 0 ? travel : 0.0)};
+}
+
+// The reduced model rides the trajectory; where it rises steeper than 50:1
+// between two nodes the road has a wall about as tall as the wheel radius or
+// taller, which a wheel cannot roll onto and which the model (no wall or hull
+// contact) cannot stop at.
+void refuse_walls(const Scenario& s, const Trajectory& t) {
+  if (s.model != "reduced") return;
+  constexpr double kSteepest = 50.0;
+  const double ahead = s.speed_kmh < 0 ? -1.0 : 1.0;  // rises in the direction of travel
+  for (std::size_t k = 0; k + 1 < t.size(); ++k)
+    if (ahead * (t.node_y_m(k + 1) - t.node_y_m(k)) > kSteepest * t.step_m())
+      throw InputError(s.file, "road",
+                       "rises almost vertically by about the wheel radius or more at x = " +
+                           std::to_string(t.x_begin_m() + static_cast<double>(k) * t.step_m()) +
+                           " m: a wall the wheels cannot roll onto, and the reduced model has no wall "
+                           "contact (model: \"full\" runs, and stops at it)");
 }
 
 std::shared_ptr<const Trajectory> make_trajectory(const Scenario& s) {
   const XRange range = trajectory_range(s);
-  if (s.trajectory_file.empty())
-    return std::make_shared<Trajectory>(Trajectory::build(
+  if (s.trajectory_file.empty()) {
+    auto t = std::make_shared<Trajectory>(Trajectory::build(
         *s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m));
+    refuse_walls(s, *t);
+    return t;
+  }
   Trajectory t = [&] {
     try {
       return read_trajectory_csv(s.trajectory_file);
@@ -48,6 +70,7 @@ std::shared_ptr<const Trajectory> make_trajectory(const Scenario& s) {
                      "covers x in [" + std::to_string(t.x_begin_m()) + ", " +
                          std::to_string(t.x_end_m()) + "] m, the run needs [" +
                          std::to_string(range.begin_m) + ", " + std::to_string(range.end_m) + "]");
+  refuse_walls(s, t);
   return std::make_shared<Trajectory>(std::move(t));
 }
 
@@ -129,7 +152,8 @@ RunArtifacts run_scenario(const Scenario& s) {
     run.rows.push_back(std::move(row));
   }
   const double final_x = run.result.samples.back().y[0];
-  if (final_x + s.vehicle.half_length_m() > trajectory->x_end_m())
+  if (final_x + s.vehicle.half_length_m() > trajectory->x_end_m() ||
+      final_x - s.vehicle.half_length_m() < trajectory->x_begin_m())
     throw SolverError(run.result.samples.back().t_s, "the vehicle left the precomputed trajectory");
 
   const RunStats& st = run.result.stats;

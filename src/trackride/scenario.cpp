@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "trackride/equilibrium.hpp"
 #include "trackride/json_input.hpp"
 
 namespace trackride {
@@ -17,6 +18,11 @@ void apply_override(nlohmann::json& root, const std::string& assignment, const s
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw InputError(file, "--set " + assignment, "expected key=value");
+  try {
+    (void)nlohmann::json(assignment).dump();  // JSON strings must be UTF-8; files are checked by the parser
+  } catch (const nlohmann::json::type_error&) {
+    throw InputError(file, "--set", "not valid UTF-8 text");
+  }
   const std::string key = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
   nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
@@ -46,8 +52,15 @@ bool overrides_under(const std::vector<std::string>& overrides, const std::strin
 }  // namespace
 
 void read_profile_csv(const std::string& path, std::vector<double>& x_m, std::vector<double>& y_m) {
+  // A device or a pipe (/dev/zero, /dev/stdin) could be read forever.
+  if (!fs::is_regular_file(path)) throw InputError(path, "", "not a regular file (cannot open profile file)");
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open profile file");
+  read_profile_csv(in, path, x_m, y_m);
+}
+
+void read_profile_csv(std::istream& in, const std::string& path, std::vector<double>& x_m,
+                      std::vector<double>& y_m) {
   std::string line;
   std::size_t line_no = 0;
   bool header = false;
@@ -149,9 +162,12 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
   const nlohmann::json& vehicle = r.raw("vehicle");
   if (!vehicle.is_object()) r.fail("vehicle", "must be a file path or an object");
   s.vehicle = read_vehicle(vehicle, vehicle_file, vehicle_prefix);
+  if (const StandingProblem p = standing_problem(s.vehicle); !p.problem.empty())
+    throw InputError(vehicle_file, (vehicle_prefix.empty() ? "" : vehicle_prefix + ".") + p.key,
+                     "the vehicle cannot stand on flat ground: " + p.problem);
   s.road_spec = r.raw("road");
   s.road = read_road(s.road_spec, path, base_dir);
-  s.speed_kmh = r.number("speed_kmh", Range::kNonNegative);
+  s.speed_kmh = r.number("speed_kmh", Range::kAny);  // negative: driving backwards
   s.duration_s = r.number("duration_s", Range::kPositive);
   s.model = r.string_or("model", "reduced");
   if (s.model != "reduced" && s.model != "full")

@@ -2,6 +2,7 @@
 // read and validated once, with command-line overrides by dotted path.
 #pragma once
 
+#include <istream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -18,7 +19,7 @@ struct Scenario {
   VehicleParams vehicle;
   std::shared_ptr<const Road> road;
   nlohmann::json road_spec;      ///< the road object as given (for the summary)
-  double speed_kmh = 0;          ///< >= 0, forward
+  double speed_kmh = 0;          ///< forward > 0, backwards < 0
   double duration_s = 0;         ///< > 0
   double output_interval_s = 0.01;
   double start_x_m = 0;          ///< chassis centre of mass at t = 0
@@ -50,5 +51,8 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
 
 /// Reads a profile CSV with header `x_m,y_m`. Throws InputError naming the line.
 void read_profile_csv(const std::string& path, std::vector<double>& x_m, std::vector<double>& y_m);
+/// The same from a stream; `path` names it in messages.
+void read_profile_csv(std::istream& in, const std::string& path, std::vector<double>& x_m,
+                      std::vector<double>& y_m);
 
 }  // namespace trackride

@@ -75,7 +75,7 @@ TEST(Scenario, BadInputsNameTheFileTheKeyAndTheProblem) {
   EXPECT_NE(error_of(base(), {"vehicle.road_wheels.radius_m=0"})
                 .find("road_wheels.radius_m: must be > 0, got 0"), std::string::npos);
   EXPECT_EQ(error_of(base(), {"speed_kmh=NaN"}), "s.json: speed_kmh: must be a number, got \"NaN\"");
-  EXPECT_EQ(error_of(base(), {"speed_kmh=-3"}), "s.json: speed_kmh: must be >= 0, got -3");
+  EXPECT_EQ(error_of(base(), {"duration_s=-3"}), "s.json: duration_s: must be > 0, got -3");
   EXPECT_EQ(error_of(base(), {"road.x"}), "s.json: --set road.x: expected key=value");
   j = base();
   j["vehicle"] = "no/such/vehicle.json";
@@ -123,7 +123,8 @@ TEST(Vehicle, GeometryIsValidated) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "v.json: road_wheels.arm_free_angle_rad: must lie in (0, pi/2): a trailing arm below the pivot");
+              "v.json: road_wheels.arm_free_angle_rad: the arm at full droop must lie in (0, pi/2) below the "
+              "chassis axis (a trailing arm); got 2.000000 rad");
   }
   v = parse_json_file(kSource + "/vehicles/paper.json");
   v["sprocket"]["position_m"] = {-1.0, -0.77};

@@ -19,7 +19,8 @@ nlohmann::json hull(const VehicleParams& p) {
   const double rear = std::min(p.p_CS_C.x(), p.p_CI_C.x()) - 0.3;
   const double front = std::max(p.p_CS_C.x(), p.p_CI_C.x()) + 0.3;
   const double top = bottom + 1.4;
-  return {{rear, bottom + 0.05}, {front - 0.6, bottom + 0.05}, {front, p.p_CI_C.y() + 0.25},
+  const double front_y = (p.sprocket_at_front ? p.p_CS_C : p.p_CI_C).y();
+  return {{rear, bottom + 0.05}, {front - 0.6, bottom + 0.05}, {front, front_y + 0.25},
           {front - 0.2, top}, {rear, top}};
 }
 
@@ -32,7 +33,7 @@ nlohmann::json scene_json(const Model& model, const Road& road, const RunResult&
   nlohmann::json scene;
   scene["vehicle"] = {{"name", p.name}, {"wheel_radius_m", p.wheel_radius_m},
                       {"sprocket_radius_m", p.sprocket_radius_m}, {"idler_radius_m", p.idler_radius_m},
-                      {"wheels", n}, {"hull", hull(p)}};
+                      {"wheels", n}, {"sprocket_at_front", p.sprocket_at_front}, {"hull", hull(p)}};
   double x_lo = result.samples.front().y[0], x_hi = x_lo;
   for (const Sample& s : result.samples) {
     x_lo = std::min(x_lo, s.y[0]);

@@ -12,7 +12,8 @@
 namespace trackride {
 
 /// JSON document (lengths m, forces N, angles rad, ground frame):
-///   vehicle: name, wheel/sprocket/idler radii, wheel count, hull (a schematic
+///   vehicle: name, wheel/sprocket/idler radii, wheel count, sprocket_at_front
+///            (the band loop runs rear circle, wheels, front circle), hull (a schematic
 ///            chassis outline in the chassis frame: not part of the model);
 ///   road: [[x, y], ...] every 2 cm over the x range the run visits;
 ///   t_s: [...]; frames: one per sample with

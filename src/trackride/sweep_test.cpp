@@ -74,22 +74,22 @@ std::map<int, CaseOutcome> run_all(const std::vector<SweepCase>& cases, int jobs
 }
 
 TEST(Sweep, ParallelRunsEveryCaseOnceIsolatesFailuresAndMatchesSerial) {
-  // speed -5 km/h is refused when the case is read: that case fails alone.
+  // A pit -1 m deep is refused when the case is read: those cases fail alone.
   const auto cases = expand_sweep(
-      {{"speed_kmh", {10, -5, 30}}, {"road.depth_m", {1.0, 2.0}}});
+      {{"speed_kmh", {10, 30}}, {"road.depth_m", {1.0, -1.0, 2.0}}});
   const auto serial = run_all(cases, 1);
   const auto parallel = run_all(cases, 3);
   for (const SweepCase& c : cases) {
-    const bool bad = c.values[0] == -5;
+    const bool bad = c.values[1] == -1.0;
     EXPECT_EQ(serial.at(c.index).ok, !bad) << c.index;
     EXPECT_EQ(parallel.at(c.index).ok, !bad) << c.index;
     if (bad) {
-      EXPECT_NE(parallel.at(c.index).error.find("speed_kmh: must be >= 0, got -5"), std::string::npos);
+      EXPECT_NE(parallel.at(c.index).error.find("road.depth_m: must be >= 0, got -1"), std::string::npos);
       continue;
     }
     EXPECT_EQ(physics(serial.at(c.index).summary), physics(parallel.at(c.index).summary)) << c.index;
   }
-  EXPECT_NE(physics(serial.at(0).summary), physics(serial.at(1).summary));  // the cases differ
+  EXPECT_NE(physics(serial.at(0).summary), physics(serial.at(2).summary));  // the cases differ
 }
 
 }  // namespace

@@ -74,7 +74,11 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
     }
   }
   // Each round moves a wheel one step along airborne -> contact -> held ->
-  // airborne at most; a consistent set settles within a few rounds.
+  // airborne at most; a consistent set settles within a few rounds. A wheel
+  // whose landing was refused (its arm cannot be placed on the curve, as at
+  // the foot of a vertical drop, where the centre is below the trajectory's
+  // interpolation but not on it) is not landed again at this instant.
+  std::vector<bool> landing_refused(n, false);
   for (int round = 0; round <= 4 * n + 4; ++round) {
     if (!model.evaluate(y.data(), modes, ev)) {
       // A wheel put on the road that cannot be placed on the curve (a landing
@@ -85,6 +89,7 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
       if (trace) std::fprintf(stderr, "switch wheel %d: cannot reach the curve -> airborne\n", i + 1);
       set_free(y, i, ev.wheels[i]);
       modes[i] = WheelMode::kAirborne;
+      landing_refused[i] = true;
       ++changes;
       continue;
     }
@@ -92,7 +97,7 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
     for (int i = 0; i < n; ++i) {
       const WheelState& w = ev.wheels[i];
       const WheelMode next = next_mode(modes[i], w, model.landing_depth_m());
-      if (next == modes[i]) continue;
+      if (next == modes[i] || (landing_refused[i] && next == WheelMode::kContact)) continue;
       if (trace)
         std::fprintf(stderr, "switch wheel %d: %s -> %s (load %.6g N, contact load %.6g N, "
                      "separation %.6g rad/s^2, gap %.3g m)\n", i + 1, mode_name(modes[i]),

@@ -42,10 +42,13 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
     // Eq 13: sum_k T_k S_k / K_es = S - S_0, i.e.
     //   S T_1 - sum_i phi_i tail_i N_i = K_es (S - S_0) + idler_jump S_{N+2},
     // tail_i the length of the spans ahead of wheel i.
+    // With the drive at the front the top span follows the rear idler,
+    // T_{N+2} = T_1 + jump, and no wheel's friction reaches it.
+    const double top = band.segment_m[n + 1];
     double a00 = band.total_m;
     double r0 = in.axial_stiffness_N * (band.total_m - in.unstretched_length_m) +
-                in.idler_jump_N * band.segment_m[n + 1];
-    double tail = band.total_m;
+                (in.drive_at_front ? -1.0 : 1.0) * in.idler_jump_N * top;
+    double tail = in.drive_at_front ? band.total_m - top : band.total_m;
     for (int i = 0; i < n; ++i) {
       tail -= band.segment_m[i];
       if (!wheels[i].loaded) {
@@ -67,7 +70,7 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
     t -= wheels[i].loaded ? wheels[i].phi * load_N[i] : wheels[i].given_friction_N;
   }
   tension_N[n] = t;
-  tension_N[n + 1] = t - in.idler_jump_N;
+  tension_N[n + 1] = in.drive_at_front ? t1 + in.idler_jump_N : t - in.idler_jump_N;
   return std::isfinite(t);
 }
 

@@ -25,8 +25,11 @@ struct WheelLoadTerms {
 struct TensionInputs {
   double axial_stiffness_N = 0;     ///< K_es
   double unstretched_length_m = 0;  ///< S_0
-  double idler_jump_N = 0;          ///< T_{N+1} - T_{N+2} across the idler (eq 12 corrected)
+  /// Across the idler (eq 12 corrected): T_{N+1} - T_{N+2} with the idler at
+  /// the front, T_{N+2} - T_1 with it at the rear (drive_at_front).
+  double idler_jump_N = 0;
   std::optional<double> prescribed_rear_tension_N;  ///< replaces eq 13 by T_1 = value
+  bool drive_at_front = false;      ///< sprocket at circle N+1, idler at circle 0
 };
 
 /// Preallocated storage so that the per-step solve does not allocate.
@@ -38,7 +41,8 @@ struct TensionWorkspace {
 /// Band tension balance, with spans numbered as in BandPath (span 0 = paper's
 /// segment 1): across wheel i the element balance gives
 /// T_{i+1} = T_i - F_f,i (eq 3 corrected); across the idler
-/// T_{N+2} = T_{N+1} - idler_jump (eq 12 corrected); eq 13 closes the loop.
+/// T_{N+2} = T_{N+1} - idler_jump (eq 12 corrected, front idler) or
+/// T_{N+2} = T_1 + idler_jump (rear idler, front drive); eq 13 closes the loop.
 /// A wheel that is not loaded takes out its given_friction_N instead.
 /// Writes tension_N (N + 2 spans) and load_N (N wheels, 0 where not loaded).
 /// The wheel rows form a lower-triangular block (a wheel's tensions depend only

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -234,6 +235,7 @@ void write_trajectory_csv(const Trajectory& trajectory, const std::string& path)
 }
 
 Trajectory read_trajectory_csv(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": not a regular file");
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open trajectory file");
   std::string line;

@@ -19,13 +19,14 @@ struct VehicleParams {
   double chassis_pitch_inertia_kgm2 = 0;  ///< J about C, > 0 (Table 1 prints kg m^3)
   double gravity_mps2 = 9.81;             ///< g, > 0
 
-  Vec2 p_CS_C{0, 0};                 ///< sprocket centre (rear)
+  Vec2 p_CS_C{0, 0};                 ///< sprocket centre (rear, or front: sprocket_at_front)
   double sprocket_radius_m = 0;      ///< R_spr, > 0
   double sprocket_mass_kg = 0;       ///< m_spr, >= 0
-  Vec2 p_CI_C{0, 0};                 ///< idler centre (front)
+  Vec2 p_CI_C{0, 0};                 ///< idler centre (at the other end)
   double idler_radius_m = 0;         ///< R_idr, > 0 (not in the paper)
   double idler_mass_kg = 0;          ///< m_idr, >= 0
   double idler_friction_moment_Nm = 0;  ///< M_idr, >= 0 (eq 12)
+  bool sprocket_at_front = false;     ///< from the positions: the sprocket ahead of the pivots
 
   std::vector<Vec2> p_CB_C;          ///< torsion-bar pivots B_i, rear (i = 1) to front, N >= 2
   double wheel_radius_m = 0;         ///< R_w, > 0
@@ -34,6 +35,14 @@ struct VehicleParams {
   double arm_free_angle_rad = 0;     ///< alpha_0: arm angle below +x_C with the bar untwisted
   double torsion_stiffness_Nm_per_rad = 0;   ///< k_tb, > 0
   double torsion_damping_Nms_per_rad = 0;    ///< c_tb, >= 0
+  double arm_mass_kg = 0;            ///< the arm's own mass, its centre of mass mid-arm, >= 0
+  double arm_own_inertia_kgm2 = 0;   ///< the arm's own moment of inertia about its pivot, >= 0
+  /// Arm stops (0 stiffness: none): a bump stop pushes the wheel back down
+  /// with k (alpha_bump - alpha) once alpha < alpha_bump (the wheel has risen
+  /// past it); a rebound stop pulls it up with k (alpha - alpha_rebound) once
+  /// alpha > alpha_rebound.
+  double bump_stop_angle_rad = 0, bump_stop_stiffness_Nm_per_rad = 0;
+  double rebound_stop_angle_rad = 0, rebound_stop_stiffness_Nm_per_rad = 0;
   /// Multiplies J_w in both models (1 = eq 5's; < 1 for the convergence study
   /// toward the reduced model's massless wheels in contact), > 0.
   double wheel_inertia_scale = 1;
@@ -44,13 +53,15 @@ struct VehicleParams {
 
   double track_axial_stiffness_N = 0;  ///< K_es (force per unit strain), > 0
   double track_pretension_N = 0;       ///< band tension at rest on flat ground; fixes S_0, > 0
+  double track_mass_kg = 0;            ///< counted in the weight (at C); the band stays massless
   double road_friction_coefficient = 0;  ///< mu, >= 0
   double friction_slip_speed_mps = 0;    ///< slip speed scale of the regularised Coulomb law, > 0
 
   int wheel_count() const { return static_cast<int>(p_CB_C.size()); }
-  /// Eq 1 read with N wheels: m = m_chs + m_idr + m_spr + N m_w.
+  /// Eq 1 read with N wheels: m = m_chs + m_idr + m_spr + N (m_w + m_arm) + m_track.
   double total_mass_kg() const {
-    return chassis_mass_kg + idler_mass_kg + sprocket_mass_kg + wheel_count() * wheel_mass_kg;
+    return chassis_mass_kg + idler_mass_kg + sprocket_mass_kg +
+           wheel_count() * (wheel_mass_kg + arm_mass_kg) + track_mass_kg;
   }
   /// Largest |x| of any part relative to C (m): pivots, sprocket, idler, plus
   /// an arm and a wheel radius.
@@ -59,11 +70,22 @@ struct VehicleParams {
     for (const Vec2& b : p_CB_C) extent = std::max(extent, std::abs(b.x()));
     return extent + arm_length_m + wheel_radius_m;
   }
-  /// J_w = m_w R_w^2 / 2 + m_w l_e^2: arm-and-wheel inertia about the pivot
-  /// (times wheel_inertia_scale).
+  /// J_w = m_w R_w^2 / 2 + m_w l_e^2 (eq 5) plus the arm's own: arm-and-wheel
+  /// inertia about the pivot (times wheel_inertia_scale).
   double arm_inertia_kgm2() const {
-    return wheel_inertia_scale * wheel_mass_kg *
-           (0.5 * wheel_radius_m * wheel_radius_m + arm_length_m * arm_length_m);
+    return wheel_inertia_scale *
+           (wheel_mass_kg * (0.5 * wheel_radius_m * wheel_radius_m + arm_length_m * arm_length_m) +
+            arm_own_inertia_kgm2);
+  }
+  /// Torsion bar plus stops (eq 6 extended), N m, counter-clockwise: positive
+  /// pushes the wheel down (alpha up).
+  double suspension_moment_Nm(double alpha_rad, double alpha_rate_radps) const {
+    double m = -torsion_stiffness_Nm_per_rad * (alpha_rad - arm_free_angle_rad) -
+               torsion_damping_Nms_per_rad * alpha_rate_radps;
+    if (alpha_rad < bump_stop_angle_rad) m += bump_stop_stiffness_Nm_per_rad * (bump_stop_angle_rad - alpha_rad);
+    if (alpha_rad > rebound_stop_angle_rad && rebound_stop_stiffness_Nm_per_rad > 0.0)
+      m -= rebound_stop_stiffness_Nm_per_rad * (alpha_rad - rebound_stop_angle_rad);
+    return m;
   }
 };
 

@@ -1,0 +1,36 @@
+// libFuzzer target: a road profile CSV, then the road it makes and the wheel
+// trajectory over up to 5 m of it. Every input must end in a trajectory with
+// finite values or an InputError.
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
+#include "trackride/json_input.hpp"
+#include "trackride/road.hpp"
+#include "trackride/scenario.hpp"
+#include "trackride/trajectory.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
+  std::vector<double> x, y;
+  try {
+    trackride::read_profile_csv(in, "fuzz.csv", x, y);
+  } catch (const trackride::InputError&) {
+    return 0;
+  }
+  // Heights and spans a road can have (the scenario reader takes any finite
+  // value; a trajectory of a 1e300 m road is not a question worth asking).
+  for (std::size_t k = 0; k < x.size(); ++k)
+    if (std::abs(x[k]) > 1e4 || std::abs(y[k]) > 1e3) return 0;
+  for (auto interpolation : {trackride::ProfileRoad::Interpolation::kCubic,
+                             trackride::ProfileRoad::Interpolation::kLinear}) {
+    const trackride::ProfileRoad road(x, y, interpolation);
+    const double from = x.front() - 1.0, to = std::min(x.back() + 1.0, from + 5.0);
+    const auto t = trackride::Trajectory::build(road, 0.3, from, to, 0.01);
+    for (double s = from; s <= to; s += 0.013)
+      if (!std::isfinite(t.at(s).y_m) || !std::isfinite(t.at(s).slope)) std::abort();
+  }
+  return 0;
+}

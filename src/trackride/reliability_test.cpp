@@ -1,0 +1,172 @@
+// Hostile inputs: impossible vehicles refused at load with the key named,
+// roads that stress the geometry either ridden correctly or refused, and
+// runs that are bit-identical however they are run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "trackride/json_input.hpp"
+#include "trackride/run.hpp"
+#include "trackride/scenario.hpp"
+#include "trackride/sweep.hpp"
+
+namespace trackride {
+namespace {
+
+const std::string kSource = TRACKRIDE_SOURCE_DIR;
+
+nlohmann::json scenario_json(nlohmann::json road, double speed_kmh, double duration_s) {
+  return {{"vehicle", "vehicles/paper.json"}, {"road", road}, {"speed_kmh", speed_kmh},
+          {"duration_s", duration_s}};
+}
+
+std::string load_error(const std::vector<std::string>& overrides) {
+  try {
+    scenario_from_json(scenario_json({{"type", "flat"}}, 10, 1), "s.json", kSource, overrides);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Reliability, ImpossibleVehiclesAreRefusedNamingTheKey) {
+  const std::string v = kSource + "/vehicles/paper.json (with --set vehicle.*): ";
+  EXPECT_EQ(load_error({"vehicle.sprocket.radius_m=0.9"}),
+            v + "road_wheels.pivot_positions_m: wheel 1 lies wholly inside the sprocket or contains it: "
+                "the band cannot wrap both");
+  // Wheel 6 at full droop is at (1.72, -1.03) m: an idler of 0.75 m at (2.15, -1.0) holds it.
+  EXPECT_EQ(load_error({"vehicle.idler.radius_m=0.75", "vehicle.idler.position_m=[2.15,-1.0]"}).rfind(
+                v + "road_wheels.pivot_positions_m: wheel 6 lies wholly inside the idler", 0), 0u);
+  // A sprocket hung below the wheels' reach: the vehicle would sit on it.
+  EXPECT_EQ(load_error({"vehicle.sprocket.position_m=[-2.7,-1.2]"}).rfind(
+                v + "road_wheels.arm_free_angle_rad: wheel 1 cannot reach the ground", 0), 0u);
+  // Torsion bars too soft for the weight: the arms fold up past horizontal at rest.
+  EXPECT_EQ(load_error({"vehicle.chassis.mass_kg=200000"}).rfind(
+                v + "road_wheels.torsion_stiffness_Nm_per_rad: the vehicle cannot stand on flat ground: "
+                    "at rest the arm of wheel", 0), 0u);
+  EXPECT_EQ(load_error({"vehicle.track.pretension_N=-100"}), v + "track.pretension_N: must be > 0, got -100");
+  EXPECT_EQ(load_error({"vehicle.track.pretension_N=900000"}),
+            v + "track.pretension_N: must be below axial_stiffness_N (strain < 1)");
+  EXPECT_EQ(load_error({"vehicle.road_wheels.pivot_positions_m=[[0,-0.77]]"}),
+            v + "road_wheels.pivot_positions_m: needs at least 2 road wheels");
+  EXPECT_EQ(load_error({"vehicle.road_wheels.mass_kg=0"}), v + "road_wheels.mass_kg: must be > 0, got 0");
+  EXPECT_EQ(load_error({"vehicle.chassis.pitch_inertia_kgm2=-1"}),
+            v + "chassis.pitch_inertia_kgm2: must be > 0, got -1");
+  EXPECT_EQ(load_error({"vehicle.road_wheels.pivot_positions_m=[[-1,-0.77],[-1,-0.77]]"}),
+            v + "road_wheels.pivot_positions_m: pivots must be listed rear to front with increasing x");
+}
+
+Scenario step_scenario(double height_m, const std::string& model, double duration_s = 6.0) {
+  nlohmann::json road = {{"type", "profile"}, {"x_m", {0.0, 8.0, 8.001, 40.0}},
+                         {"y_m", {0.0, 0.0, height_m, height_m}}, {"interpolation", "linear"}};
+  nlohmann::json j = scenario_json(road, 10, duration_s);
+  j["model"] = model;
+  return scenario_from_json(j, "s.json", kSource, {});
+}
+
+TEST(Reliability, AKerbLowerThanTheWheelIsRiddenTheSameByBothModels) {
+  const RunArtifacts reduced = run_scenario(step_scenario(0.25, "reduced"));
+  const RunArtifacts full = run_scenario(step_scenario(0.25, "full"));
+  ASSERT_TRUE(reduced.failure.empty()) << reduced.failure;
+  ASSERT_TRUE(full.failure.empty()) << full.failure;
+  // Over the kerb and up: the chassis ends 0.25 m higher, both models alike.
+  EXPECT_NEAR(reduced.rows.back()[2] - reduced.rows.front()[2], 0.25, 0.01);
+  const double a = reduced.summary["vertical_amplitude_m"], b = full.summary["vertical_amplitude_m"];
+  EXPECT_NEAR(a, b, 0.02 * a);
+}
+
+TEST(Reliability, AWallTallerThanTheWheelStopsTheFullModelAndIsRefusedByTheReduced) {
+  try {
+    run_scenario(step_scenario(1.0, "reduced"));
+    FAIL() << "a 1 m wall was accepted by the reduced model";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("s.json: road: rises almost vertically by about the wheel "
+                                          "radius or more at x = 7.7", 0), 0u) << e.what();
+  }
+  const RunArtifacts full = run_scenario(step_scenario(1.0, "full"));
+  ASSERT_TRUE(full.failure.empty()) << full.failure;
+  // The front wheel (pivot 2.1 m ahead of C, arm 0.46 m, radius 0.3 m) cannot
+  // pass the wall face at x = 8 m: C stays behind 8 - 0.3 + 0.46 - 2.1 =
+  // 6.06 m, plus the penetration the whole vehicle's momentum can make into
+  // the 1e7 N/m road, v sqrt(m / k) = 2.78 sqrt(8930 / 1e7) = 0.083 m. With the
+  // sprocket turning at its set speed the tracks keep pushing, and the
+  // vehicle rebounds and returns.
+  double x_max = 0.0;
+  for (const auto& row : full.rows) x_max = std::max(x_max, row[1]);
+  EXPECT_LT(x_max, 6.06 + 10.0 / 3.6 * std::sqrt(8930.0 / 1e7));
+  EXPECT_GT(x_max, 6.06 - 0.1);  // it did reach the wall
+  EXPECT_LT(full.summary["max_y_m"].get<double>(), 1.6);  // and did not climb it
+}
+
+TEST(Reliability, DrivingOffACliffLandsTheSameInBothModels) {
+  const RunArtifacts reduced = run_scenario(step_scenario(-3.0, "reduced"));
+  const RunArtifacts full = run_scenario(step_scenario(-3.0, "full"));
+  ASSERT_TRUE(reduced.failure.empty()) << reduced.failure;
+  ASSERT_TRUE(full.failure.empty()) << full.failure;
+  // A 3 m drop: both fall, land on the lower level and drive on.
+  EXPECT_NEAR(reduced.rows.back()[2] - reduced.rows.front()[2], -3.0, 0.02);
+  EXPECT_NEAR(reduced.summary["min_y_m"].get<double>(), full.summary["min_y_m"].get<double>(), 0.05);
+  EXPECT_NEAR(reduced.rows.back()[1], full.rows.back()[1], 0.2);
+}
+
+TEST(Reliability, AMillionPointProfileIsTheRoadItSamples) {
+  // 1 km of the 0.2 1/m Table 2 sine sampled every mm (10^6 points, 20 MB):
+  // the measured-profile path must give the analytic road's answer.
+  const std::string path = testing::TempDir() + "/million.csv";
+  {
+    std::ofstream f(path);
+    f << "x_m,y_m\n";
+    char line[64];
+    for (long k = 0; k < 1000000; ++k) {
+      const double x = -20.0 + 1e-3 * static_cast<double>(k);
+      std::snprintf(line, sizeof line, "%.4f,%.9f\n", x, 0.05 * std::sin(2 * M_PI * 0.2 * x));
+      f << line;
+    }
+  }
+  nlohmann::json j = scenario_json({{"type", "profile"}, {"file", path}}, 30, 5);
+  const RunArtifacts measured = run_scenario(scenario_from_json(j, "s.json", kSource, {}));
+  j["road"] = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.2}};
+  const RunArtifacts analytic = run_scenario(scenario_from_json(j, "s.json", kSource, {}));
+  std::remove(path.c_str());
+  ASSERT_TRUE(measured.failure.empty()) << measured.failure;
+  const double a = analytic.summary["vertical_amplitude_m"], b = measured.summary["vertical_amplitude_m"];
+  EXPECT_NEAR(b, a, 0.01 * a);
+}
+
+TEST(Reliability, ProfilesThatAreNotFunctionsAreRefused) {
+  auto error = [](nlohmann::json x, nlohmann::json y) {
+    try {
+      scenario_from_json(scenario_json({{"type", "profile"}, {"x_m", x}, {"y_m", y}}, 10, 1), "s.json",
+                         kSource, {});
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error({0, 1, 1, 2}, {0, 0, 0.1, 0.1}), "s.json: road.x_m: not strictly increasing at point 3");
+  EXPECT_EQ(error({0, 2, 1}, {0, 0, 0}), "s.json: road.x_m: not strictly increasing at point 3");
+  EXPECT_EQ(error({0}, {0}), "s.json: road.x_m: a profile needs at least 2 points");
+  EXPECT_EQ(error({0, 1}, {0}), "s.json: road.y_m: must have as many points as x_m");
+}
+
+TEST(Reliability, RunsAreBitIdenticalAloneTwiceAndInASweep) {
+  const std::string path = kSource + "/scenarios/paper/pit_30kmh.json";
+  const Scenario s = load_scenario(path, {"speed_kmh=25"});
+  const RunArtifacts first = run_scenario(s), second = run_scenario(s);
+  EXPECT_EQ(first.rows, second.rows);  // exact: no tolerance
+  std::vector<std::vector<double>> swept_rows;
+  const auto cases = expand_sweep({{"speed_kmh", {20, 25, 30}}});
+  const std::string dir = testing::TempDir() + "/determinism";
+  run_sweep(path, {}, cases, 3, dir, [](const SweepCase&, const CaseOutcome& o) { ASSERT_TRUE(o.ok) << o.error; });
+  std::ifstream ts(dir + "/case_1/timeseries.csv"), alone_ts;
+  write_run(first, dir + "/alone");
+  alone_ts.open(dir + "/alone/timeseries.csv");
+  const std::string a((std::istreambuf_iterator<char>(ts)), {}), b((std::istreambuf_iterator<char>(alone_ts)), {});
+  EXPECT_FALSE(a.empty());
+  EXPECT_EQ(a, b);  // the same bytes in the sweep (3 threads) as alone
+}
+
+}  // namespace
+}  // namespace trackride

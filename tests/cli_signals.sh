@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Interrupted and time-limited runs: what finished is kept (and marked), what
+# did not is said, and nothing half-written is left behind.
+set -u
+exe=$1; src=$(realpath "$2")
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0
+slow="$src/scenarios/examples/iso8608_c_60kmh.json"   # about 2 s of integration
+# SIGINT during a run: exit 130, the samples so far written, "complete": false.
+"$exe" run "$slow" --set duration_s=30 --out "$tmp/int" >/dev/null 2>"$tmp/err" & pid=$!
+sleep 1.5; kill -INT $pid; wait $pid; rc=$?
+[ $rc -eq 130 ] || { echo "FAIL SIGINT exit $rc"; fail=1; }
+grep -q 'interrupted by SIGINT' "$tmp/err" || { echo "FAIL SIGINT message: $(cat "$tmp/err")"; fail=1; }
+grep -q '"complete": false' "$tmp/int/summary.json" || { echo "FAIL SIGINT summary not marked incomplete"; fail=1; }
+[ "$(tail -n +2 "$tmp/int/timeseries.csv" | wc -l)" -gt 5 ] || { echo "FAIL SIGINT kept no samples"; fail=1; }
+ls "$tmp/int" | grep -q '\.tmp$' && { echo "FAIL temporary files left"; fail=1; }
+# A wall-clock limit: exit 3, same marking.
+"$exe" run "$slow" --max-wall-s 0.3 --out "$tmp/wall" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 3 ] || { echo "FAIL --max-wall-s exit $rc"; fail=1; }
+grep -q 'wall-clock limit of 0.3' "$tmp/err" || { echo "FAIL --max-wall-s message: $(cat "$tmp/err")"; fail=1; }
+grep -q '"complete": false' "$tmp/wall/summary.json" || { echo "FAIL --max-wall-s summary"; fail=1; }
+# SIGTERM during a sweep: finished cases kept in the partial table, the rest
+# listed as not run, and --resume completes it with the same rows.
+cat >"$tmp/s.json" <<JSON
+{"vehicle": "$src/vehicles/paper.json", "road": {"type": "sine", "amplitude_m": 0.05, "frequency_per_m": 0.2},
+ "speed_kmh": 30, "duration_s": 8, "sweep": [{"key": "road.frequency_per_m", "from": 0.1, "to": 0.5, "step": 0.02}]}
+JSON
+"$exe" sweep "$tmp/s.json" --out "$tmp/sw" --jobs 1 >/dev/null 2>"$tmp/err" & pid=$!
+sleep 0.8; kill -TERM $pid; wait $pid; rc=$?
+[ $rc -eq 143 ] || { echo "FAIL sweep SIGTERM exit $rc"; fail=1; }
+grep -q 'sweep interrupted by signal 15' "$tmp/err" || { echo "FAIL sweep SIGTERM message: $(tail -1 "$tmp/err")"; fail=1; }
+[ -e "$tmp/sw/sweep.csv" ] && { echo "FAIL an interrupted sweep wrote sweep.csv"; fail=1; }
+done_rows=$(tail -n +2 "$tmp/sw/sweep.partial.csv" | wc -l)
+grep -q ',failed,' "$tmp/sw/sweep.partial.csv" && { echo "FAIL the interrupted case was recorded"; fail=1; }
+"$exe" sweep "$tmp/s.json" --out "$tmp/sw" --resume >"$tmp/out" 2>/dev/null || { echo "FAIL resume"; fail=1; }
+grep -q "21 cases ($((21 - done_rows)) run now, 0 failed)" "$tmp/out" || { echo "FAIL resume count: $(cat "$tmp/out") (had $done_rows)"; fail=1; }
+"$exe" sweep "$tmp/s.json" --out "$tmp/ref" >/dev/null 2>&1
+cmp -s <(cut -d, -f1-6 "$tmp/sw/sweep.csv") <(cut -d, -f1-6 "$tmp/ref/sweep.csv") || { echo "FAIL resumed sweep differs from an uninterrupted one"; fail=1; }
+exit $fail
