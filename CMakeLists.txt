@@ -102,7 +102,8 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/dynamics_test.cpp
     src/trackride/scenario_test.cpp
     src/trackride/sweep_test.cpp
-    src/trackride/reliability_test.cpp)
+    src/trackride/reliability_test.cpp
+    src/trackride/layout_test.cpp)
   target_link_libraries(trackride_tests PRIVATE trackride_lib GTest::gtest_main)
   target_compile_definitions(trackride_tests PRIVATE
     TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

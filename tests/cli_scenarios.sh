@@ -27,6 +27,22 @@ for f in "$src"/scenarios/paper/*.json; do
   grep -q '"model": "full"' "$tmp/$name/summary.json" || { echo "FAIL $name: summary model"; fail=1; }
   grep -q '"max_penetration_m":' "$tmp/$name/summary.json" || { echo "FAIL $name: summary lacks max_penetration_m"; fail=1; }
 done
+# The M113 runs every paper scenario in both models. At 10 km/h it nose-dives
+# into the pit; the traditional model then stops with the chassis past 1 rad.
+for f in "$src"/scenarios/paper/*.json; do
+  for model in reduced full; do
+    name=m113_${model}_$(basename "$f" .json)
+    "$exe" run "$f" --set vehicle=../../vehicles/m113.json --set model=$model --out "$tmp/$name" >/dev/null 2>"$tmp/err"
+    rc=$?
+    if [ "$name" = m113_full_pit_10kmh ]; then
+      [ $rc -eq 3 ] && grep -q 'pitches past 1 rad' "$tmp/err" || { echo "FAIL $name: rc $rc $(cat "$tmp/err")"; fail=1; }
+      continue
+    fi
+    [ $rc -eq 0 ] || { echo "FAIL $name: exit $rc $(cat "$tmp/err")"; fail=1; continue; }
+    grep -q '"vehicle": "M113 (both sides lumped)"' "$tmp/$name/summary.json" || { echo "FAIL $name: vehicle"; fail=1; }
+    head -1 "$tmp/$name/timeseries.csv" | grep -q 'alpha5_rad,contact5,normal_force5_N,tension1_N' || { echo "FAIL $name: header"; fail=1; }
+  done
+done
 "$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" --step-m 0.01 --from-m 0 --to-m 20 --out "$tmp/t.csv" >/dev/null \
   || { echo "FAIL trajectory: exit"; fail=1; }
 [ "$(grep -v '^#' "$tmp/t.csv" | head -1)" = "x_m,y_m,normal_angle_rad" ] || { echo "FAIL trajectory header"; fail=1; }

@@ -17,7 +17,7 @@ for a in pit_10kmh pit_30kmh full/pit_30kmh table2_sine02_30kmh; do
   [ -s "$tmp/results/$a/animation.html" ] || { echo "FAIL no animation for $a"; fail=1; }
   grep -q "href=\"$a/animation.html\"" "$tmp/results/index.html" || { echo "FAIL index.html lacks the $a animation"; fail=1; }
 done
-for text in "Table 2" "paper traditional" "Convergence" "Time per study" "Fig 5 sweep (parallel)"; do
+for text in "Table 2" "paper traditional" "Convergence" "The M113" "Time per study" "Fig 5 sweep (parallel)"; do
   grep -q "$text" "$tmp/results/index.html" || { echo "FAIL index.html lacks '$text'"; fail=1; }
 done
 [ "$(tail -n +2 "$tmp/results/fig5/sweep.csv" | grep -c ',ok,')" -eq 6 ] || { echo "FAIL quick sweep rows"; fail=1; }

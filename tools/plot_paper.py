@@ -234,6 +234,13 @@ conv_rows = [[r["scenario"], f"{float(r['road_stiffness_N_per_m']):.0e}", r["whe
               f"{float(r['reduced_amplitude_m']):.4f}", f"{float(r['full_amplitude_m']):.4f}",
               f"{100 * float(r['amplitude_relative_difference']):.2f} %", f"{1e3 * float(r['max_dy_m']):.2f}"]
              for r in conv]
+m113_head = ["scenario", "reduced A (m)", "traditional A (m)", "reduced pitch p-p (deg)", "traditional pitch p-p (deg)"]
+m113_rows = []
+for name in ["table2_sine005_30kmh", "table2_sine02_30kmh", "table2_sine05_30kmh", "pit_30kmh"]:
+    sm = {m: json.loads((out / "m113" / m / name / "summary.json").read_text()) for m in ("reduced", "full")}
+    m113_rows.append([name, f"{sm['reduced']['vertical_amplitude_m']:.4f}", f"{sm['full']['vertical_amplitude_m']:.4f}",
+                      f"{math.degrees(sm['reduced']['pitch_amplitude_rad']):.2f}",
+                      f"{math.degrees(sm['full']['pitch_amplitude_rad']):.2f}"])
 timings = [[r["study"], f"{float(r['seconds']):.1f}"] for r in read_csv(out / "timings.csv")]
 timings.append(["figures and this page", f"{time.monotonic() - t_start:.1f}"])
 
@@ -248,6 +255,7 @@ lines = ["# trackride: the paper's scenarios", "",
 lines += md_table(table2_head, table2_rows)
 lines += ["", "## Fig 4 and the pit", ""] + md_table(other_head, other_rows)
 lines += ["", "## Convergence of the traditional model to the reduced one", ""] + md_table(conv_head, conv_rows)
+lines += ["", "## The M113 (vehicles/m113.json), 30 km/h", ""] + md_table(m113_head, m113_rows)
 lines += ["", "## Time per study", ""] + md_table(["study", "s"], timings)
 (out / "summary.md").write_text("\n".join(lines) + "\n")
 
@@ -274,6 +282,7 @@ Amplitudes are peak-to-peak of the chassis height after the start-up window.</p>
 <h2>Table 2</h2>{html_table(table2_head, table2_rows)}
 <h2>Fig 4 and the pit</h2>{html_table(other_head, other_rows)}
 <h2>Convergence of the traditional model to the reduced one</h2>{html_table(conv_head, conv_rows)}
+<h2>The M113 (vehicles/m113.json), 30 km/h</h2>{html_table(m113_head, m113_rows)}
 <p>More: <a href="validation/validation.md">validation/validation.md</a> (speed at matched accuracy),
 <a href="summary.md">summary.md</a>, <a href="fig5/sweep.csv">fig5/sweep.csv</a>.</p>
 <h2>Figures</h2>

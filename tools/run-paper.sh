@@ -32,6 +32,16 @@ paper_runs() {
 }
 timed "paper scenarios, both models, with animations" paper_runs
 
+m113_runs() {  # the M113 (vehicles/m113.json) on the Table 2 roads and the pit at 30 km/h
+  for name in table2_sine005_30kmh table2_sine02_30kmh table2_sine05_30kmh pit_30kmh; do
+    for model in reduced full; do
+      "$exe" run "$src/scenarios/paper/$name.json" "${short[@]}" --set vehicle=../../vehicles/m113.json \
+        --set model=$model --out "$out/m113/$model/$name" --animate "$out/m113/$model/$name/animation.html"
+    done
+  done
+}
+timed "M113, both models" m113_runs
+
 if [ "$quick" = quick ]; then
   timed "validation study (quick)" "$exe" validate --scenarios "$src/scenarios/paper" --out "$out/validation" \
     --repeats 1 --set duration_s=1 --set amplitude_after_s=0.5

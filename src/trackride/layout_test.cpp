@@ -1,0 +1,188 @@
+// Vehicle layouts beyond Table 1: the M113 (front drive, five stations, heavy
+// arms, track mass, preloaded bars), reverse driving, and arm stops.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "trackride/equilibrium.hpp"
+#include "trackride/json_input.hpp"
+#include "trackride/run.hpp"
+#include "trackride/scenario.hpp"
+
+namespace trackride {
+namespace {
+
+const std::string kSource = TRACKRIDE_SOURCE_DIR;
+
+Scenario on(const std::string& vehicle, nlohmann::json road, double speed_kmh, double duration_s,
+            std::vector<std::string> overrides = {}) {
+  nlohmann::json j = {{"vehicle", "vehicles/" + vehicle}, {"road", road}, {"speed_kmh", speed_kmh},
+                      {"duration_s", duration_s}, {"amplitude_after_s", 0.0}};
+  return scenario_from_json(j, "test scenario", kSource, overrides);
+}
+
+struct Static {
+  std::unique_ptr<Model> model;
+  InitialState start;
+  Evaluation ev;
+};
+
+Static stand(const Scenario& s, double vx_mps = 0.0) {
+  Static st{make_model(s, make_trajectory(s)), {}, {}};
+  st.start = static_equilibrium(*st.model, s.start_x_m, vx_mps);
+  st.ev = st.model->make_evaluation();
+  EXPECT_TRUE(st.model->evaluate(st.start.y.data(), st.start.modes, st.ev));
+  return st;
+}
+
+TEST(Layout, M113CarriesItsWeightOnTheLoadsItsGeometryImplies) {
+  const Scenario s = on("m113.json", {{"type", "flat"}}, 0, 1);
+  const VehicleParams& v = s.vehicle;
+  ASSERT_TRUE(v.sprocket_at_front);
+  // M113.md s3: 11342.86 kg with the arms (5 x 150.52) and the track (2288.54).
+  EXPECT_NEAR(v.total_mass_kg(), 11342.86, 1e-9);
+  // Preload 2e4 N m at the as-built 0.43549 rad on 5e4 N m/rad: free at 0.83549 rad.
+  EXPECT_NEAR(v.arm_free_angle_rad, 0.83549, 1e-12);
+  const Static st = stand(s);
+  const double weight = v.total_mass_kg() * v.gravity_mps2;
+  double loads = 0, moment_C = 0;
+  const Vec2 c{st.start.y[0], st.start.y[1]};
+  for (const WheelState& w : st.ev.wheels) {
+    loads += w.road_force.y();
+    moment_C += cross(w.p_G - c, w.road_force);
+  }
+  EXPECT_NEAR(loads, weight, 1e-6 * weight);  // vertical balance
+  // Moment balance about C: the road forces against the weights of the parts
+  // hung off the chassis (sprocket, idler, wheels, arms at mid-arm).
+  const Rotation R(st.start.y[2]);
+  double weights = cross(R * v.p_CS_C, {0, -v.sprocket_mass_kg * v.gravity_mps2}) +
+                   cross(R * v.p_CI_C, {0, -v.idler_mass_kg * v.gravity_mps2});
+  for (const WheelState& w : st.ev.wheels)
+    weights += cross(w.p_W - c, {0, -v.wheel_mass_kg * v.gravity_mps2}) +
+               cross(0.5 * (w.p_B + w.p_W) - c, {0, -v.arm_mass_kg * v.gravity_mps2});
+  EXPECT_NEAR(moment_C + weights, 0.0, 1e-6 * weight);
+  // Each bar carries its wheel: k (alpha_0 - alpha) = the road's and the
+  // band's moments about the pivot, less the wheel's and arm's weight.
+  for (const WheelState& w : st.ev.wheels) {
+    const double bar = v.torsion_stiffness_Nm_per_rad * (v.arm_free_angle_rad - w.alpha_rad);
+    const double weight_moment = -(w.p_W - w.p_B).x() * (v.wheel_mass_kg + 0.5 * v.arm_mass_kg) * v.gravity_mps2;
+    EXPECT_NEAR(bar + weight_moment + w.road_moment_B_Nm + w.moment_tension_Nm, 0.0, 1e-6 * weight);
+    EXPECT_GT(w.alpha_rad, 0.0);
+    EXPECT_LT(w.alpha_rad, v.arm_free_angle_rad);
+  }
+  // At rest the band has its pretension in every span.
+  for (double t : st.ev.tension_N) EXPECT_NEAR(t, v.track_pretension_N, 1e-6 * v.track_pretension_N);
+}
+
+std::vector<std::string> m113_settling() {
+  return {"vehicle.idler.friction_moment_Nm=20", "vehicle.damping.vertical_Ns_per_m=5000",
+          "vehicle.damping.pitch_Nms_per_rad=30000"};
+}
+
+// Steady driving on a flat road: the drive's power goes into band slip and
+// the idler, the torque is (traction + idler loss) R_spr with its sign.
+void expect_power_balance(const Scenario& s) {
+  const Static st = stand(s, s.speed_mps());
+  SolverOptions tight;
+  tight.rtol = 1e-10;
+  tight.atol = 1e-12;
+  const RunResult r = simulate(*st.model, st.start, s.duration_s, 0.5, tight);
+  Evaluation ev = st.model->make_evaluation();
+  const Sample& end = r.samples.back();
+  ASSERT_TRUE(st.model->evaluate(end.y.data(), end.modes, ev));
+  ASSERT_NEAR(ev.chassis_acc.x(), 0.0, 1e-7);
+  EXPECT_GT(ev.sprocket_power_W, 0.0);  // the drive feeds the vehicle, either way round
+  EXPECT_NEAR(ev.sprocket_power_W, ev.dissipated_W, 1e-6 * ev.sprocket_power_W);
+  double traction = 0;
+  for (const WheelState& w : ev.wheels) traction += w.friction_N;
+  const double direction = s.speed_kmh > 0 ? 1.0 : -1.0;
+  EXPECT_NEAR(traction, s.vehicle.damping_x_Ns_per_m * end.y[3], 1e-6 * std::abs(traction));
+  const double idler = direction * s.vehicle.idler_friction_moment_Nm / s.vehicle.idler_radius_m;
+  EXPECT_NEAR(ev.sprocket_torque_Nm, (traction + idler) * s.vehicle.sprocket_radius_m, 1e-8);
+  EXPECT_EQ(std::signbit(ev.sprocket_torque_Nm), direction < 0);
+  EXPECT_NEAR(end.y[3], s.speed_mps(), 0.01 * std::abs(s.speed_mps()));
+}
+
+TEST(Layout, FrontDriveBalancesPowerAndPullsTheTopRun) {
+  // The M113 has no body damping (Chrono has none) and a lightly damped pitch
+  // mode (about 5 s to decay): with Table 1's body damping it settles within 30 s.
+  const Scenario s = on("m113.json", {{"type", "flat"}}, 30, 30, m113_settling());
+  expect_power_balance(s);
+  const Static st = stand(s, s.speed_mps());
+  SolverOptions o;
+  const RunResult r = simulate(*st.model, st.start, 3.0, 0.5, o);
+  Evaluation ev = st.model->make_evaluation();
+  ASSERT_TRUE(st.model->evaluate(r.samples.back().y.data(), r.samples.back().modes, ev));
+  // Front drive: the sprocket pulls the top run, the tightest span.
+  const auto top = ev.tension_N.back();
+  for (std::size_t j = 0; j + 1 < ev.tension_N.size(); ++j) EXPECT_LT(ev.tension_N[j], top);
+}
+
+TEST(Layout, ReversingBalancesPowerWithTheSprocketTurningTheOtherWay) {
+  expect_power_balance(on("paper.json", {{"type", "flat"}}, -30, 6));
+  expect_power_balance(on("m113.json", {{"type", "flat"}}, -30, 30, m113_settling()));
+}
+
+TEST(Layout, ReversingAcrossThePitGetsOver) {
+  // The paper's pit, 10 m behind the start, crossed backwards at 30 km/h.
+  const RunArtifacts run = run_scenario(on("paper.json", {{"type", "pit"}, {"depth_m", 2.0}, {"sigma2_m2", 0.5},
+                                                          {"center_m", -10.0}}, -30, 3.5));
+  ASSERT_TRUE(run.failure.empty()) << run.failure;
+  EXPECT_LT(run.rows.back()[1], -10.0 - 6.0);  // all of it past the pit
+  EXPECT_GT(run.summary["contact_switches"].get<long>(), 12);  // every wheel flew and landed
+  EXPECT_GT(run.summary["vertical_amplitude_m"].get<double>(), 0.1);
+}
+
+double min_arm_angle(const RunArtifacts& run) {
+  double lo = 1e9;
+  for (const auto& row : run.rows)
+    for (int i = 0; i < 6; ++i) lo = std::min(lo, row[kChassisStates + 1 + 3 * i]);
+  return lo;
+}
+
+TEST(Layout, BumpStopsEngageOnThePit) {
+  // At 10 km/h wheel 6 lands on the far edge of the pit hard enough to swing
+  // its arm up to horizontal. A bump stop at 0.3 rad engages and, the stiffer
+  // it is, holds the arm closer to 0.3 rad, at the price of a harder hit. (In
+  // contact the arm angle is set by the road and the chassis, so a stop acts
+  // through the load it adds.)
+  const nlohmann::json pit = {{"type", "pit"}, {"depth_m", 2.0}, {"sigma2_m2", 0.5}, {"center_m", 10.0}};
+  auto with_stop = [&](const char* k) {
+    return run_scenario(on("paper.json", pit, 10, 9,
+                           {std::string("vehicle.road_wheels.bump_stop={\"angle_rad\":0.3,\"stiffness_Nm_per_rad\":") + k + "}"}));
+  };
+  const RunArtifacts free_arms = run_scenario(on("paper.json", pit, 10, 9));
+  const RunArtifacts soft = with_stop("1e6"), stiff = with_stop("1e7");
+  ASSERT_TRUE(free_arms.failure.empty() && soft.failure.empty() && stiff.failure.empty());
+  EXPECT_LT(min_arm_angle(free_arms), 0.01);
+  EXPECT_LT(min_arm_angle(soft), 0.3);  // engaged
+  EXPECT_GT(min_arm_angle(soft), min_arm_angle(free_arms) + 0.1);
+  EXPECT_GT(min_arm_angle(stiff), min_arm_angle(soft) + 0.05);
+  EXPECT_GT(min_arm_angle(stiff), 0.3 - 0.1);
+  EXPECT_GT(stiff.summary["max_normal_force_N"].get<double>(), soft.summary["max_normal_force_N"].get<double>());
+}
+
+TEST(Layout, ImpossibleLayoutsAreRefusedNamingTheKey) {
+  auto error = [](std::vector<std::string> o) {
+    try {
+      on("paper.json", {{"type", "flat"}}, 0, 1, std::move(o));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string v = kSource + "/vehicles/paper.json (with --set vehicle.*): ";
+  EXPECT_EQ(error({"vehicle.sprocket.position_m=[0,-0.77]"}),
+            v + "sprocket.position_m: the sprocket must be behind the rearmost pivot or ahead of the frontmost");
+  EXPECT_EQ(error({"vehicle.sprocket.position_m=[3.0,-0.31]"}),
+            v + "idler.position_m: the idler must be at the other end from the sprocket: behind the rearmost pivot");
+  EXPECT_EQ(error({"vehicle.road_wheels.bump_stop={\"angle_rad\":0.5,\"stiffness_Nm_per_rad\":1e6}",
+                   "vehicle.road_wheels.rebound_stop={\"angle_rad\":0.4,\"stiffness_Nm_per_rad\":1e6}"}),
+            v + "road_wheels.rebound_stop: angle_rad must exceed bump_stop.angle_rad (no travel left between the stops)");
+  EXPECT_EQ(error({"vehicle.road_wheels.torsion_preload={\"moment_Nm\":1e4,\"at_angle_rad\":0.5}"}),
+            v + "road_wheels.torsion_preload: give either arm_free_angle_rad or torsion_preload, not both");
+}
+
+}  // namespace
+}  // namespace trackride
