@@ -123,31 +123,33 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
     WheelState& w = ev.wheels[i];
     const WheelMode mode = modes[i];
     const bool integrated = mode == WheelMode::kAirborne || mode == WheelMode::kPenalty;
+    const double sense = p.sense(i);  // +1 trailing, -1 leading: theta = alpha + sense psi
     const Vec2 r_B = chassis * p.p_CB_C[i];
     w.p_B = r_c + r_B;
     w.v_B = v_c + psi_dot * perp(r_B);
     if (integrated) {
       w.alpha_rad = y[kChassisStates + 2 * i];
       w.alpha_rate_radps = y[kChassisStates + 2 * i + 1];
-      w.theta_rad = w.alpha_rad + psi;
-      w.theta_rate_radps = w.alpha_rate_radps + psi_dot;
+      w.theta_rad = w.alpha_rad + sense * psi;
+      w.theta_rate_radps = w.alpha_rate_radps + sense * psi_dot;
       w.arm.theta_rad = w.theta_rad;
       w.arm.cos_theta = std::cos(w.theta_rad);
       w.arm.sin_theta = std::sin(w.theta_rad);
     } else {
-      if (!solve_arm_on_trajectory(*trajectory_, w.p_B, l, ev.arm_guess[i], w.arm)) {
+      if (!solve_arm_on_trajectory(*trajectory_, w.p_B, l, sense, ev.arm_guess[i], w.arm)) {
         ev.unreachable_wheel = i;
         return false;
       }
       ev.arm_guess[i] = w.arm;
       w.theta_rad = w.arm.theta_rad;
       w.theta_rate_radps = arm_rate_on_trajectory(w.arm, w.v_B, l);
-      w.alpha_rad = w.theta_rad - psi;
-      w.alpha_rate_radps = w.theta_rate_radps - psi_dot;
+      w.alpha_rad = w.theta_rad - sense * psi;
+      w.alpha_rate_radps = w.theta_rate_radps - sense * psi_dot;
     }
-    const Vec2 u{w.arm.cos_theta, w.arm.sin_theta};
+    const Vec2 u{sense * w.arm.cos_theta, w.arm.sin_theta};
+    const Vec2 du{-sense * w.arm.sin_theta, w.arm.cos_theta};  // du / dtheta
     w.p_W = w.p_B - l * u;
-    w.v_W = w.v_B - l * w.theta_rate_radps * perp(u);
+    w.v_W = w.v_B - l * w.theta_rate_radps * du;
     WheelLoadTerms& t = ev.terms[i];
     t.loaded = mode == WheelMode::kContact;
     t.given_friction_N = 0.0;
@@ -168,9 +170,10 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
       t.phi = -p.road_friction_coefficient * std::tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
       t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton
     }
-    // Eq 6 (alpha_0 read as the free angle, stops added) and eq 7 with g
-    // restored, the arm's own weight at mid-arm.
-    t.m_known = p.suspension_moment_Nm(w.alpha_rad, w.alpha_rate_radps) -
+    // Eq 6 (alpha_0 read as the free angle, stops added; counter-clockwise
+    // for a trailing arm, clockwise for a leading one) and eq 7 with g
+    // restored, the arm's own weight at mid-arm. Moments are counter-clockwise.
+    t.m_known = sense * p.suspension_moment_Nm(w.alpha_rad, w.alpha_rate_radps) -
                 (w.p_W - w.p_B).x() * (weight_w + 0.5 * weight_arm);
     w.moment_known_Nm = t.m_known;
     ev.circles[i + 1] = {chassis.inverse(w.p_W - r_c), p.wheel_radius_m};
@@ -246,14 +249,15 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   const double j_w = p.arm_inertia_kgm2();
   for (int i = 0; i < n; ++i) {
     WheelState& w = ev.wheels[i];
-    w.free_theta_acc = (w.moment_known_Nm + w.moment_tension_Nm) / j_w;
-    const double road_theta_acc = modes[i] == WheelMode::kPenalty ? w.road_moment_B_Nm / j_w : 0.0;
-    w.alpha_acc = w.free_theta_acc + road_theta_acc - ev.pitch_acc;
+    const double sense = p.sense(i);  // theta turns clockwise for a leading arm
+    w.free_theta_acc = sense * (w.moment_known_Nm + w.moment_tension_Nm) / j_w;
+    const double road_theta_acc = modes[i] == WheelMode::kPenalty ? sense * w.road_moment_B_Nm / j_w : 0.0;
+    w.alpha_acc = w.free_theta_acc + road_theta_acc - sense * ev.pitch_acc;
     if (modes[i] != WheelMode::kAirborne) {
       const Vec2 r_B = w.p_B - r_c;
       const Vec2 a_B = ev.chassis_acc + ev.pitch_acc * perp(r_B) - psi_dot * psi_dot * r_B;
       w.held_theta_acc =
-          arm_acceleration_on_trajectory(w.arm, a_B, w.theta_rate_radps, w.v_W.x(), l);
+          arm_acceleration_on_trajectory(w.arm, a_B, w.theta_rate_radps, w.v_W.x(), l, sense);
     }
   }
   return true;

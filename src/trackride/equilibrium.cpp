@@ -120,7 +120,7 @@ InitialState level_guess(const Model& model, double x_m, double vx_mps, bool low
   s.y[3] = vx_mps;
   double y_c = low ? 1e300 : -1e300;
   for (int i = 0; i < n; ++i) {
-    const Vec2 w = p.p_CB_C[i] - p.arm_length_m * unit(p.arm_free_angle_rad);
+    const Vec2 w = p.p_CB_C[i] + p.arm_vector(i, p.arm_free_angle_rad);
     const double touching = model.trajectory().at(x_m + w.x()).y_m - w.y();
     y_c = low ? std::min(y_c, touching) : std::max(y_c, touching);
   }

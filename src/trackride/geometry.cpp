@@ -15,30 +15,31 @@ struct Gap {
   ArmOnTrajectory arm;
 };
 
-Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double theta, double c,
-        double s) {
+// W = B - l (sense cos theta, sin theta): sense +1 trailing, -1 leading.
+Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double sense, double theta,
+        double c, double s) {
   Gap g;
   g.arm.theta_rad = theta;
   g.arm.cos_theta = c;
   g.arm.sin_theta = s;
-  g.arm.centre = trajectory.at(p_B.x() - l * c);
-  g.arm.reach = c + g.arm.centre.slope * s;
+  g.arm.centre = trajectory.at(p_B.x() - sense * l * c);
+  g.arm.reach = c + sense * g.arm.centre.slope * s;
   g.value = p_B.y() - l * s - g.arm.centre.y_m;
   g.derivative = -l * g.arm.reach;
   return g;
 }
 
-Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double theta) {
-  return gap(trajectory, p_B, l, theta, std::cos(theta), std::sin(theta));
+Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double sense, double theta) {
+  return gap(trajectory, p_B, l, sense, theta, std::cos(theta), std::sin(theta));
 }
 
 // Newton on eq 18. Small steps turn (cos, sin) by a Taylor rotation
 // (truncation below 1e-20 for |step| < 1e-2) instead of calling sincos.
-bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, const ArmOnTrajectory& start,
-            ArmOnTrajectory& out) {
+bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, double sense,
+            const ArmOnTrajectory& start, ArmOnTrajectory& out) {
   double theta = start.theta_rad, c = start.cos_theta, s = start.sin_theta;
   for (int it = 0; it < 30; ++it) {
-    const Gap g = gap(trajectory, p_B, l, theta, c, s);
+    const Gap g = gap(trajectory, p_B, l, sense, theta, c, s);
     if (!(g.arm.reach > 1e-9)) return false;
     const double step = g.value / g.derivative;
     theta -= step;
@@ -57,7 +58,7 @@ bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, const ArmOn
     // Quadratic convergence: after a step below 1e-9 rad the error is ~1e-18,
     // so the right-hand side carries no solver noise (BDF at rtol 1e-10 needs it).
     if (std::abs(step) < 1e-9) {
-      out = gap(trajectory, p_B, l, theta, c, s).arm;
+      out = gap(trajectory, p_B, l, sense, theta, c, s).arm;
       return out.reach > 1e-9;
     }
   }
@@ -67,25 +68,25 @@ bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, const ArmOn
 }  // namespace
 
 bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, double arm_length_m,
-                             const ArmOnTrajectory& guess, ArmOnTrajectory& out) {
-  if (newton(trajectory, p_B, arm_length_m, guess, out)) return true;
+                             double sense, const ArmOnTrajectory& guess, ArmOnTrajectory& out) {
+  if (newton(trajectory, p_B, arm_length_m, sense, guess, out)) return true;
   // Robust path: the first descent through the curve as the arm swings down
   // from above the pivot, bracketed and bisected, then polished by Newton.
   constexpr int kScan = 256;
   double lo = kThetaLow;
-  double g_lo = gap(trajectory, p_B, arm_length_m, lo).value;
+  double g_lo = gap(trajectory, p_B, arm_length_m, sense, lo).value;
   for (int k = 1; k <= kScan; ++k) {
     const double hi = kThetaLow + (kThetaHigh - kThetaLow) * k / kScan;
-    const double g_hi = gap(trajectory, p_B, arm_length_m, hi).value;
+    const double g_hi = gap(trajectory, p_B, arm_length_m, sense, hi).value;
     if (g_lo > 0.0 && g_hi <= 0.0) {
       double a = lo, b = hi;
       for (int it = 0; it < 60 && b - a > 1e-14; ++it) {
         const double mid = 0.5 * (a + b);
-        (gap(trajectory, p_B, arm_length_m, mid).value > 0.0 ? a : b) = mid;
+        (gap(trajectory, p_B, arm_length_m, sense, mid).value > 0.0 ? a : b) = mid;
       }
-      if (newton(trajectory, p_B, arm_length_m, ArmOnTrajectory::at_angle(0.5 * (a + b)), out))
+      if (newton(trajectory, p_B, arm_length_m, sense, ArmOnTrajectory::at_angle(0.5 * (a + b)), out))
         return true;
-      out = gap(trajectory, p_B, arm_length_m, 0.5 * (a + b)).arm;
+      out = gap(trajectory, p_B, arm_length_m, sense, 0.5 * (a + b)).arm;
       return out.reach > 1e-9;
     }
     lo = hi;
@@ -95,16 +96,18 @@ bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, doub
 }
 
 double arm_rate_on_trajectory(const ArmOnTrajectory& arm, const Vec2& v_B, double arm_length_m) {
-  // W = B - l u(theta): dW/dt = v_B - l theta_dot u'(theta); (-f', 1) . dW/dt = 0.
+  // W = B - l u(theta), u = (sense c, s): dW/dt = v_B - l theta_dot u'(theta);
+  // (-f', 1) . dW/dt = 0, and reach = c + sense f' s carries the sense.
   return (v_B.y() - arm.centre.slope * v_B.x()) / (arm_length_m * arm.reach);
 }
 
 double arm_acceleration_on_trajectory(const ArmOnTrajectory& arm, const Vec2& a_B,
-                                      double theta_dot, double v_W_x, double arm_length_m) {
+                                      double theta_dot, double v_W_x, double arm_length_m,
+                                      double sense) {
   // d2/dt2 [W_y - f(W_x)] = 0 with d2W/dt2 = a_B - l (theta_dd u' - theta_dot^2 u).
   const double c = arm.cos_theta, s = arm.sin_theta;
   const double fp = arm.centre.slope;
-  const double rhs = (a_B.y() - fp * a_B.x()) + arm_length_m * theta_dot * theta_dot * (s - fp * c) -
+  const double rhs = (a_B.y() - fp * a_B.x()) + arm_length_m * theta_dot * theta_dot * (s - sense * fp * c) -
                      arm.centre.curvature_per_m * v_W_x * v_W_x;
   return rhs / (arm_length_m * arm.reach);
 }

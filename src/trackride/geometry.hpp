@@ -39,18 +39,20 @@ struct ArmOnTrajectory {
     a.sin_theta = std::sin(theta_rad);
     return a;
   }
-  double reach = 0;            ///< cos(theta) + f' sin(theta) > 0: the arm swings into the curve
+  double reach = 0;            ///< cos(theta) + sense f' sin(theta) > 0: the arm swings into the curve
   TrajectorySample centre;     ///< trajectory at the wheel centre's x
 };
 
 /// Solves eq 18 for the arm angle theta (rad, ground frame) that puts the
 /// centre of a wheel on an arm of `arm_length_m` about the pivot `p_B` (ground
 /// frame, m) on the trajectory, on the branch that the wheel reaches when it
-/// swings down from above. `guess` is the warm start (angle with its cosine
-/// and sine, e.g. the previous solution). Returns false when no such angle
-/// exists in (-pi/2, pi/2): the wheel cannot reach.
+/// swings down from above. The wheel centre is W = B - l (sense cos theta,
+/// sin theta): `sense` +1 for a trailing arm (wheel behind the pivot), -1 for
+/// a leading one; theta > 0 is below the pivot either way. `guess` is the warm
+/// start (angle with its cosine and sine, e.g. the previous solution). Returns
+/// false when no such angle exists in (-pi/2, pi/2): the wheel cannot reach.
 bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, double arm_length_m,
-                             const ArmOnTrajectory& guess, ArmOnTrajectory& out);
+                             double sense, const ArmOnTrajectory& guess, ArmOnTrajectory& out);
 
 /// d theta / dt of a wheel held on the trajectory, from differentiating eq 18
 /// once: n . dW/dt = 0 with n ~ (-f', 1). v_B: pivot velocity, m/s.
@@ -60,6 +62,7 @@ double arm_rate_on_trajectory(const ArmOnTrajectory& arm, const Vec2& v_B, doubl
 /// twice). a_B: pivot acceleration (m/s^2), theta_dot: arm rate (rad/s),
 /// v_W_x: horizontal velocity of the wheel centre (m/s).
 double arm_acceleration_on_trajectory(const ArmOnTrajectory& arm, const Vec2& a_B,
-                                      double theta_dot, double v_W_x, double arm_length_m);
+                                      double theta_dot, double v_W_x, double arm_length_m,
+                                      double sense);
 
 }  // namespace trackride

@@ -172,6 +172,23 @@ VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file
   } else {
     v.arm_free_angle_rad = wheels.number("arm_free_angle_rad", Range::kAny);
   }
+  // Arms trailing (the wheel behind its pivot) or leading, all alike or per wheel.
+  v.arm_sense.assign(v.p_CB_C.size(), 1.0);
+  if (wheels.has("arms")) {
+    const nlohmann::json& arms = wheels.raw("arms");
+    auto sense_of = [&](const nlohmann::json& a) {
+      if (a == "trailing") return 1.0;
+      if (a == "leading") return -1.0;
+      wheels.fail("arms", "must be \"trailing\", \"leading\" or a list of them, one per wheel");
+      return 0.0;
+    };
+    if (arms.is_array()) {
+      if (arms.size() != v.p_CB_C.size()) wheels.fail("arms", "must list one arm per pivot");
+      for (std::size_t i = 0; i < arms.size(); ++i) v.arm_sense[i] = sense_of(arms[i]);
+    } else {
+      v.arm_sense.assign(v.p_CB_C.size(), sense_of(arms));
+    }
+  }
   v.arm_mass_kg = wheels.number_or("arm_mass_kg", Range::kNonNegative, 0.0);
   v.arm_own_inertia_kgm2 = wheels.number_or("arm_inertia_about_pivot_kgm2", Range::kNonNegative, 0.0);
   for (const char* which : {"bump_stop", "rebound_stop"}) {
@@ -202,7 +219,7 @@ VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file
                                  : v.arm_free_angle_rad;
   if (!(droop_angle > 0.0 && droop_angle < 0.5 * std::numbers::pi))
     wheels.fail(wheels.has("torsion_preload") ? "torsion_preload" : "arm_free_angle_rad",
-                "the arm at full droop must lie in (0, pi/2) below the chassis axis (a trailing arm); got " +
+                "the arm at full droop must lie in (0, pi/2) below the chassis axis; got " +
                     std::to_string(droop_angle) + " rad");
   // The sprocket at one end of the running gear, the idler at the other.
   const double rear = v.p_CB_C.front().x(), front = v.p_CB_C.back().x();
@@ -214,24 +231,25 @@ VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file
                                  (v.sprocket_at_front ? "behind the rearmost pivot" : "ahead of the frontmost pivot"));
   // Circles the band cannot wrap, judged with every arm at its free angle
   // (full droop). Overlapping circles are legal (Table 1's own wheels overlap).
-  const Vec2 droop = -v.arm_length_m * Vec2{std::cos(droop_angle), std::sin(droop_angle)};
   auto inside = [](const Vec2& a, double ra, const Vec2& b, double rb) {
     return (a - b).norm() + std::min(ra, rb) <= std::max(ra, rb);
   };
   const double sprocket_bottom = v.p_CS_C.y() - v.sprocket_radius_m;
   const double idler_bottom = v.p_CI_C.y() - v.idler_radius_m;
+  auto droop = [&](std::size_t i) -> Vec2 { return v.p_CB_C[i] + v.arm_vector(static_cast<int>(i), droop_angle); };
   for (std::size_t i = 0; i < v.p_CB_C.size(); ++i) {
-    const Vec2 w = v.p_CB_C[i] + droop;
+    const Vec2 w = droop(i);
     const std::string which = "wheel " + std::to_string(i + 1);
     if (inside(w, v.wheel_radius_m, v.p_CS_C, v.sprocket_radius_m))
       wheels.fail("pivot_positions_m", which + " lies wholly inside the sprocket or contains it: the band cannot wrap both");
     if (inside(w, v.wheel_radius_m, v.p_CI_C, v.idler_radius_m))
       wheels.fail("pivot_positions_m", which + " lies wholly inside the idler or contains it: the band cannot wrap both");
-    if (i > 0 && (w - (v.p_CB_C[i - 1] + droop)).norm() < 1e-9)
-      wheels.fail("pivot_positions_m", which + " coincides with wheel " + std::to_string(i));
+    if (i > 0 && !(w.x() > droop(i - 1).x()))
+      wheels.fail("pivot_positions_m", which + " is not ahead of wheel " + std::to_string(i) +
+                                           " at full droop: the band must meet the wheels rear to front");
   }
   for (std::size_t i = 0; i < v.p_CB_C.size(); ++i) {
-    const double bottom = v.p_CB_C[i].y() + droop.y() - v.wheel_radius_m;
+    const double bottom = droop(i).y() - v.wheel_radius_m;
     if (bottom >= std::min(sprocket_bottom, idler_bottom))
       wheels.fail("arm_free_angle_rad", "wheel " + std::to_string(i + 1) +
                                             " cannot reach the ground: at full droop its bottom (" +

@@ -163,6 +163,66 @@ TEST(Layout, BumpStopsEngageOnThePit) {
   EXPECT_GT(stiff.summary["max_normal_force_N"].get<double>(), soft.summary["max_normal_force_N"].get<double>());
 }
 
+// Table 1's vehicle with every x negated: the sprocket at the front, the
+// pivots in the opposite order, every trailing arm leading.
+nlohmann::json mirrored_paper_vehicle() {
+  nlohmann::json v = parse_json_file(kSource + "/vehicles/paper.json");
+  auto flip = [](nlohmann::json& p) { p[0] = -p[0].get<double>(); };
+  flip(v["sprocket"]["position_m"]);
+  flip(v["idler"]["position_m"]);
+  nlohmann::json& pivots = v["road_wheels"]["pivot_positions_m"];
+  for (auto& p : pivots) flip(p);
+  std::reverse(pivots.begin(), pivots.end());
+  v["road_wheels"]["arms"] = "leading";
+  return v;
+}
+
+TEST(Layout, AMirroredVehicleDrivenTheOtherWayGivesTheMirroredHistory) {
+  // The pit at 30 km/h as a measured profile (1 cm samples, cubic), and its
+  // mirror image x -> -x, driven backwards by the mirrored vehicle.
+  std::vector<double> x, y, mx, my;
+  for (int k = 0; k <= 2000; ++k) {
+    x.push_back(-5.0 + 0.01 * k);
+    y.push_back(-2.0 * std::exp(-(x.back() - 10.0) * (x.back() - 10.0) / 0.5));
+  }
+  for (int k = 2000; k >= 0; --k) {
+    mx.push_back(-x[k]);
+    my.push_back(y[k]);
+  }
+  auto run = [](nlohmann::json vehicle, const std::vector<double>& rx, const std::vector<double>& ry,
+                double speed) {
+    nlohmann::json j = {{"vehicle", vehicle}, {"road", {{"type", "profile"}, {"x_m", rx}, {"y_m", ry}}},
+                        {"speed_kmh", speed}, {"duration_s", 3.5}, {"amplitude_after_s", 0.0},
+                        {"solver", {{"rtol", 1e-9}, {"atol", 1e-11}}}};
+    return run_scenario(scenario_from_json(j, "mirror", kSource, {}));
+  };
+  const RunArtifacts a = run(parse_json_file(kSource + "/vehicles/paper.json"), x, y, 30);
+  const RunArtifacts b = run(mirrored_paper_vehicle(), mx, my, -30);
+  ASSERT_TRUE(a.failure.empty() && b.failure.empty()) << a.failure << b.failure;
+  ASSERT_TRUE(b.model->vehicle().sprocket_at_front);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  const int n = 6;
+  EXPECT_GT(a.summary["contact_switches"].get<long>(), 30);  // the crossing is full of lift-offs
+  EXPECT_EQ(a.summary["contact_switches"], b.summary["contact_switches"]);
+  double worst_y = 0, worst_x = 0, worst_pitch = 0, worst_alpha = 0, worst_tension = 0;
+  for (std::size_t k = 0; k < a.rows.size(); ++k) {
+    const auto &ra = a.rows[k], &rb = b.rows[k];
+    worst_x = std::max(worst_x, std::abs(ra[1] + rb[1]));
+    worst_y = std::max(worst_y, std::abs(ra[2] - rb[2]));
+    worst_pitch = std::max(worst_pitch, std::abs(ra[3] + rb[3]));
+    for (int i = 0; i < n; ++i)  // wheel i is the mirror's wheel n + 1 - i
+      worst_alpha = std::max(worst_alpha, std::abs(ra[7 + 3 * i] - rb[7 + 3 * (n - 1 - i)]));
+    for (int j = 0; j <= n; ++j)  // span j (rear circle to wheel j+1 ...) is the mirror's span n - j
+      worst_tension = std::max(worst_tension, std::abs(ra[7 + 3 * n + j] - rb[7 + 3 * n + (n - j)]));
+    worst_tension = std::max(worst_tension, std::abs(ra[7 + 3 * n + n + 1] - rb[7 + 3 * n + n + 1]));  // top run
+  }
+  EXPECT_LT(worst_x, 1e-6);
+  EXPECT_LT(worst_y, 1e-6);
+  EXPECT_LT(worst_pitch, 1e-6);
+  EXPECT_LT(worst_alpha, 1e-5);
+  EXPECT_LT(worst_tension, 1.0);  // N, on 10 kN
+}
+
 TEST(Layout, ImpossibleLayoutsAreRefusedNamingTheKey) {
   auto error = [](std::vector<std::string> o) {
     try {

@@ -124,7 +124,7 @@ TEST(Vehicle, GeometryIsValidated) {
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()),
               "v.json: road_wheels.arm_free_angle_rad: the arm at full droop must lie in (0, pi/2) below the "
-              "chassis axis (a trailing arm); got 2.000000 rad");
+              "chassis axis; got 2.000000 rad");
   }
   v = parse_json_file(kSource + "/vehicles/paper.json");
   v["sprocket"]["position_m"] = {-1.0, -0.77};

@@ -35,6 +35,11 @@ struct VehicleParams {
   double arm_free_angle_rad = 0;     ///< alpha_0: arm angle below +x_C with the bar untwisted
   double torsion_stiffness_Nm_per_rad = 0;   ///< k_tb, > 0
   double torsion_damping_Nms_per_rad = 0;    ///< c_tb, >= 0
+  /// Per wheel: +1 a trailing arm (wheel behind its pivot), -1 a leading arm.
+  /// The wheel centre is W = B - l_e (sense cos theta, sin theta); alpha and
+  /// theta are measured below the chassis axis on the wheel's side, and
+  /// theta = alpha + sense psi. Empty: all trailing.
+  std::vector<double> arm_sense;
   double arm_mass_kg = 0;            ///< the arm's own mass, its centre of mass mid-arm, >= 0
   double arm_own_inertia_kgm2 = 0;   ///< the arm's own moment of inertia about its pivot, >= 0
   /// Arm stops (0 stiffness: none): a bump stop pushes the wheel back down
@@ -58,6 +63,11 @@ struct VehicleParams {
   double friction_slip_speed_mps = 0;    ///< slip speed scale of the regularised Coulomb law, > 0
 
   int wheel_count() const { return static_cast<int>(p_CB_C.size()); }
+  double sense(int wheel) const { return arm_sense.empty() ? 1.0 : arm_sense[static_cast<std::size_t>(wheel)]; }
+  /// The wheel centre relative to its pivot at chassis-frame arm angle alpha.
+  Vec2 arm_vector(int wheel, double alpha_rad) const {
+    return -arm_length_m * Vec2{sense(wheel) * std::cos(alpha_rad), std::sin(alpha_rad)};
+  }
   /// Eq 1 read with N wheels: m = m_chs + m_idr + m_spr + N (m_w + m_arm) + m_track.
   double total_mass_kg() const {
     return chassis_mass_kg + idler_mass_kg + sprocket_mass_kg +
