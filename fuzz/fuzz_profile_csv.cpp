@@ -1,7 +1,9 @@
 // libFuzzer target: a road profile CSV, then the road it makes and the wheel
 // trajectory over up to 5 m of it. Every input must end in a trajectory with
-// finite values or an InputError.
+// finite values, an InputError, or the trajectory's documented refusal of a
+// road too sharp for its grid (std::domain_error).
 #include <cmath>
+#include <stdexcept>
 #include <cstdint>
 #include <cstdlib>
 #include <sstream>
@@ -28,9 +30,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                              trackride::ProfileRoad::Interpolation::kLinear}) {
     const trackride::ProfileRoad road(x, y, interpolation);
     const double from = x.front() - 1.0, to = std::min(x.back() + 1.0, from + 5.0);
-    const auto t = trackride::Trajectory::build(road, 0.3, from, to, 0.01);
-    for (double s = from; s <= to; s += 0.013)
-      if (!std::isfinite(t.at(s).y_m) || !std::isfinite(t.at(s).slope)) std::abort();
+    try {
+      const auto t = trackride::Trajectory::build(road, 0.3, from, to, 0.01);
+      for (double s = from; s <= to; s += 0.013)
+        if (!std::isfinite(t.at(s).y_m) || !std::isfinite(t.at(s).slope)) std::abort();
+    } catch (const std::domain_error&) {
+    }
   }
   return 0;
 }

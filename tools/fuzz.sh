@@ -3,9 +3,11 @@
 # each for SECONDS (default 60) from a seed corpus of the shipped files.
 # A crash, a leak or a timeout is saved under build-fuzz/findings/<target>/ and
 # fails the run: copy it into fuzz/regressions/<target>/ once fixed, where
-# ctest replays it. Usage: tools/fuzz.sh [SECONDS] [BUILD_DIR]
+# ctest replays it. Usage: tools/fuzz.sh [SECONDS] [BUILD_DIR] [SEED]
+# SEED (default 1) makes a run repeatable, as CI needs; SEED=0 lets libFuzzer
+# pick one (exploratory runs).
 set -euo pipefail
-seconds=${1:-60}; build=${2:-build-fuzz}
+seconds=${1:-60}; build=${2:-build-fuzz}; seed=${3:-1}
 src=$(cd "$(dirname "$0")/.." && pwd)
 CC=clang CXX=clang++ cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRACKRIDE_FUZZ=ON \
   -DBUILD_TESTING=OFF >/dev/null
@@ -22,7 +24,7 @@ for target in fuzz_scenario fuzz_vehicle fuzz_overrides fuzz_profile_csv; do
   mkdir -p "$corpus" "$findings"
   find "${seeds[$target]}" "$src/fuzz/regressions/$target" -type f ! -name README -exec cp {} "$corpus/" \;
   echo "fuzz: $target for $seconds s"
-  if ! "$build/$target" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if ! "$build/$target" "$corpus" -seed="$seed" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
        -max_len=65536 -artifact_prefix="$findings/" -print_final_stats=1 >"$build/$target.log" 2>&1; then
     echo "fuzz: $target FOUND A PROBLEM (see $build/$target.log and $findings/)"
     tail -30 "$build/$target.log"

@@ -49,8 +49,13 @@ void refuse_walls(const Scenario& s, const Trajectory& t) {
 std::shared_ptr<const Trajectory> make_trajectory(const Scenario& s) {
   const XRange range = trajectory_range(s);
   if (s.trajectory_file.empty()) {
-    auto t = std::make_shared<Trajectory>(Trajectory::build(
-        *s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m));
+    std::shared_ptr<Trajectory> t;
+    try {
+      t = std::make_shared<Trajectory>(Trajectory::build(
+          *s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m));
+    } catch (const std::domain_error& e) {
+      throw InputError(s.file, "road", e.what());
+    }
     refuse_walls(s, *t);
     return t;
   }

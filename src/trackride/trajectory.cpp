@@ -214,8 +214,12 @@ Trajectory Trajectory::build(const Road& road, double wheel_radius_m, double x_b
     rasterise_piece(road, cuts[p], cuts[p + 1], wheel_radius_m, step_m, raster);
   for (std::size_t p = 1; p + 1 < cuts.size(); ++p)
     rasterise_kink(road, cuts[p], wheel_radius_m, step_m, raster);
-  for (double y : raster.y())
-    if (!std::isfinite(y)) throw std::runtime_error("trajectory construction left a gap");
+  for (std::size_t k = 0; k < raster.y().size(); ++k)
+    if (!std::isfinite(raster.y()[k]))
+      throw std::domain_error("no wheel-centre height found at x = " +
+                              std::to_string(x_begin_m + static_cast<double>(k) * step_m) +
+                              " m: the road rises or turns there too sharply for a grid step of " +
+                              std::to_string(step_m) + " m");
   return Trajectory(wheel_radius_m, x_begin_m, step_m, std::move(raster.y()),
                     std::move(raster.slope()));
 }

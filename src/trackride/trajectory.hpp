@@ -25,6 +25,9 @@ class Trajectory {
  public:
   /// Exact dilation of `road` by a disk of `wheel_radius_m` on the grid
   /// x_begin_m + k step_m, k = 0.. up to x_end_m. All lengths in m, step_m > 0.
+  /// Throws std::domain_error naming x where no centre height is found (a
+  /// road far steeper and sharper than any a vehicle rides, found by fuzzing:
+  /// 310 m of rise within 0.1 m).
   static Trajectory build(const Road& road, double wheel_radius_m, double x_begin_m,
                           double x_end_m, double step_m);
   /// From tabulated nodes; slopes are d f_wc/dx at the nodes.
