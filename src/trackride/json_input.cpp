@@ -1,8 +1,11 @@
 #include "trackride/json_input.hpp"
 
+#include "trackride/band.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -30,10 +33,13 @@ void JsonObjectReader::fail(const std::string& key, const std::string& problem) 
   throw InputError(file_, path(key), problem);
 }
 
-bool JsonObjectReader::has(const std::string& key) const { return object_.contains(key); }
+// A null value (`--set key=null`) counts as absent.
+bool JsonObjectReader::has(const std::string& key) const {
+  return object_.contains(key) && !object_.at(key).is_null();
+}
 
 const nlohmann::json& JsonObjectReader::get(const std::string& key) {
-  if (!object_.contains(key)) fail(key, "missing");
+  if (!has(key)) fail(key, "missing");
   used_.insert(key);
   return object_.at(key);
 }
@@ -102,7 +108,7 @@ JsonObjectReader JsonObjectReader::object(const std::string& key) {
 
 void JsonObjectReader::finish() const {
   for (const auto& item : object_.items())
-    if (!used_.count(item.key()) && (item.key().empty() || item.key()[0] != '_'))
+    if (!used_.count(item.key()) && !item.value().is_null() && (item.key().empty() || item.key()[0] != '_'))
       fail(item.key(), "unknown key");
 }
 
@@ -256,14 +262,42 @@ VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file
                                             std::to_string(bottom) + " m) is not below the sprocket's and the idler's");
   }
   auto track = top.object("track");
-  v.track_axial_stiffness_N = track.number("axial_stiffness_N", Range::kPositive);
   v.track_pretension_N = track.number("pretension_N", Range::kPositive);
+  // The band's compliance (eq 13): its own K_es, an idler tensioner spring, or
+  // both in series. A tensioner of stiffness k_t pulled by the two spans at
+  // the idler (about 2T) gives way 2T / k_t, which lengthens the loop twice
+  // that: as a band stiffness, K = S k_t / 4 (S the loop at full droop).
+  if (!track.has("axial_stiffness_N") && !track.has("tensioner"))
+    track.fail("axial_stiffness_N", "missing (give it, or a tensioner, or both)");
+  const double k_es = track.has("axial_stiffness_N") ? track.number("axial_stiffness_N", Range::kPositive)
+                                                      : std::numeric_limits<double>::infinity();
+  double k_tensioner = std::numeric_limits<double>::infinity();
+  if (track.has("tensioner")) {
+    auto t = track.object("tensioner");
+    const double k_t = t.number("stiffness_N_per_m", Range::kPositive);
+    const double travel = t.number_or("travel_m", Range::kPositive, std::numeric_limits<double>::infinity());
+    t.finish();
+    std::vector<Circle> circles;
+    const Circle sprocket{v.p_CS_C, v.sprocket_radius_m}, idler_circle{v.p_CI_C, v.idler_radius_m};
+    circles.push_back(v.sprocket_at_front ? idler_circle : sprocket);
+    for (std::size_t i = 0; i < v.p_CB_C.size(); ++i) circles.push_back({droop(i), v.wheel_radius_m});
+    circles.push_back(v.sprocket_at_front ? sprocket : idler_circle);
+    BandPath band;
+    band.resize(circles.size());
+    if (!compute_band_path(circles, band)) track.fail("tensioner", "the band has no path round the wheels");
+    k_tensioner = band.total_m * k_t / 4.0;
+    const double give = 2.0 * v.track_pretension_N / k_t;
+    if (give >= travel)
+      track.fail("tensioner", "no travel left: the pretension compresses it by " + std::to_string(give) +
+                                  " m of its " + std::to_string(travel) + " m travel");
+  }
+  v.track_axial_stiffness_N = 1.0 / (1.0 / k_es + 1.0 / k_tensioner);
   v.road_friction_coefficient = track.number("road_friction_coefficient", Range::kNonNegative);
   v.friction_slip_speed_mps = track.number("friction_slip_speed_mps", Range::kPositive);
   v.track_mass_kg = track.number_or("mass_kg", Range::kNonNegative, 0.0);
   track.finish();
   if (!(v.track_pretension_N < v.track_axial_stiffness_N))
-    track.fail("pretension_N", "must be below axial_stiffness_N (strain < 1)");
+    track.fail("pretension_N", "must be below the band's stiffness (strain < 1)");
   top.finish();
   return v;
 }

@@ -223,6 +223,21 @@ TEST(Layout, AMirroredVehicleDrivenTheOtherWayGivesTheMirroredHistory) {
   EXPECT_LT(worst_tension, 1.0);  // N, on 10 kN
 }
 
+TEST(Layout, ATensionerSpringIsABandStiffnessInSeries) {
+  // K = S k_t / 4 in series with K_es; S is the loop at full droop.
+  const double k_es = on("paper.json", {{"type", "flat"}}, 0, 1).vehicle.track_axial_stiffness_N;
+  const Scenario both = on("paper.json", {{"type", "flat"}}, 0, 1,
+                           {"vehicle.track.tensioner={\"stiffness_N_per_m\":1e6}"});
+  const Scenario alone = on("paper.json", {{"type", "flat"}}, 0, 1,
+                            {"vehicle.track.tensioner={\"stiffness_N_per_m\":1e6}", "vehicle.track.axial_stiffness_N=null"});
+  const double k_t = alone.vehicle.track_axial_stiffness_N;
+  // Table 1's loop lies between twice the sprocket-idler distance (11.4 m) and
+  // the perimeter of the box round all its circles (14.5 m).
+  EXPECT_GT(k_t, 1e6 * 11.4 / 4.0);
+  EXPECT_LT(k_t, 1e6 * 14.5 / 4.0);
+  EXPECT_NEAR(1.0 / both.vehicle.track_axial_stiffness_N, 1.0 / k_es + 1.0 / k_t, 1e-15);
+}
+
 TEST(Layout, ImpossibleLayoutsAreRefusedNamingTheKey) {
   auto error = [](std::vector<std::string> o) {
     try {
@@ -240,6 +255,8 @@ TEST(Layout, ImpossibleLayoutsAreRefusedNamingTheKey) {
   EXPECT_EQ(error({"vehicle.road_wheels.bump_stop={\"angle_rad\":0.5,\"stiffness_Nm_per_rad\":1e6}",
                    "vehicle.road_wheels.rebound_stop={\"angle_rad\":0.4,\"stiffness_Nm_per_rad\":1e6}"}),
             v + "road_wheels.rebound_stop: angle_rad must exceed bump_stop.angle_rad (no travel left between the stops)");
+  EXPECT_EQ(error({"vehicle.track.tensioner={\"stiffness_N_per_m\":1e5,\"travel_m\":0.1}"}),
+            v + "track.tensioner: no travel left: the pretension compresses it by 0.200000 m of its 0.100000 m travel");
   EXPECT_EQ(error({"vehicle.road_wheels.torsion_preload={\"moment_Nm\":1e4,\"at_angle_rad\":0.5}"}),
             v + "road_wheels.torsion_preload: give either arm_free_angle_rad or torsion_preload, not both");
 }

@@ -48,7 +48,7 @@ TEST(Reliability, ImpossibleVehiclesAreRefusedNamingTheKey) {
                     "at rest the arm of wheel", 0), 0u);
   EXPECT_EQ(load_error({"vehicle.track.pretension_N=-100"}), v + "track.pretension_N: must be > 0, got -100");
   EXPECT_EQ(load_error({"vehicle.track.pretension_N=900000"}),
-            v + "track.pretension_N: must be below axial_stiffness_N (strain < 1)");
+            v + "track.pretension_N: must be below the band's stiffness (strain < 1)");
   EXPECT_EQ(load_error({"vehicle.road_wheels.pivot_positions_m=[[0,-0.77]]"}),
             v + "road_wheels.pivot_positions_m: needs at least 2 road wheels");
   EXPECT_EQ(load_error({"vehicle.road_wheels.mass_kg=0"}), v + "road_wheels.mass_kg: must be > 0, got 0");
