@@ -33,6 +33,7 @@ paper_runs() {
 timed "paper scenarios, both models, with animations" paper_runs
 
 m113_runs() {  # the M113 (vehicles/m113.json) on the Table 2 roads and the pit at 30 km/h
+  local name model
   for name in table2_sine005_30kmh table2_sine02_30kmh table2_sine05_30kmh pit_30kmh; do
     for model in reduced full; do
       "$exe" run "$src/scenarios/paper/$name.json" "${short[@]}" --set vehicle=../../vehicles/m113.json \
