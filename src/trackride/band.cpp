@@ -16,6 +16,12 @@ void BandPath::resize(std::size_t circles) {
   segment_m.resize(circles);
 }
 
+void set_end_circles(const VehicleParams& v, std::vector<Circle>& circles) {
+  const Circle sprocket{v.p_CS_C, v.sprocket_radius_m}, idler{v.p_CI_C, v.idler_radius_m};
+  circles.front() = v.sprocket_at_front ? idler : sprocket;
+  circles.back() = v.sprocket_at_front ? sprocket : idler;
+}
+
 bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
   const std::size_t k_count = circles.size();
   path.resize(k_count);

@@ -31,6 +31,11 @@ struct BandPath {
   void resize(std::size_t circles);
 };
 
+/// Sets the loop's end circles, circles[0] (rear) and circles[N+1] (front),
+/// to the sprocket and the idler of `vehicle` in its layout (chassis frame);
+/// `circles` has N + 2 entries.
+void set_end_circles(const VehicleParams& vehicle, std::vector<Circle>& circles);
+
 /// Computes the path for `circles` (>= 3, in loop order). Returns false when
 /// a circle lies inside its neighbour (no tangent exists); overlapping
 /// circles are fine. No allocation when `path` is already sized.

@@ -87,11 +87,7 @@ Evaluation Model::make_evaluation() const {
   ev.wheels.resize(n);
   ev.arm_guess.assign(n, ArmOnTrajectory::at_angle(vehicle_.arm_free_angle_rad));
   ev.circles.resize(n + 2);
-  // The band loop runs rear circle (k = 0), wheels, front circle (k = N+1).
-  const Circle sprocket{vehicle_.p_CS_C, vehicle_.sprocket_radius_m};
-  const Circle idler{vehicle_.p_CI_C, vehicle_.idler_radius_m};
-  ev.circles[0] = vehicle_.sprocket_at_front ? idler : sprocket;
-  ev.circles[n + 1] = vehicle_.sprocket_at_front ? sprocket : idler;
+  set_end_circles(vehicle_, ev.circles);  // rear circle (k = 0), front circle (k = N+1)
   ev.band.resize(n + 2);
   ev.terms.resize(n);
   ev.tension_ws.resize(n);

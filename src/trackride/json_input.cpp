@@ -277,11 +277,9 @@ VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file
     const double k_t = t.number("stiffness_N_per_m", Range::kPositive);
     const double travel = t.number_or("travel_m", Range::kPositive, std::numeric_limits<double>::infinity());
     t.finish();
-    std::vector<Circle> circles;
-    const Circle sprocket{v.p_CS_C, v.sprocket_radius_m}, idler_circle{v.p_CI_C, v.idler_radius_m};
-    circles.push_back(v.sprocket_at_front ? idler_circle : sprocket);
-    for (std::size_t i = 0; i < v.p_CB_C.size(); ++i) circles.push_back({droop(i), v.wheel_radius_m});
-    circles.push_back(v.sprocket_at_front ? sprocket : idler_circle);
+    std::vector<Circle> circles(v.p_CB_C.size() + 2);
+    set_end_circles(v, circles);
+    for (std::size_t i = 0; i < v.p_CB_C.size(); ++i) circles[i + 1] = {droop(i), v.wheel_radius_m};
     BandPath band;
     band.resize(circles.size());
     if (!compute_band_path(circles, band)) track.fail("tensioner", "the band has no path round the wheels");
