@@ -19,6 +19,12 @@ ls "$tmp/int" | grep -q '\.tmp$' && { echo "FAIL temporary files left"; fail=1; 
 [ $rc -eq 3 ] || { echo "FAIL --max-wall-s exit $rc"; fail=1; }
 grep -q 'wall-clock limit of 0.3' "$tmp/err" || { echo "FAIL --max-wall-s message: $(cat "$tmp/err")"; fail=1; }
 grep -q '"complete": false' "$tmp/wall/summary.json" || { echo "FAIL --max-wall-s summary"; fail=1; }
+# A SUNDIALS failure names its flag (under the sanitizer build this also
+# checks that the flag's name, which SUNDIALS mallocs, is freed).
+"$exe" run "$slow" --set solver.max_steps=10 --out "$tmp/steps" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 3 ] || { echo "FAIL max_steps exit $rc: $(cat "$tmp/err")"; fail=1; }
+grep -q 'CV_TOO_MUCH_WORK' "$tmp/err" || { echo "FAIL max_steps message: $(cat "$tmp/err")"; fail=1; }
+grep -q '"complete": false' "$tmp/steps/summary.json" || { echo "FAIL max_steps summary"; fail=1; }
 # SIGTERM during a sweep: finished cases kept in the partial table, the rest
 # listed as not run, and --resume completes it with the same rows.
 cat >"$tmp/s.json" <<JSON

@@ -83,7 +83,7 @@ int root_fn(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
   return 0;
 }
 
-void check(int flag, double t, const char* call, const char* (*name)(int)) {
+void check(int flag, double t, const char* call, std::string (*name)(int)) {
   if (flag < 0) throw SolverError(t, std::string(call) + " failed: " + name(flag));
 }
 
@@ -133,8 +133,14 @@ std::string detail(const Callbacks& cb) {
   return m.empty() ? "" : " (" + m + ")";
 }
 
-const char* cvode_name(int flag) { return CVodeGetReturnFlagName(flag); }
-const char* erk_name(int flag) { return ERKStepGetReturnFlagName(flag); }
+// SUNDIALS returns a flag's name in a buffer it mallocs for the caller to free.
+std::string owned_name(char* name) {
+  std::string out = name ? name : "unknown flag";
+  std::free(name);
+  return out;
+}
+std::string cvode_name(int flag) { return owned_name(CVodeGetReturnFlagName(flag)); }
+std::string erk_name(int flag) { return owned_name(ERKStepGetReturnFlagName(flag)); }
 
 class CvodeStepper final : public Stepper {
  public:
@@ -175,7 +181,7 @@ class CvodeStepper final : public Stepper {
   Outcome advance(double t_out, N_Vector y, double& t) override {
     const int flag = CVode(mem_, t_out, y, &t, CV_NORMAL);
     if (flag < 0)
-      throw SolverError(t, std::string(cvode_name(flag)) + detail(cb_) +
+      throw SolverError(t, cvode_name(flag) + detail(cb_) +
                                worst_component(y, n_, CVodeGetErrWeights, CVodeGetEstLocalErrors, mem_));
     return flag == CV_ROOT_RETURN ? kRoot : kReached;
   }
@@ -226,7 +232,7 @@ class ErkStepper final : public Stepper {
   Outcome advance(double t_out, N_Vector y, double& t) override {
     const int flag = ERKStepEvolve(mem_, t_out, y, &t, ARK_NORMAL);
     if (flag < 0)
-      throw SolverError(t, std::string(erk_name(flag)) + detail(cb_) +
+      throw SolverError(t, erk_name(flag) + detail(cb_) +
                                worst_component(y, n_, ERKStepGetErrWeights, ERKStepGetEstLocalErrors, mem_));
     return flag == ARK_ROOT_RETURN ? kRoot : kReached;
   }
