@@ -126,7 +126,6 @@ RunArtifacts run_scenario(const Scenario& s) {
   double min_load = kInf, max_load = 0.0, min_tension = kInf, max_tension = 0.0;
   double min_y = kInf, max_y = -kInf, max_pitch = 0.0, max_penetration = 0.0;
   long contact_flips = 0;  // full model: contact changes seen between output samples
-  std::vector<double> last_contact;
   for (const Sample& smp : run.result.samples) {
     if (!model.evaluate(smp.y.data(), smp.modes, ev))
       throw SolverError(smp.t_s, "output state is infeasible");
@@ -150,10 +149,10 @@ RunArtifacts run_scenario(const Scenario& s) {
       max_tension = std::max(max_tension, t);
     }
     row.push_back(ev.sprocket_torque_Nm);
-    for (int i = 0; i < n && !last_contact.empty(); ++i)
-      contact_flips += row[kChassisStates + 3 * i + 2] != last_contact[i];
-    last_contact.resize(n);
-    for (int i = 0; i < n; ++i) last_contact[i] = row[kChassisStates + 3 * i + 2];
+    for (int i = 0; i < n && !run.rows.empty(); ++i) {
+      const std::size_t contact = kChassisStates + 3 * i + 2;  // the contact<i> column
+      contact_flips += row[contact] != run.rows.back()[contact];
+    }
     run.rows.push_back(std::move(row));
   }
   const double final_x = run.result.samples.back().y[0];
