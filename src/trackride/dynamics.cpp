@@ -7,18 +7,6 @@ namespace trackride {
 
 namespace {
 
-// What eq 10 needs of the chassis motion.
-struct ChassisMotion {
-  Vec2 r_c, v_c;           // centre of mass position and velocity, ground frame
-  double psi_dot;          // rad/s
-  double band_speed_mps;   // R_spr omega, the band's speed along the chassis
-  // Eq 10: slip of the band at a contact point, the chassis-carried velocity
-  // there minus the band's speed along the chassis.
-  double slip_speed(const Vec2& p_G, const Vec2& tangent) const {
-    return (v_c + psi_dot * perp(p_G - r_c)).dot(tangent) - band_speed_mps;
-  }
-};
-
 // Eq 8 and eqs 9-11 for one penalty wheel whose centre state is set in w;
 // false when its centre is below the road.
 bool penalty_forces(const VehicleParams& p, const PenaltyContact& penalty, const ChassisMotion& chassis,
@@ -58,7 +46,6 @@ bool penalty_forces(const VehicleParams& p, const PenaltyContact& penalty, const
   w.tangent = Vec2{w.normal.y(), -w.normal.x()};
   w.p_G = w.p_W - p.wheel_radius_m * w.normal;
   terms.given_friction_N = w.friction_N;  // eq 3: the band loses it across this wheel
-  terms.phi = terms.a = 0.0;
   return true;
 }
 
@@ -97,40 +84,46 @@ Evaluation Model::make_evaluation() const {
   return ev;
 }
 
+// The pipeline of one evaluation, stage by stage (each stage's comment says
+// what it reads => what it writes; each clears its outputs first).
 bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evaluation& ev) const {
-  const VehicleParams& p = vehicle_;
-  const int n = wheel_count();
-  const Vec2 r_c{y[0], y[1]};
-  const double psi = y[2];
-  const Vec2 v_c{y[3], y[4]};
-  const double psi_dot = y[5];
-  const double l = p.arm_length_m;
-  const double weight_w = p.wheel_mass_kg * p.gravity_mps2;
-  const double weight_arm = p.arm_mass_kg * p.gravity_mps2;
-  const double band_speed = p.sprocket_radius_m * sprocket_speed_radps_;
-  const Rotation chassis(psi);
+  const ChassisMotion chassis = chassis_motion(y);
   ev.unreachable_wheel = -1;
+  if (!arm_kinematics_stage(y, chassis, modes, ev)) return false;
+  if (!road_contact_stage(chassis, modes, ev)) return false;
+  suspension_stage(ev);
+  if (!band_stage(ev)) return false;
+  if (!tension_stage(modes, ev)) return false;
+  force_stage(chassis, modes, ev);
+  arm_acceleration_stage(chassis, modes, ev);
+  return true;
+}
 
-  const ChassisMotion motion{r_c, v_c, psi_dot, band_speed};
+ChassisMotion Model::chassis_motion(const double* y) const {
+  return ChassisMotion{Vec2{y[0], y[1]}, Vec2{y[3], y[4]}, y[2], y[5], Rotation(y[2]),
+                       vehicle_.sprocket_radius_m * sprocket_speed_radps_};
+}
 
-  // Position and velocity stage: arms (eq 18 on the road, integrated when
-  // free), contact frames, slip (eq 10), road forces of penalty wheels (eq 8).
-  for (int i = 0; i < n; ++i) {
+// y, modes => wheels[i].{alpha, theta and their rates, arm, p_B, v_B, p_W,
+// v_W}, circles[i + 1], arm_guess. Eq 18 places a wheel on the road; a free
+// (airborne or penalty) arm is read from y. False: a wheel cannot reach.
+bool Model::arm_kinematics_stage(const double* y, const ChassisMotion& chassis,
+                                 const std::vector<WheelMode>& modes, Evaluation& ev) const {
+  const VehicleParams& p = vehicle_;
+  const double l = p.arm_length_m;
+  for (int i = 0; i < wheel_count(); ++i) {
     WheelState& w = ev.wheels[i];
-    const WheelMode mode = modes[i];
-    const bool integrated = mode == WheelMode::kAirborne || mode == WheelMode::kPenalty;
+    const bool integrated = modes[i] == WheelMode::kAirborne || modes[i] == WheelMode::kPenalty;
     const double sense = p.sense(i);  // +1 trailing, -1 leading: theta = alpha + sense psi
-    const Vec2 r_B = chassis * p.p_CB_C[i];
-    w.p_B = r_c + r_B;
-    w.v_B = v_c + psi_dot * perp(r_B);
+    const Vec2 r_B = chassis.rotation * p.p_CB_C[i];
+    w.p_B = chassis.r_c + r_B;
+    w.v_B = chassis.v_c + chassis.psi_dot * perp(r_B);
     if (integrated) {
       w.alpha_rad = y[kChassisStates + 2 * i];
       w.alpha_rate_radps = y[kChassisStates + 2 * i + 1];
-      w.theta_rad = w.alpha_rad + sense * psi;
-      w.theta_rate_radps = w.alpha_rate_radps + sense * psi_dot;
-      w.arm.theta_rad = w.theta_rad;
-      w.arm.cos_theta = std::cos(w.theta_rad);
-      w.arm.sin_theta = std::sin(w.theta_rad);
+      w.theta_rad = w.alpha_rad + sense * chassis.psi;
+      w.theta_rate_radps = w.alpha_rate_radps + sense * chassis.psi_dot;
+      w.arm = ArmOnTrajectory::at_angle(w.theta_rad);
     } else {
       if (!solve_arm_on_trajectory(*trajectory_, w.p_B, l, sense, ev.arm_guess[i], w.arm)) {
         ev.unreachable_wheel = i;
@@ -139,56 +132,92 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
       ev.arm_guess[i] = w.arm;
       w.theta_rad = w.arm.theta_rad;
       w.theta_rate_radps = arm_rate_on_trajectory(w.arm, w.v_B, l);
-      w.alpha_rad = w.theta_rad - sense * psi;
-      w.alpha_rate_radps = w.theta_rate_radps - sense * psi_dot;
+      w.alpha_rad = w.theta_rad - sense * chassis.psi;
+      w.alpha_rate_radps = w.theta_rate_radps - sense * chassis.psi_dot;
     }
     const Vec2 u{sense * w.arm.cos_theta, w.arm.sin_theta};
     const Vec2 du{-sense * w.arm.sin_theta, w.arm.cos_theta};  // du / dtheta
     w.p_W = w.p_B - l * u;
     w.v_W = w.v_B - l * w.theta_rate_radps * du;
+    ev.circles[i + 1] = {chassis.rotation.inverse(w.p_W - chassis.r_c), p.wheel_radius_m};
+  }
+  return true;
+}
+
+// Wheel kinematics => wheels[i].{gap, normal, tangent, p_G, slip}, terms[i].
+// {loaded, a, phi, given_friction_N}; penalty wheels also their road force
+// (eq 8) and its moment. Eq 10 slip, eq 9 regularised friction per newton,
+// eq 11 moment per newton. False: a penalty wheel's centre is below the road.
+bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                               Evaluation& ev) const {
+  const VehicleParams& p = vehicle_;
+  for (int i = 0; i < wheel_count(); ++i) {
+    WheelState& w = ev.wheels[i];
     WheelLoadTerms& t = ev.terms[i];
-    t.loaded = mode == WheelMode::kContact;
-    t.given_friction_N = 0.0;
-    if (mode == WheelMode::kPenalty) {
-      if (!penalty_forces(p, penalty_, motion, w, t)) {
+    t.loaded = modes[i] == WheelMode::kContact;
+    t.given_friction_N = t.a = t.phi = 0.0;
+    if (modes[i] == WheelMode::kPenalty) {
+      if (!penalty_forces(p, penalty_, chassis, w, t)) {
         ev.unreachable_wheel = i;
         return false;
       }
-    } else {
-      const TrajectorySample at_w =
-          mode == WheelMode::kAirborne ? trajectory_->at(w.p_W.x()) : w.arm.centre;
-      w.gap_m = w.p_W.y() - at_w.y_m;
-      w.normal = Vec2{-at_w.slope, 1.0}.normalized();
-      w.tangent = Vec2{w.normal.y(), -w.normal.x()};
-      w.p_G = w.p_W - p.wheel_radius_m * w.normal;
-      w.slip_speed_mps = motion.slip_speed(w.p_G, w.tangent);
-      // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
-      t.phi = -p.road_friction_coefficient * std::tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
-      t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton
+      continue;
     }
-    // Eq 6 (alpha_0 read as the free angle, stops added; counter-clockwise
-    // for a trailing arm, clockwise for a leading one) and eq 7 with g
-    // restored, the arm's own weight at mid-arm. Moments are counter-clockwise.
-    t.m_known = sense * p.suspension_moment_Nm(w.alpha_rad, w.alpha_rate_radps) -
-                (w.p_W - w.p_B).x() * (weight_w + 0.5 * weight_arm);
-    w.moment_known_Nm = t.m_known;
-    ev.circles[i + 1] = {chassis.inverse(w.p_W - r_c), p.wheel_radius_m};
+    w.penetration_m = 0.0;
+    const TrajectorySample at_w =
+        modes[i] == WheelMode::kAirborne ? trajectory_->at(w.p_W.x()) : w.arm.centre;
+    w.gap_m = w.p_W.y() - at_w.y_m;
+    w.normal = Vec2{-at_w.slope, 1.0}.normalized();
+    w.tangent = Vec2{w.normal.y(), -w.normal.x()};
+    w.p_G = w.p_W - p.wheel_radius_m * w.normal;
+    w.slip_speed_mps = chassis.slip_speed(w.p_G, w.tangent);
+    // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
+    t.phi = -p.road_friction_coefficient * std::tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
+    t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton
   }
+  return true;
+}
 
-  // Band stage: path in the chassis frame, tension moments per newton (eq 14).
+// Wheel kinematics => wheels[i].moment_known_Nm, terms[i].m_known.
+// Eq 6 (alpha_0 read as the free angle, stops added; counter-clockwise for a
+// trailing arm, clockwise for a leading one) and eq 7 with g restored, the
+// arm's own weight at mid-arm. Moments are counter-clockwise.
+void Model::suspension_stage(Evaluation& ev) const {
+  const VehicleParams& p = vehicle_;
+  const double weight_w = p.wheel_mass_kg * p.gravity_mps2;
+  const double weight_arm = p.arm_mass_kg * p.gravity_mps2;
+  for (int i = 0; i < wheel_count(); ++i) {
+    WheelState& w = ev.wheels[i];
+    w.moment_known_Nm = p.sense(i) * p.suspension_moment_Nm(w.alpha_rad, w.alpha_rate_radps) -
+                        (w.p_W - w.p_B).x() * (weight_w + 0.5 * weight_arm);
+    ev.terms[i].m_known = w.moment_known_Nm;
+  }
+}
+
+// circles => band, terms[i].{b, c}: the band's path in the chassis frame and
+// the tension moments per newton about each pivot (eq 14). False: no path.
+bool Model::band_stage(Evaluation& ev) const {
   if (!compute_band_path(ev.circles, ev.band)) return false;
-  for (int i = 0; i < n; ++i) {
-    const Vec2& pivot = p.p_CB_C[i];
+  for (int i = 0; i < wheel_count(); ++i) {
+    const Vec2& pivot = vehicle_.p_CB_C[i];
     ev.terms[i].b = cross(ev.band.arrive_m[i] - pivot, -ev.band.direction[i]);
     ev.terms[i].c = cross(ev.band.depart_m[i + 1] - pivot, ev.band.direction[i + 1]);
   }
+  return true;
+}
 
-  // Tension stage: eqs 3, 12, 13, 19. A held wheel carries no load, but the
-  // load it would carry if it alone went back to contact decides when it
-  // does, so that is solved first, one held wheel at a time (O(N) each).
+// terms, band => tension_N, load_N, wheels[i].contact_load_N of held wheels,
+// sprocket_torque_Nm: eqs 3, 12, 13, 19. A held wheel carries no load, but
+// the load it would carry if it alone went back to contact decides when it
+// does, so that is solved first, one held wheel at a time (O(N) each).
+// False: the system is singular.
+bool Model::tension_stage(const std::vector<WheelMode>& modes, Evaluation& ev) const {
+  const VehicleParams& p = vehicle_;
+  const int n = wheel_count();
   TensionInputs inputs = tension_inputs_;
   inputs.prescribed_rear_tension_N = prescribed_tension_N_;
   for (int i = 0; i < n; ++i) {
+    ev.wheels[i].contact_load_N = 0.0;
     if (modes[i] != WheelMode::kHeld) continue;
     ev.terms[i].loaded = true;
     if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N,
@@ -203,21 +232,32 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   ev.sprocket_torque_Nm = (p.sprocket_at_front ? ev.tension_N[n + 1] - ev.tension_N[n]
                                                : ev.tension_N[0] - ev.tension_N[n + 1]) *
                           p.sprocket_radius_m;
+  return true;
+}
 
-  // Force stage: whole-vehicle balance (eq 1, eq 2 as read in NOTES.md).
+// Loads, tensions, road forces => wheels[i].{load, friction, road_force,
+// road_moment_B, contact_load of unheld wheels, moment_tension}, chassis_acc,
+// pitch_acc, sprocket_power_W, dissipated_W: the whole-vehicle balance, eq 1
+// and eq 2 as read in docs/PAPER.md (moments about C at the contact points).
+void Model::force_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                        Evaluation& ev) const {
+  const VehicleParams& p = vehicle_;
+  const Vec2& r_c = chassis.r_c;
+  const Vec2& v_c = chassis.v_c;
+  const double psi_dot = chassis.psi_dot;
   Vec2 force{-p.damping_x_Ns_per_m * v_c.x(),
              -p.damping_y_Ns_per_m * v_c.y() - p.total_mass_kg() * p.gravity_mps2};
   double moment = -p.damping_pitch_Nms_per_rad * psi_dot;
   auto add_weight = [&](const Vec2& at, double mass_kg) {
     moment += cross(at - r_c, Vec2{0.0, -mass_kg * p.gravity_mps2});
   };
-  add_weight(r_c + chassis * p.p_CS_C, p.sprocket_mass_kg);
-  add_weight(r_c + chassis * p.p_CI_C, p.idler_mass_kg);
+  add_weight(r_c + chassis.rotation * p.p_CS_C, p.sprocket_mass_kg);
+  add_weight(r_c + chassis.rotation * p.p_CI_C, p.idler_mass_kg);
   double dissipated = p.damping_x_Ns_per_m * v_c.x() * v_c.x() +
                       p.damping_y_Ns_per_m * v_c.y() * v_c.y() +
                       p.damping_pitch_Nms_per_rad * psi_dot * psi_dot +
-                      inputs.idler_jump_N * band_speed;
-  for (int i = 0; i < n; ++i) {
+                      tension_inputs_.idler_jump_N * chassis.band_speed_mps;
+  for (int i = 0; i < wheel_count(); ++i) {
     WheelState& w = ev.wheels[i];
     if (modes[i] != WheelMode::kPenalty) {
       w.load_N = ev.load_N[i];
@@ -238,25 +278,31 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   ev.pitch_acc = moment / p.chassis_pitch_inertia_kgm2;
   ev.sprocket_power_W = ev.sprocket_torque_Nm * sprocket_speed_radps_;
   ev.dissipated_W = dissipated;
+}
 
-  // Arm accelerations: free (eq 5 with F_N = 0, i.e. eq 20 keeping psi''),
-  // with the penalty road force (eq 5 in full), and the one that keeps a
-  // wheel on the trajectory (eq 18 twice differentiated).
+// Moments, chassis accelerations => wheels[i].{free_theta_acc, alpha_acc,
+// held_theta_acc}: free (eq 5 with F_N = 0, i.e. eq 20 keeping psi''), with
+// the penalty road force (eq 5 in full), and, for contact and held wheels,
+// the one that keeps the centre on the trajectory (eq 18 twice
+// differentiated; 0 for the others).
+void Model::arm_acceleration_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                                   Evaluation& ev) const {
+  const VehicleParams& p = vehicle_;
   const double j_w = p.arm_inertia_kgm2();
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < wheel_count(); ++i) {
     WheelState& w = ev.wheels[i];
     const double sense = p.sense(i);  // theta turns clockwise for a leading arm
     w.free_theta_acc = sense * (w.moment_known_Nm + w.moment_tension_Nm) / j_w;
     const double road_theta_acc = modes[i] == WheelMode::kPenalty ? sense * w.road_moment_B_Nm / j_w : 0.0;
     w.alpha_acc = w.free_theta_acc + road_theta_acc - sense * ev.pitch_acc;
-    if (modes[i] != WheelMode::kAirborne) {
-      const Vec2 r_B = w.p_B - r_c;
-      const Vec2 a_B = ev.chassis_acc + ev.pitch_acc * perp(r_B) - psi_dot * psi_dot * r_B;
-      w.held_theta_acc =
-          arm_acceleration_on_trajectory(w.arm, a_B, w.theta_rate_radps, w.v_W.x(), l, sense);
+    w.held_theta_acc = 0.0;
+    if (modes[i] == WheelMode::kContact || modes[i] == WheelMode::kHeld) {
+      const Vec2 r_B = w.p_B - chassis.r_c;
+      const Vec2 a_B = ev.chassis_acc + ev.pitch_acc * perp(r_B) - chassis.psi_dot * chassis.psi_dot * r_B;
+      w.held_theta_acc = arm_acceleration_on_trajectory(w.arm, a_B, w.theta_rate_radps, w.v_W.x(),
+                                                        p.arm_length_m, sense);
     }
   }
-  return true;
 }
 
 void Model::derivatives(const double* y, const std::vector<WheelMode>& modes,

@@ -69,6 +69,7 @@ struct WheelState {
   double gap_m = 0;                            ///< height of the centre above the trajectory
   double free_theta_acc = 0;                   ///< theta'' the arm would have if free (eq 5, F_N = 0)
   double held_theta_acc = 0;                   ///< theta'' that keeps the centre on the curve
+                                               ///< (contact and held wheels; 0 otherwise)
   double alpha_acc = 0;                        ///< alpha'' (airborne and penalty wheels)
   Vec2 road_force{0, 0};                       ///< normal plus friction from the road, N, ground frame
   double road_moment_B_Nm = 0;                 ///< its moment about the pivot B (eq 11)
@@ -96,6 +97,20 @@ struct Evaluation {
   double sprocket_torque_Nm = 0;   ///< (T_1 - T_{N+2}) R_spr
   /// Power terms for the energy balance, W.
   double sprocket_power_W = 0, dissipated_W = 0;
+};
+
+/// The chassis motion every stage reads, from the state vector.
+struct ChassisMotion {
+  Vec2 r_c, v_c;           ///< centre of mass position and velocity, ground frame, m and m/s
+  double psi, psi_dot;     ///< pitch (rad, nose up) and its rate (rad/s)
+  Rotation rotation;       ///< R(psi): chassis frame to ground frame
+  double band_speed_mps;   ///< R_spr omega, the band's speed along the chassis
+  /// Eq 10: slip of the band at a contact point p_G (ground frame), the
+  /// chassis-carried velocity there along the unit tangent minus the band's
+  /// speed along the chassis, m/s.
+  double slip_speed(const Vec2& p_G, const Vec2& tangent) const {
+    return (v_c + psi_dot * perp(p_G - r_c)).dot(tangent) - band_speed_mps;
+  }
 };
 
 /// The traditional model's road: penalty force F_N = k delta + c delta_dot
@@ -157,6 +172,21 @@ class Model {
   void roots(const std::vector<WheelMode>& modes, const Evaluation& ev, double* g) const;
 
  private:
+  // The stages of evaluate(), in order (dynamics.cpp says what each reads and
+  // writes). A stage returning false leaves `ev` incomplete.
+  ChassisMotion chassis_motion(const double* y) const;
+  bool arm_kinematics_stage(const double* y, const ChassisMotion& chassis,
+                            const std::vector<WheelMode>& modes, Evaluation& ev) const;
+  bool road_contact_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                          Evaluation& ev) const;
+  void suspension_stage(Evaluation& ev) const;
+  bool band_stage(Evaluation& ev) const;
+  bool tension_stage(const std::vector<WheelMode>& modes, Evaluation& ev) const;
+  void force_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                   Evaluation& ev) const;
+  void arm_acceleration_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                              Evaluation& ev) const;
+
   VehicleParams vehicle_;
   std::shared_ptr<const Trajectory> trajectory_;
   double sprocket_speed_radps_;
@@ -164,7 +194,6 @@ class Model {
   std::optional<double> prescribed_tension_N_;
   double landing_depth_m_ = 1e-6;
   PenaltyContact penalty_;
-
 };
 
 }  // namespace trackride
