@@ -51,6 +51,8 @@ add_library(trackride_lib
   src/trackride/integrator.cpp
   src/trackride/scenario.cpp
   src/trackride/json_input.cpp
+  src/trackride/vehicle_input.cpp
+  src/trackride/calibration.cpp
   src/trackride/output.cpp
   src/trackride/run.cpp
   src/trackride/validation.cpp

@@ -3,6 +3,7 @@
 #include <cstdint>
 
 #include "trackride/json_input.hpp"
+#include "trackride/vehicle_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const nlohmann::json root = nlohmann::json::parse(data, data + size, nullptr, false);

@@ -1,13 +1,10 @@
 #include "trackride/equilibrium.hpp"
 
-#include "trackride/integrator.hpp"
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <limits>
-#include <numbers>
 #include <set>
 #include <string>
 
@@ -272,47 +269,6 @@ InitialState reduced_equilibrium(const Model& model, double x_m, double vx_mps) 
 InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
   InitialState s = reduced_equilibrium(model, x_m, vx_mps);
   return model.full() ? settle_penalty_contact(model, std::move(s)) : s;
-}
-
-
-StandingProblem standing_problem(const VehicleParams& vehicle) {
-  try {
-    const double s0 = unstretched_band_length_m(vehicle);
-    const double extent = vehicle.half_length_m() + 1.0;
-    auto flat = std::make_shared<Trajectory>(
-        Trajectory::build(FlatRoad(0.0), vehicle.wheel_radius_m, -extent, extent, 0.01));
-    const Model model(vehicle, flat, 0.0, s0);
-    const InitialState s = static_equilibrium(model, 0.0, 0.0);
-    Evaluation ev = model.make_evaluation();
-    if (!model.evaluate(s.y.data(), s.modes, ev)) return {"road_wheels", "the static state is infeasible"};
-    for (int i = 0; i < model.wheel_count(); ++i) {
-      const double theta = ev.wheels[i].theta_rad;
-      if (!(theta > 0.0 && theta < 0.5 * std::numbers::pi))
-        return {"road_wheels.torsion_stiffness_Nm_per_rad",
-                "at rest the arm of wheel " + std::to_string(i + 1) + " sits at " + std::to_string(theta) +
-                    " rad, outside (0, pi/2): the torsion bars cannot carry the vehicle"};
-    }
-    for (double t : ev.tension_N)
-      if (!(t > 0.0)) return {"track.pretension_N", "at rest a band span is slack (tension " + std::to_string(t) + " N)"};
-  } catch (const std::exception& e) {
-    return {"track.pretension_N", e.what()};
-  }
-  return {};
-}
-
-double unstretched_band_length_m(const VehicleParams& vehicle) {
-  const double extent = vehicle.half_length_m() + 1.0;
-  auto flat = std::make_shared<Trajectory>(
-      Trajectory::build(FlatRoad(0.0), vehicle.wheel_radius_m, -extent, extent, 0.01));
-  Model model(vehicle, flat, 0.0, 0.0);
-  model.prescribe_rear_tension(vehicle.track_pretension_N);
-  const InitialState s = static_equilibrium(model, 0.0, 0.0);
-  Evaluation ev = model.make_evaluation();
-  model.evaluate(s.y.data(), s.modes, ev);
-  double stretch = 0.0;  // sum T_k S_k / K_es
-  for (std::size_t k = 0; k < ev.tension_N.size(); ++k)
-    stretch += ev.tension_N[k] * ev.band.segment_m[k] / vehicle.track_axial_stiffness_N;
-  return ev.band.total_m - stretch;
 }
 
 }  // namespace trackride

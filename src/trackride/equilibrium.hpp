@@ -1,23 +1,10 @@
-// Start-up: the band's unstretched length from its pretension, and the static
-// equilibrium the run starts from (no start-up drop or bounce).
+// Start-up: the static equilibrium a run starts from (no start-up drop or
+// bounce).
 #pragma once
 
-#include <string>
-#include <vector>
-
-#include "trackride/dynamics.hpp"
+#include "trackride/integrator.hpp"
 
 namespace trackride {
-
-struct InitialState {
-  std::vector<double> y;          ///< Model state layout
-  std::vector<WheelMode> modes;
-  /// How it was found: "at speed" (quasi-steady, the speed's arm rates
-  /// included), "at rest" (no quasi-steady state exists at this speed: the
-  /// static state, then started at the speed), or either after "relaxed"
-  /// (Newton needed a start from damped settling).
-  std::string method;
-};
 
 /// Equilibrium of the vehicle with its centre of mass at `x_m`, moving at
 /// `vx_mps` with no vertical or pitch motion: y_c and psi are found so that
@@ -28,18 +15,5 @@ struct InitialState {
 /// let settle at rest with twenty times the chassis damping. Throws
 /// std::runtime_error when no equilibrium is found.
 InitialState static_equilibrium(const Model& model, double x_m, double vx_mps);
-
-/// Why the vehicle cannot stand at rest on flat ground (no equilibrium, an arm
-/// pushed outside (0, pi/2), a slack span), and the vehicle key most to blame;
-/// an empty problem when it can.
-struct StandingProblem {
-  std::string key, problem;
-};
-StandingProblem standing_problem(const VehicleParams& vehicle);
-
-/// S_0 of eq 13 (m): the band is cut to the length that gives
-/// `vehicle.track_pretension_N` in every span when the vehicle stands on flat
-/// ground.
-double unstretched_band_length_m(const VehicleParams& vehicle);
 
 }  // namespace trackride

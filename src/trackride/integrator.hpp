@@ -11,9 +11,20 @@
 #include <vector>
 
 #include "trackride/dynamics.hpp"
-#include "trackride/equilibrium.hpp"
 
 namespace trackride {
+
+/// Where a run starts: a state and the wheels' modes (equilibrium.hpp finds
+/// one in static equilibrium).
+struct InitialState {
+  std::vector<double> y;          ///< Model state layout
+  std::vector<WheelMode> modes;
+  /// How it was found: "at speed" (quasi-steady, the speed's arm rates
+  /// included), "at rest" (no quasi-steady state exists at this speed: the
+  /// static state, then started at the speed), or either after "relaxed"
+  /// (Newton needed a start from damped settling).
+  std::string method;
+};
 
 struct SolverOptions {
   /// "adams" (CVODE, fixed point), "bdf" (CVODE, Newton with a dense

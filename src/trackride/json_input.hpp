@@ -1,5 +1,7 @@
-// Input edge: typed, range-checked reads from JSON objects. Every failure is an
-// InputError whose message is one line: "FILE: KEY: what is wrong".
+// Input edge (internal header): typed, range-checked reads from JSON objects.
+// Every failure is an InputError whose message is one line: "FILE: KEY: what
+// is wrong". The readers of each file kind build on it (vehicle_input,
+// scenario, sweep).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -8,15 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "trackride/errors.hpp"
 #include "trackride/vehicle.hpp"
 
 namespace trackride {
-
-class InputError : public std::runtime_error {
- public:
-  InputError(const std::string& file, const std::string& key, const std::string& problem)
-      : std::runtime_error(file + ": " + (key.empty() ? "" : key + ": ") + problem) {}
-};
 
 enum class Range { kAny, kPositive, kNonNegative };
 
@@ -51,9 +48,5 @@ class JsonObjectReader {
 
 /// Parses a JSON file; throws InputError for a missing file or bad syntax.
 nlohmann::json parse_json_file(const std::string& path);
-
-/// Vehicle parameters from a JSON object (units in every key), validated.
-VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file,
-                           const std::string& prefix);
 
 }  // namespace trackride

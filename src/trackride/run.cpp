@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "trackride/equilibrium.hpp"
-#include "trackride/json_input.hpp"
+#include "trackride/errors.hpp"
 #include "trackride/output.hpp"
 
 namespace trackride {
@@ -82,7 +82,7 @@ std::shared_ptr<const Trajectory> make_trajectory(const Scenario& s) {
 std::unique_ptr<Model> make_model(const Scenario& s, std::shared_ptr<const Trajectory> trajectory) {
   auto model = std::make_unique<Model>(s.vehicle, std::move(trajectory),
                                        s.speed_mps() / s.vehicle.sprocket_radius_m,
-                                       unstretched_band_length_m(s.vehicle));
+                                       s.band_unstretched_length_m);
   // Landing hysteresis: a few times the wheel-centre error the tolerances
   // allow on an arm angle of order 1 rad.
   model->set_landing_depth(4.0 * s.vehicle.arm_length_m * (s.solver.rtol + s.solver.atol));

@@ -5,8 +5,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "trackride/equilibrium.hpp"
+#include "trackride/calibration.hpp"
 #include "trackride/json_input.hpp"
+#include "trackride/vehicle_input.hpp"
 
 namespace trackride {
 namespace {
@@ -162,9 +163,12 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
   const nlohmann::json& vehicle = r.raw("vehicle");
   if (!vehicle.is_object()) r.fail("vehicle", "must be a file path or an object");
   s.vehicle = read_vehicle(vehicle, vehicle_file, vehicle_prefix);
-  if (const StandingProblem p = standing_problem(s.vehicle); !p.problem.empty())
-    throw InputError(vehicle_file, (vehicle_prefix.empty() ? "" : vehicle_prefix + ".") + p.key,
-                     "the vehicle cannot stand on flat ground: " + p.problem);
+  s.vehicle.wheel_inertia_scale = r.number_or("wheel_inertia_scale", Range::kPositive, 1.0);
+  const VehicleCalibration calibration = calibrate_vehicle(s.vehicle);
+  if (!calibration.problem.empty())
+    throw InputError(vehicle_file, (vehicle_prefix.empty() ? "" : vehicle_prefix + ".") + calibration.problem_key,
+                     "the vehicle cannot stand on flat ground: " + calibration.problem);
+  s.band_unstretched_length_m = calibration.unstretched_band_length_m;
   s.road_spec = r.raw("road");
   s.road = read_road(s.road_spec, path, base_dir);
   s.speed_kmh = r.number("speed_kmh", Range::kAny);  // negative: driving backwards
@@ -176,7 +180,6 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
       r.number_or("road_stiffness_N_per_m", Range::kPositive, s.road_stiffness_N_per_m);
   s.road_damping_Ns_per_m =
       r.number_or("road_damping_Ns_per_m", Range::kNonNegative, s.road_damping_Ns_per_m);
-  s.vehicle.wheel_inertia_scale = r.number_or("wheel_inertia_scale", Range::kPositive, 1.0);
   // Penalty contact is stiff: the traditional model defaults to BDF.
   if (s.model == "full") s.solver.method = "bdf";
   s.output_interval_s = r.number_or("output_interval_s", Range::kPositive, s.output_interval_s);

@@ -17,6 +17,10 @@ namespace trackride {
 struct Scenario {
   std::string file;              ///< the scenario file, for messages
   VehicleParams vehicle;
+  /// S_0 of eq 13 for `vehicle`, m (calibration.hpp), computed once at load;
+  /// recalibrate if the vehicle is changed afterwards (wheel inertia aside:
+  /// the static solve does not see it).
+  double band_unstretched_length_m = 0;
   std::shared_ptr<const Road> road;
   nlohmann::json road_spec;      ///< the road object as given (for the summary)
   double speed_kmh = 0;          ///< forward > 0, backwards < 0

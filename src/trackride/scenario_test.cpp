@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "trackride/json_input.hpp"
+#include "trackride/vehicle_input.hpp"
 
 namespace trackride {
 namespace {

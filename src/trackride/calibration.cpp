@@ -1,0 +1,58 @@
+#include "trackride/calibration.hpp"
+
+#include <numbers>
+
+#include "trackride/equilibrium.hpp"
+
+namespace trackride {
+
+VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle) {
+  VehicleCalibration out;
+  try {
+    const double extent = vehicle.half_length_m() + 1.0;
+    auto flat = std::make_shared<Trajectory>(
+        Trajectory::build(FlatRoad(0.0), vehicle.wheel_radius_m, -extent, extent, 0.01));
+    {
+      // S_0 = S - sum T_k S_k / K_es at rest with T_1 prescribed.
+      Model model(vehicle, flat, 0.0, 0.0);
+      model.prescribe_rear_tension(vehicle.track_pretension_N);
+      const InitialState s = static_equilibrium(model, 0.0, 0.0);
+      Evaluation ev = model.make_evaluation();
+      model.evaluate(s.y.data(), s.modes, ev);
+      double stretch = 0.0;
+      for (std::size_t k = 0; k < ev.tension_N.size(); ++k)
+        stretch += ev.tension_N[k] * ev.band.segment_m[k] / vehicle.track_axial_stiffness_N;
+      out.unstretched_band_length_m = ev.band.total_m - stretch;
+    }
+    // The vehicle with that band, standing at rest.
+    const Model model(vehicle, flat, 0.0, out.unstretched_band_length_m);
+    const InitialState s = static_equilibrium(model, 0.0, 0.0);
+    Evaluation ev = model.make_evaluation();
+    if (!model.evaluate(s.y.data(), s.modes, ev)) {
+      out.problem_key = "road_wheels";
+      out.problem = "the static state is infeasible";
+      return out;
+    }
+    for (int i = 0; i < model.wheel_count(); ++i) {
+      const double theta = ev.wheels[i].theta_rad;
+      if (!(theta > 0.0 && theta < 0.5 * std::numbers::pi)) {
+        out.problem_key = "road_wheels.torsion_stiffness_Nm_per_rad";
+        out.problem = "at rest the arm of wheel " + std::to_string(i + 1) + " sits at " + std::to_string(theta) +
+                      " rad, outside (0, pi/2): the torsion bars cannot carry the vehicle";
+        return out;
+      }
+    }
+    for (double t : ev.tension_N)
+      if (!(t > 0.0)) {
+        out.problem_key = "track.pretension_N";
+        out.problem = "at rest a band span is slack (tension " + std::to_string(t) + " N)";
+        return out;
+      }
+  } catch (const std::exception& e) {
+    out.problem_key = "track.pretension_N";
+    out.problem = e.what();
+  }
+  return out;
+}
+
+}  // namespace trackride

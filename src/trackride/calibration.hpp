@@ -1,0 +1,25 @@
+// Calibration stage: what a vehicle needs computed once, before any run on
+// any road: the band's unstretched length S_0 (eq 13) from its pretension,
+// and whether the vehicle can stand on flat ground at all.
+#pragma once
+
+#include <string>
+
+#include "trackride/vehicle.hpp"
+
+namespace trackride {
+
+struct VehicleCalibration {
+  /// S_0 of eq 13, m: the band is cut to the length that gives
+  /// `track_pretension_N` in every span when the vehicle stands on flat
+  /// ground (T_1 = pretension replaces eq 13 in that static solve).
+  double unstretched_band_length_m = 0;
+  /// Empty when the vehicle stands; else why it cannot (no equilibrium, an
+  /// arm outside (0, pi/2), a slack span) and the vehicle key most to blame.
+  std::string problem, problem_key;
+};
+
+/// Both from two static solves on flat ground (one flat trajectory).
+VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle);
+
+}  // namespace trackride

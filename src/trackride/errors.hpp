@@ -1,0 +1,17 @@
+// Errors at the library's boundary. Input errors are one line:
+// "FILE: KEY: what is wrong" (the CLI exits 2); solver errors (SolverError,
+// integrator.hpp) say when and why a run stopped (exit 3).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace trackride {
+
+class InputError : public std::runtime_error {
+ public:
+  InputError(const std::string& file, const std::string& key, const std::string& problem)
+      : std::runtime_error(file + ": " + (key.empty() ? "" : key + ": ") + problem) {}
+};
+
+}  // namespace trackride

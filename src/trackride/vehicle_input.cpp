@@ -1,0 +1,242 @@
+#include "trackride/vehicle_input.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <optional>
+
+#include "trackride/band.hpp"
+#include "trackride/json_input.hpp"
+
+namespace trackride {
+namespace {
+
+void read_chassis(JsonObjectReader c, VehicleParams& v) {
+  v.chassis_mass_kg = c.number("mass_kg", Range::kPositive);
+  v.chassis_pitch_inertia_kgm2 = c.number("pitch_inertia_kgm2", Range::kPositive);
+  c.finish();
+}
+
+void read_damping(JsonObjectReader d, VehicleParams& v) {
+  v.damping_x_Ns_per_m = d.number("horizontal_Ns_per_m", Range::kNonNegative);
+  v.damping_y_Ns_per_m = d.number("vertical_Ns_per_m", Range::kNonNegative);
+  v.damping_pitch_Nms_per_rad = d.number("pitch_Nms_per_rad", Range::kNonNegative);
+  d.finish();
+}
+
+void read_sprocket(JsonObjectReader s, VehicleParams& v) {
+  v.p_CS_C = s.point("position_m");
+  v.sprocket_radius_m = s.number("radius_m", Range::kPositive);
+  v.sprocket_mass_kg = s.number("mass_kg", Range::kNonNegative);
+  s.finish();
+}
+
+void read_idler(JsonObjectReader i, VehicleParams& v) {
+  v.p_CI_C = i.point("position_m");
+  v.idler_radius_m = i.number("radius_m", Range::kPositive);
+  v.idler_mass_kg = i.number("mass_kg", Range::kNonNegative);
+  v.idler_friction_moment_Nm = i.number("friction_moment_Nm", Range::kNonNegative);
+  i.finish();
+}
+
+// Full droop: the free angle, or the rebound stop if it comes first.
+double droop_angle_rad(const VehicleParams& v) {
+  return v.rebound_stop_stiffness_Nm_per_rad > 0 ? std::min(v.arm_free_angle_rad, v.rebound_stop_angle_rad)
+                                                 : v.arm_free_angle_rad;
+}
+
+Vec2 droop_centre(const VehicleParams& v, std::size_t i) {
+  return v.p_CB_C[i] + v.arm_vector(static_cast<int>(i), droop_angle_rad(v));
+}
+
+// Arms trailing (the wheel behind its pivot) or leading, all alike or per wheel.
+void read_arm_senses(JsonObjectReader& wheels, VehicleParams& v) {
+  v.arm_sense.assign(v.p_CB_C.size(), 1.0);
+  if (!wheels.has("arms")) return;
+  const nlohmann::json& arms = wheels.raw("arms");
+  auto sense_of = [&](const nlohmann::json& a) {
+    if (a == "trailing") return 1.0;
+    if (a == "leading") return -1.0;
+    wheels.fail("arms", "must be \"trailing\", \"leading\" or a list of them, one per wheel");
+  };
+  if (arms.is_array()) {
+    if (arms.size() != v.p_CB_C.size()) wheels.fail("arms", "must list one arm per pivot");
+    for (std::size_t i = 0; i < arms.size(); ++i) v.arm_sense[i] = sense_of(arms[i]);
+  } else {
+    v.arm_sense.assign(v.p_CB_C.size(), sense_of(arms));
+  }
+}
+
+void read_road_wheels(JsonObjectReader wheels, VehicleParams& v) {
+  v.p_CB_C = wheels.points("pivot_positions_m");
+  v.wheel_radius_m = wheels.number("radius_m", Range::kPositive);
+  v.wheel_mass_kg = wheels.number("mass_kg", Range::kPositive);
+  v.arm_length_m = wheels.number("arm_length_m", Range::kPositive);
+  v.torsion_stiffness_Nm_per_rad = wheels.number("torsion_stiffness_Nm_per_rad", Range::kPositive);
+  v.torsion_damping_Nms_per_rad = wheels.number("torsion_damping_Nms_per_rad", Range::kNonNegative);
+  // The torsion law by its free angle, or by the moment it exerts at an angle
+  // (pushing the wheel down): M_pre = k (alpha_0 - alpha_pre).
+  const bool preload = wheels.has("torsion_preload");
+  if (preload) {
+    if (wheels.has("arm_free_angle_rad"))
+      wheels.fail("torsion_preload", "give either arm_free_angle_rad or torsion_preload, not both");
+    auto pre = wheels.object("torsion_preload");
+    const double moment = pre.number("moment_Nm", Range::kAny);
+    const double at = pre.number("at_angle_rad", Range::kAny);
+    pre.finish();
+    v.arm_free_angle_rad = at + moment / v.torsion_stiffness_Nm_per_rad;
+  } else {
+    v.arm_free_angle_rad = wheels.number("arm_free_angle_rad", Range::kAny);
+  }
+  read_arm_senses(wheels, v);
+  v.arm_mass_kg = wheels.number_or("arm_mass_kg", Range::kNonNegative, 0.0);
+  v.arm_own_inertia_kgm2 = wheels.number_or("arm_inertia_about_pivot_kgm2", Range::kNonNegative, 0.0);
+  if (wheels.has("bump_stop")) {
+    auto stop = wheels.object("bump_stop");
+    v.bump_stop_angle_rad = stop.number("angle_rad", Range::kAny);
+    v.bump_stop_stiffness_Nm_per_rad = stop.number("stiffness_Nm_per_rad", Range::kPositive);
+    stop.finish();
+  }
+  if (wheels.has("rebound_stop")) {
+    auto stop = wheels.object("rebound_stop");
+    v.rebound_stop_angle_rad = stop.number("angle_rad", Range::kAny);
+    v.rebound_stop_stiffness_Nm_per_rad = stop.number("stiffness_Nm_per_rad", Range::kPositive);
+    stop.finish();
+  }
+  wheels.finish();
+  if (v.bump_stop_stiffness_Nm_per_rad > 0 && v.rebound_stop_stiffness_Nm_per_rad > 0 &&
+      !(v.bump_stop_angle_rad < v.rebound_stop_angle_rad))
+    wheels.fail("rebound_stop", "angle_rad must exceed bump_stop.angle_rad (no travel left between the stops)");
+  const double droop_angle = droop_angle_rad(v);
+  if (!(droop_angle > 0.0 && droop_angle < 0.5 * std::numbers::pi))
+    wheels.fail(preload ? "torsion_preload" : "arm_free_angle_rad",
+                "the arm at full droop must lie in (0, pi/2) below the chassis axis; got " +
+                    std::to_string(droop_angle) + " rad");
+}
+
+// An idler tensioner spring, as the track section gives it.
+struct Tensioner {
+  double stiffness_N_per_m = 0;
+  double travel_m = std::numeric_limits<double>::infinity();
+};
+
+struct TrackSection {
+  double axial_stiffness_N = std::numeric_limits<double>::infinity();  ///< K_es, inf: not given
+  std::optional<Tensioner> tensioner;
+};
+
+TrackSection read_track(JsonObjectReader track, VehicleParams& v) {
+  TrackSection out;
+  v.track_pretension_N = track.number("pretension_N", Range::kPositive);
+  if (!track.has("axial_stiffness_N") && !track.has("tensioner"))
+    track.fail("axial_stiffness_N", "missing (give it, or a tensioner, or both)");
+  if (track.has("axial_stiffness_N")) out.axial_stiffness_N = track.number("axial_stiffness_N", Range::kPositive);
+  if (track.has("tensioner")) {
+    auto t = track.object("tensioner");
+    Tensioner ten;
+    ten.stiffness_N_per_m = t.number("stiffness_N_per_m", Range::kPositive);
+    ten.travel_m = t.number_or("travel_m", Range::kPositive, ten.travel_m);
+    t.finish();
+    out.tensioner = ten;
+  }
+  v.road_friction_coefficient = track.number("road_friction_coefficient", Range::kNonNegative);
+  v.friction_slip_speed_mps = track.number("friction_slip_speed_mps", Range::kPositive);
+  v.track_mass_kg = track.number_or("mass_kg", Range::kNonNegative, 0.0);
+  track.finish();
+  return out;
+}
+
+// The band's compliance (eq 13): its own K_es, an idler tensioner spring, or
+// both in series. A tensioner of stiffness k_t pulled by the two spans at the
+// idler (about 2T) gives way 2T / k_t, which lengthens the loop twice that:
+// as a band stiffness, K = S k_t / 4 (S the loop at full droop).
+double band_stiffness_N(const VehicleParams& v, const TrackSection& track, const std::string& file,
+                        const std::string& track_key) {
+  double k_tensioner = std::numeric_limits<double>::infinity();
+  if (track.tensioner) {
+    const std::string key = track_key + ".tensioner";
+    std::vector<Circle> circles(v.p_CB_C.size() + 2);
+    set_end_circles(v, circles);
+    for (std::size_t i = 0; i < v.p_CB_C.size(); ++i) circles[i + 1] = {droop_centre(v, i), v.wheel_radius_m};
+    BandPath band;
+    band.resize(circles.size());
+    if (!compute_band_path(circles, band)) throw InputError(file, key, "the band has no path round the wheels");
+    const double k_t = track.tensioner->stiffness_N_per_m;
+    k_tensioner = band.total_m * k_t / 4.0;
+    const double give = 2.0 * v.track_pretension_N / k_t;
+    if (give >= track.tensioner->travel_m)
+      throw InputError(file, key, "no travel left: the pretension compresses it by " + std::to_string(give) +
+                                      " m of its " + std::to_string(track.tensioner->travel_m) + " m travel");
+  }
+  return 1.0 / (1.0 / track.axial_stiffness_N + 1.0 / k_tensioner);
+}
+
+std::string dotted(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+
+}  // namespace
+
+void validate_layout(const VehicleParams& v, const std::string& file, const std::string& prefix) {
+  auto fail = [&](const std::string& key, const std::string& problem) {
+    throw InputError(file, dotted(prefix, key), problem);
+  };
+  if (v.p_CB_C.size() < 2) fail("road_wheels.pivot_positions_m", "needs at least 2 road wheels");
+  for (std::size_t i = 1; i < v.p_CB_C.size(); ++i)
+    if (!(v.p_CB_C[i].x() > v.p_CB_C[i - 1].x()))
+      fail("road_wheels.pivot_positions_m", "pivots must be listed rear to front with increasing x");
+  // The sprocket at one end of the running gear, the idler at the other.
+  const double rear = v.p_CB_C.front().x(), front = v.p_CB_C.back().x();
+  if (!(v.p_CS_C.x() < rear || v.p_CS_C.x() > front))
+    fail("sprocket.position_m", "the sprocket must be behind the rearmost pivot or ahead of the frontmost");
+  if (v.sprocket_at_front ? !(v.p_CI_C.x() < rear) : !(v.p_CI_C.x() > front))
+    fail("idler.position_m", std::string("the idler must be at the other end from the sprocket: ") +
+                                 (v.sprocket_at_front ? "behind the rearmost pivot" : "ahead of the frontmost pivot"));
+  // Circles the band cannot wrap, judged with every arm at full droop.
+  // Overlapping circles are legal (Table 1's own wheels overlap).
+  auto inside = [](const Vec2& a, double ra, const Vec2& b, double rb) {
+    return (a - b).norm() + std::min(ra, rb) <= std::max(ra, rb);
+  };
+  for (std::size_t i = 0; i < v.p_CB_C.size(); ++i) {
+    const Vec2 w = droop_centre(v, i);
+    const std::string which = "wheel " + std::to_string(i + 1);
+    if (inside(w, v.wheel_radius_m, v.p_CS_C, v.sprocket_radius_m))
+      fail("road_wheels.pivot_positions_m", which + " lies wholly inside the sprocket or contains it: the band cannot wrap both");
+    if (inside(w, v.wheel_radius_m, v.p_CI_C, v.idler_radius_m))
+      fail("road_wheels.pivot_positions_m", which + " lies wholly inside the idler or contains it: the band cannot wrap both");
+    if (i > 0 && !(w.x() > droop_centre(v, i - 1).x()))
+      fail("road_wheels.pivot_positions_m", which + " is not ahead of wheel " + std::to_string(i) +
+                                                " at full droop: the band must meet the wheels rear to front");
+  }
+  const double lowest_end = std::min(v.p_CS_C.y() - v.sprocket_radius_m, v.p_CI_C.y() - v.idler_radius_m);
+  for (std::size_t i = 0; i < v.p_CB_C.size(); ++i) {
+    const double bottom = droop_centre(v, i).y() - v.wheel_radius_m;
+    if (bottom >= lowest_end)
+      fail("road_wheels.arm_free_angle_rad", "wheel " + std::to_string(i + 1) +
+                                                 " cannot reach the ground: at full droop its bottom (" +
+                                                 std::to_string(bottom) + " m) is not below the sprocket's and the idler's");
+  }
+}
+
+VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file,
+                           const std::string& prefix) {
+  VehicleParams v;
+  JsonObjectReader top(object, file, prefix);
+  v.name = top.string_or("name", "");
+  v.gravity_mps2 = top.number_or("gravity_mps2", Range::kPositive, 9.81);
+  read_chassis(top.object("chassis"), v);
+  read_damping(top.object("damping"), v);
+  read_sprocket(top.object("sprocket"), v);
+  read_idler(top.object("idler"), v);
+  read_road_wheels(top.object("road_wheels"), v);
+  v.sprocket_at_front = !v.p_CB_C.empty() && v.p_CS_C.x() > v.p_CB_C.back().x();
+  validate_layout(v, file, prefix);
+  const TrackSection track = read_track(top.object("track"), v);
+  v.track_axial_stiffness_N = band_stiffness_N(v, track, file, dotted(prefix, "track"));
+  if (!(v.track_pretension_N < v.track_axial_stiffness_N))
+    throw InputError(file, dotted(prefix, "track.pretension_N"), "must be below the band's stiffness (strain < 1)");
+  top.finish();
+  return v;
+}
+
+}  // namespace trackride
