@@ -37,12 +37,12 @@ int run_command(const std::string& scenario_path, const std::vector<std::string>
   const trackride::RunArtifacts run = trackride::run_scenario(s);
   trackride::write_run(run, out_dir);
   if (!animate_html.empty() || !scene_file.empty()) {
-    const nlohmann::json scene = trackride::scene_json(*run.model, *s.road, run.result);
-    if (!scene_file.empty()) write_file(scene_file, scene.dump() + "\n");
+    const std::string scene = trackride::scene_json(*run.model, *s.road, run.result);
+    if (!scene_file.empty()) write_file(scene_file, scene + "\n");
     if (!animate_html.empty())
       write_file(animate_html, trackride::viewer_html(
                                    scene, std::filesystem::path(scenario_path).stem().string() + " (" +
-                                              s.model + " model, " + std::to_string(static_cast<int>(s.speed_kmh)) +
+                                              trackride::model_name(s.model) + " model, " + std::to_string(static_cast<int>(s.speed_kmh)) +
                                               " km/h)"));
   }
   const auto& j = run.summary;
@@ -55,9 +55,8 @@ int run_command(const std::string& scenario_path, const std::vector<std::string>
   std::printf(
       "%s: %.2f s simulated in %.4f s (%ld steps, %ld rhs, %ld switches); vertical amplitude "
       "%.4f m, pitch amplitude %.4f rad -> %s\n",
-      scenario_path.c_str(), s.duration_s, j["wall_time_s"].get<double>(),
-      j["steps"].get<long>(), j["rhs_evaluations"].get<long>(), j["contact_switches"].get<long>(),
-      j["vertical_amplitude_m"].get<double>(), j["pitch_amplitude_rad"].get<double>(),
+      scenario_path.c_str(), s.duration_s, j.stats.wall_time_s, j.stats.steps, j.stats.rhs_evaluations,
+      j.contact_switches, j.vertical_amplitude_m, j.pitch_amplitude_rad,
       out_dir.c_str());
   return 0;
 }

@@ -14,6 +14,8 @@
 #include <thread>
 
 #include "trackride/json_input.hpp"
+#include "trackride/scenario_json.hpp"
+#include "trackride/summary_json.hpp"
 #include "trackride/output.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/sweep.hpp"
@@ -46,11 +48,12 @@ std::string row_text(const trackride::SweepCase& c, const trackride::CaseOutcome
     row.push_back(',');
     row.append(text);
   };
-  for (const auto& v : c.values) field(csv_value(v));
+  for (const auto& v : c.values) field(csv_value(nlohmann::json::parse(v)));
   field(out.ok ? "ok" : "failed");
   field(out.ok ? std::string() : csv_field(out.error));
+  const nlohmann::json summary = trackride::summary_to_json(out.summary);
   for (const std::string& f : trackride::sweep_summary_fields())
-    field(out.ok && out.summary.contains(f) ? csv_value(out.summary[f]) : std::string());
+    field(out.ok && summary.contains(f) ? csv_value(summary[f]) : std::string());
   return row;
 }
 
@@ -94,7 +97,7 @@ class Progress {
       if (done_ == total_) std::fputc('\n', stderr);
     } else {
       std::string values;
-      for (std::size_t a = 0; a < keys.size(); ++a) values += " " + keys[a] + "=" + c.values[a].dump();
+      for (std::size_t a = 0; a < keys.size(); ++a) values += " " + keys[a] + "=" + c.values[a];
       std::fprintf(stderr, "case %d (%zu/%zu) %s in %.2f s:%s%s\n", c.index, done_, total_,
                    out.ok ? "ok" : "FAILED", out.wall_s, values.c_str(),
                    out.ok ? "" : (": " + out.error).c_str());

@@ -93,7 +93,7 @@ int validate_command(const ValidateOptions& o) {
     base.solver.rtol = 1e-8;
     base.solver.atol = 1e-10;
     Scenario full_base = base;
-    full_base.solver.method = "bdf";
+    full_base.solver.method = trackride::SolverMethod::kBdf;
     for (const auto& row : trackride::convergence_study(full_base, trackride::default_convergence_ladder())) {
       conv_csv << name << ',' << row.setting.stiffness_N_per_m << ',' << row.setting.inertia_scale << ','
                << row.damping_Ns_per_m << ',' << row.reduced.vertical_amplitude_m << ','
@@ -113,7 +113,8 @@ int validate_command(const ValidateOptions& o) {
 
   // Speed at matched accuracy.
   const std::vector<double> ladder = {1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7};
-  const std::vector<std::string> methods = {"adams", "bdf", "erk"};
+  const std::vector<trackride::SolverMethod> methods = {
+      trackride::SolverMethod::kAdams, trackride::SolverMethod::kBdf, trackride::SolverMethod::kErk};
   speed_csv << "frequency_per_m,model,method,rtol,amplitude_m,reference_amplitude_m,integration_s,steps\n";
   md << "\n### Speed at matched accuracy\n\n"
      << "Each model with the fastest of Adams, BDF and ERK, each at the loosest rtol (atol = "
@@ -128,12 +129,13 @@ int validate_command(const ValidateOptions& o) {
     const auto f = trackride::matched_accuracy_run(full, methods, ladder, 1e-9, 0.01, o.repeats);
     for (const auto* m : {&r, &f})
       speed_csv << paper.frequency_per_m << ',' << (m == &r ? "reduced" : "full") << ','
-                << m->method << ',' << m->rtol << ','
+                << trackride::solver_method_name(m->method) << ',' << m->rtol << ','
                 << m->run.vertical_amplitude_m << ',' << m->reference_amplitude_m << ','
                 << m->run.integration_s << ',' << m->run.steps << '\n';
     const double ratio = f.run.integration_s / r.run.integration_s;
-    md << "| " << paper.frequency_per_m << " | " << r.method << ", " << fmt("%.0e", r.rtol) << " | "
-       << fmt("%.4f", r.run.integration_s) << " | " << f.method << ", " << fmt("%.0e", f.rtol) << " | "
+    md << "| " << paper.frequency_per_m << " | " << trackride::solver_method_name(r.method) << ", "
+       << fmt("%.0e", r.rtol) << " | " << fmt("%.4f", r.run.integration_s) << " | "
+       << trackride::solver_method_name(f.method) << ", " << fmt("%.0e", f.rtol) << " | "
        << fmt("%.4f", f.run.integration_s) << " | " << fmt("%.1f", ratio) << " |\n";
     std::fprintf(stderr, "validate: matched accuracy, omega %g: full / reduced %.1f\n",
                  paper.frequency_per_m, ratio);

@@ -12,6 +12,7 @@
 #include "trackride/equilibrium.hpp"
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
+#include "trackride/scenario_json.hpp"
 #include "trackride/validation.hpp"
 
 namespace trackride {
@@ -136,7 +137,7 @@ TEST(FullModel, StaticEquilibriumPressesEachWheelInByItsLoadOverK) {
   EXPECT_NEAR(ev.pitch_acc, 0.0, 1e-6);
   // The same loads as the rigid road's, to within what 1.6 mm of compliance changes.
   Scenario rigid = s;
-  rigid.model = "reduced";
+  rigid.model = ModelKind::kReduced;
   const auto reduced = make_model(rigid, make_trajectory(rigid));
   const InitialState rs = static_equilibrium(*reduced, 0.0, 0.0);
   Evaluation rev = reduced->make_evaluation();
@@ -151,7 +152,7 @@ TEST(FullModel, SprocketPowerEqualsDissipationAtConstantSpeed) {
   const auto model = make_model(s, make_trajectory(s));
   const InitialState start = static_equilibrium(*model, 0.0, s.speed_mps());
   SolverOptions tight;
-  tight.method = "bdf";
+  tight.method = SolverMethod::kBdf;
   tight.rtol = 1e-10;
   tight.atol = 1e-12;
   const RunResult r = simulate(*model, start, 6.0, 0.5, tight);
@@ -169,7 +170,7 @@ TEST(FullModel, SprocketPowerEqualsDissipationAtConstantSpeed) {
 TEST(FullModel, ConvergesToTheReducedModelAsTheRoadStiffensAndTheWheelsLighten) {
   for (const char* name : {"table2_sine02_30kmh.json", "pit_30kmh.json"}) {
     Scenario base = load_scenario(kSource + "/scenarios/paper/" + name, {});
-    base.solver.method = "bdf";
+    base.solver.method = SolverMethod::kBdf;
     base.solver.rtol = 1e-8;
     base.solver.atol = 1e-10;
     const auto rows = convergence_study(base, default_convergence_ladder());

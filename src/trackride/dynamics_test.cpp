@@ -12,6 +12,7 @@
 #include "trackride/equilibrium.hpp"
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
+#include "trackride/scenario_json.hpp"
 
 namespace trackride {
 namespace {
@@ -170,18 +171,18 @@ TEST(Dynamics, LongWavesAreFollowed) {
   const RunArtifacts run = run_scenario(scenario(
       {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.02}}, 30.0, 14.0,
       {"amplitude_after_s=2"}));
-  const double ptp = run.summary["vertical_amplitude_m"];
+  const double ptp = run.summary.vertical_amplitude_m;
   EXPECT_NEAR(ptp, 0.1, 0.003);
-  EXPECT_EQ(run.summary["contact_switches"], 0);
+  EXPECT_EQ(run.summary.contact_switches, 0);
 }
 
 TEST(Dynamics, FrictionRegularisationHasConverged) {
   const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}};
   const double a = run_scenario(scenario(road, 60.0, 4.0, {"amplitude_after_s=1"}))
-                       .summary["vertical_amplitude_m"];
+                       .summary.vertical_amplitude_m;
   const double b = run_scenario(scenario(road, 60.0, 4.0, {"amplitude_after_s=1",
                                          "vehicle.track.friction_slip_speed_mps=0.003"}))
-                       .summary["vertical_amplitude_m"];
+                       .summary.vertical_amplitude_m;
   EXPECT_NEAR(a, b, 0.015 * a);  // default slip speed 0.01 m/s against 0.003 m/s
 }
 
@@ -202,13 +203,13 @@ TEST(Dynamics, PitIsCrossedWithLiftOffsAndLandings) {
     EXPECT_TRUE(airborne) << "wheel " << i;
     EXPECT_EQ(rows.back()[col], 1.0) << "wheel " << i;
   }
-  EXPECT_GE(run.summary["contact_switches"].get<long>(), 12);
-  EXPECT_GT(run.summary["final_x_m"].get<double>(), 10.0 + 5.0);  // across, rear wheel included
-  EXPECT_GE(run.summary["min_normal_force_N"].get<double>(), 0.0);
+  EXPECT_GE(run.summary.contact_switches, 12);
+  EXPECT_GT(run.summary.final_x_m, 10.0 + 5.0);  // across, rear wheel included
+  EXPECT_GE(run.summary.min_normal_force_N, 0.0);
   // Back on flat ground at its flat-road height, well above the pit floor.
   const RunArtifacts flat = run_scenario(scenario({{"type", "flat"}}, 30.0, 0.5));
   EXPECT_NEAR(rows.back()[2], flat.rows.front()[2], 0.02);
-  EXPECT_GT(run.summary["min_y_m"].get<double>(), 0.5);
+  EXPECT_GT(run.summary.min_y_m, 0.5);
 }
 
 TEST(Dynamics, FasterPitCrossingDisturbsLess) {
@@ -216,10 +217,10 @@ TEST(Dynamics, FasterPitCrossingDisturbsLess) {
   const nlohmann::json pit = {{"type", "pit"}, {"depth_m", 2.0}, {"sigma2_m2", 0.5}, {"center_m", 10.0}};
   const RunArtifacts slow = run_scenario(scenario(pit, 10.0, 9.0));
   const RunArtifacts fast = run_scenario(scenario(pit, 30.0, 3.5));
-  EXPECT_LT(fast.summary["vertical_amplitude_m"].get<double>(),
-            slow.summary["vertical_amplitude_m"].get<double>());
-  EXPECT_LT(fast.summary["max_abs_pitch_rad"].get<double>(),
-            slow.summary["max_abs_pitch_rad"].get<double>());
+  EXPECT_LT(fast.summary.vertical_amplitude_m,
+            slow.summary.vertical_amplitude_m);
+  EXPECT_LT(fast.summary.max_abs_pitch_rad,
+            slow.summary.max_abs_pitch_rad);
 }
 
 TEST(Dynamics, FallingIntoARoadStopsWithAReason) {
@@ -236,8 +237,8 @@ TEST(Dynamics, FallingIntoARoadStopsWithAReason) {
   EXPECT_GT(run.failure_t_s, 2.0);
   EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   // What was computed is kept, up to the failure, and marked incomplete.
-  EXPECT_FALSE(run.summary["complete"].get<bool>());
-  EXPECT_EQ(run.summary["failure"].get<std::string>(), m);
+  EXPECT_FALSE(run.summary.complete);
+  EXPECT_EQ(run.summary.failure, m);
   ASSERT_FALSE(run.rows.empty());
   EXPECT_LE(run.rows.back()[0], run.failure_t_s);
   EXPECT_GT(run.rows.back()[0], run.failure_t_s - 0.02);
@@ -246,19 +247,19 @@ TEST(Dynamics, FallingIntoARoadStopsWithAReason) {
 TEST(Dynamics, SolverMethodsAgree) {
   const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.2}};
   const double adams = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2"}))
-                           .summary["vertical_amplitude_m"];
+                           .summary.vertical_amplitude_m;
   const double bdf = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
-                                  "solver.method=\"bdf\""})).summary["vertical_amplitude_m"];
+                                  "solver.method=\"bdf\""})).summary.vertical_amplitude_m;
   const double tight = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
                                     "solver.rtol=1e-8", "solver.atol=1e-10"}))
-                           .summary["vertical_amplitude_m"];
+                           .summary.vertical_amplitude_m;
   const double bdf_tight = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
                                         "solver.method=\"bdf\"", "solver.rtol=1e-9",
-                                        "solver.atol=1e-11"})).summary["vertical_amplitude_m"];
+                                        "solver.atol=1e-11"})).summary.vertical_amplitude_m;
   EXPECT_NEAR(adams, tight, 1e-3 * tight);
   EXPECT_NEAR(bdf, tight, 1e-3 * tight);
   const double erk = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
-                                  "solver.method=\"erk\""})).summary["vertical_amplitude_m"];
+                                  "solver.method=\"erk\""})).summary.vertical_amplitude_m;
   EXPECT_NEAR(bdf_tight, tight, 1e-5 * tight);
   EXPECT_NEAR(erk, tight, 1e-3 * tight);
 }
@@ -290,8 +291,8 @@ TEST(Dynamics, AnyNumberOfRoadWheels) {
 
     const RunArtifacts sine = run_scenario(scenario(
         {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}}, 60.0, 4.0, set));
-    EXPECT_GT(sine.summary["vertical_amplitude_m"].get<double>(), 0.02) << n << " wheels";
-    EXPECT_GE(sine.summary["min_normal_force_N"].get<double>(), 0.0) << n << " wheels";
+    EXPECT_GT(sine.summary.vertical_amplitude_m, 0.02) << n << " wheels";
+    EXPECT_GE(sine.summary.min_normal_force_N, 0.0) << n << " wheels";
   }
 }
 

@@ -95,6 +95,16 @@ std::string component_name(int k) {
   return "alpha" + std::to_string(i) + ((k - kChassisStates) % 2 ? "_rate" : "");
 }
 
+struct Counters {
+  long steps = 0, error_test_failures = 0, convergence_failures = 0;
+  Counters& operator+=(const Counters& o) {
+    steps += o.steps;
+    error_test_failures += o.error_test_failures;
+    convergence_failures += o.convergence_failures;
+    return *this;
+  }
+};
+
 // One SUNDIALS integrator behind the driver loop: set up with the root
 // functions, stepped to an output time, re-initialised after a switch.
 class Stepper {
@@ -105,14 +115,15 @@ class Stepper {
   virtual Outcome advance(double t_out, N_Vector y, double& t) = 0;
   virtual void root_info(int* flags) = 0;
   virtual void reinit(double t, N_Vector y) = 0;
-  virtual long steps() = 0;  // since the last reinit
+  /// Steps and failures since the last reinit (which resets SUNDIALS' counters).
+  virtual Counters counters() = 0;
 };
 
 std::string worst_component(N_Vector y, int n, int (*weights)(void*, N_Vector),
                             int (*errors)(void*, N_Vector), void* mem) {
   N_Vector w = N_VClone(y), e = N_VClone(y);
   std::string out;
-  if (weights(mem, w) == 0 && errors(mem, e) == 0) {
+  if (w && e && weights(mem, w) == 0 && errors(mem, e) == 0) {
     const double* wv = N_VGetArrayPointer(w);
     const double* ev = N_VGetArrayPointer(e);
     int worst = 0;
@@ -120,8 +131,8 @@ std::string worst_component(N_Vector y, int n, int (*weights)(void*, N_Vector),
       if (std::abs(ev[k] * wv[k]) > std::abs(ev[worst] * wv[worst])) worst = k;
     out = "; largest local error in " + component_name(worst);
   }
-  N_VDestroy(w);
-  N_VDestroy(e);
+  if (w) N_VDestroy(w);
+  if (e) N_VDestroy(e);
   return out;
 }
 
@@ -147,7 +158,7 @@ class CvodeStepper final : public Stepper {
   CvodeStepper(SUNContext ctx, N_Vector y, const SolverOptions& o, double duration_s,
                int roots, Callbacks& cb)
       : n_(static_cast<int>(N_VGetLength(y))), cb_(cb) {
-    const bool adams = o.method == "adams";
+    const bool adams = o.method == SolverMethod::kAdams;
     mem_ = CVodeCreate(adams ? CV_ADAMS : CV_BDF, ctx);
     if (!mem_) throw SolverError(0, "CVodeCreate failed");
     check(CVodeInit(mem_, rhs, 0.0, y), 0, "CVodeInit", cvode_name);
@@ -156,10 +167,13 @@ class CvodeStepper final : public Stepper {
     check(CVodeSetErrHandlerFn(mem_, on_sundials_message, &cb), 0, "CVodeSetErrHandlerFn", cvode_name);
     if (adams) {
       nonlinear_ = SUNNonlinSol_FixedPoint(y, 0, ctx);
+      if (!nonlinear_) throw SolverError(0, "SUNNonlinSol_FixedPoint failed");
       check(CVodeSetNonlinearSolver(mem_, nonlinear_), 0, "CVodeSetNonlinearSolver", cvode_name);
     } else {
       matrix_ = SUNDenseMatrix(n_, n_, ctx);
+      if (!matrix_) throw SolverError(0, "SUNDenseMatrix failed");
       linear_ = SUNLinSol_Dense(y, matrix_, ctx);
+      if (!linear_) throw SolverError(0, "SUNLinSol_Dense failed");
       check(CVodeSetLinearSolver(mem_, linear_, matrix_), 0, "CVodeSetLinearSolver", cvode_name);
     }
     check(CVodeSetMaxNumSteps(mem_, o.max_steps), 0, "CVodeSetMaxNumSteps", cvode_name);
@@ -191,10 +205,13 @@ class CvodeStepper final : public Stepper {
   void reinit(double t, N_Vector y) override {
     check(CVodeReInit(mem_, t, y), t, "CVodeReInit", cvode_name);
   }
-  long steps() override {
-    long n = 0;
-    CVodeGetNumSteps(mem_, &n);
-    return n;
+  Counters counters() override {
+    Counters c;
+    check(CVodeGetNumSteps(mem_, &c.steps), 0, "CVodeGetNumSteps", cvode_name);
+    check(CVodeGetNumErrTestFails(mem_, &c.error_test_failures), 0, "CVodeGetNumErrTestFails", cvode_name);
+    check(CVodeGetNumNonlinSolvConvFails(mem_, &c.convergence_failures), 0, "CVodeGetNumNonlinSolvConvFails",
+          cvode_name);
+    return c;
   }
 
  private:
@@ -241,14 +258,15 @@ class ErkStepper final : public Stepper {
   }
   void reinit(double t, N_Vector y) override {
     double h = 0.0;
-    ERKStepGetLastStep(mem_, &h);
+    check(ERKStepGetLastStep(mem_, &h), t, "ERKStepGetLastStep", erk_name);
     check(ERKStepReInit(mem_, rhs, t, y), t, "ERKStepReInit", erk_name);
-    if (h > 0.0) ERKStepSetInitStep(mem_, h);
+    if (h > 0.0) check(ERKStepSetInitStep(mem_, h), t, "ERKStepSetInitStep", erk_name);
   }
-  long steps() override {
-    long n = 0;
-    ERKStepGetNumSteps(mem_, &n);
-    return n;
+  Counters counters() override {
+    Counters c;
+    check(ERKStepGetNumSteps(mem_, &c.steps), 0, "ERKStepGetNumSteps", erk_name);
+    check(ERKStepGetNumErrTestFails(mem_, &c.error_test_failures), 0, "ERKStepGetNumErrTestFails", erk_name);
+    return c;  // explicit: no nonlinear solver to fail
   }
 
  private:
@@ -283,6 +301,21 @@ void trace_roots(double t, const std::vector<int>& flags) {
 
 }  // namespace
 
+const char* solver_method_name(SolverMethod method) {
+  switch (method) {
+    case SolverMethod::kAdams: return "adams";
+    case SolverMethod::kBdf: return "bdf";
+    case SolverMethod::kErk: return "erk";
+  }
+  return "?";
+}
+
+std::optional<SolverMethod> solver_method_named(const std::string& name) {
+  for (SolverMethod m : {SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk})
+    if (name == solver_method_name(m)) return m;
+  return std::nullopt;
+}
+
 SolverError::SolverError(double t_s, const std::string& why, std::shared_ptr<const RunResult> partial)
     : std::runtime_error("solver failed at " + format_time(t_s) + ": " + why), t_s_(t_s), why_(why),
       partial_(std::move(partial)) {}
@@ -308,22 +341,31 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   Context c;
   if (SUNContext_Create(nullptr, &c.ctx) != 0) throw SolverError(0, "SUNContext_Create failed");
   c.y = N_VNew_Serial(n_state, c.ctx);
+  if (!c.y) throw SolverError(0, "N_VNew_Serial failed");
   std::copy(y.begin(), y.end(), N_VGetArrayPointer(c.y));
   std::unique_ptr<Stepper> stepper;
-  if (options.method == "erk")
+  if (options.method == SolverMethod::kErk)
     stepper = std::make_unique<ErkStepper>(c.ctx, c.y, options, duration_s, model.active_root_count(), cb);
   else
     stepper = std::make_unique<CvodeStepper>(c.ctx, c.y, options, duration_s, model.active_root_count(), cb);
   std::vector<int> root_info(model.active_root_count());
   const bool trace = std::getenv("TRACKRIDE_TRACE_SWITCHES") != nullptr;
 
-  long steps_before = 0;
+  Counters before;  // over the integrator's earlier lives (each reinit resets them)
   long output_index = 1;
   double t = 0.0;
   long repeated_roots = 0;
   double last_root_t = -1.0;
   auto finish_stats = [&] {
-    result.stats.steps = steps_before + stepper->steps();
+    Counters total = before;
+    try {
+      total += stepper->counters();
+    } catch (const SolverError&) {
+      // the statistics of a run that failed are best effort
+    }
+    result.stats.steps = total.steps;
+    result.stats.error_test_failures = total.error_test_failures;
+    result.stats.convergence_failures = total.convergence_failures;
     result.stats.rhs_evaluations = cb.rhs_calls;
     result.stats.root_evaluations = cb.root_calls - cb.reused;
     result.stats.solver_warnings = cb.warnings;
@@ -358,7 +400,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         last_root_t = t;
         if (repeated_roots > 50) throw SolverError(t, "switches repeat at one instant (Zeno)");
         std::copy(y.begin(), y.end(), yv);
-        steps_before += stepper->steps();
+        before += stepper->counters();
         stepper->reinit(t, c.y);
         ++result.stats.reinitialisations;
         if (t < t_out) continue;

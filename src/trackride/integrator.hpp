@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -26,10 +27,18 @@ struct InitialState {
   std::string method;
 };
 
+enum class SolverMethod {
+  kAdams,  ///< "adams": CVODE Adams-Moulton, fixed-point iteration
+  kBdf,    ///< "bdf": CVODE BDF, Newton with a dense difference-quotient Jacobian
+  kErk,    ///< "erk": ARKODE explicit Runge-Kutta, Dormand-Prince 5(4)
+};
+/// The name scenario files use ("adams", "bdf", "erk").
+const char* solver_method_name(SolverMethod method);
+/// The method of that name, or nullopt.
+std::optional<SolverMethod> solver_method_named(const std::string& name);
+
 struct SolverOptions {
-  /// "adams" (CVODE, fixed point), "bdf" (CVODE, Newton with a dense
-  /// difference-quotient Jacobian) or "erk" (ARKODE, Dormand-Prince 5(4)).
-  std::string method = "adams";
+  SolverMethod method = SolverMethod::kAdams;
   double rtol = 1e-6;          ///< relative tolerance, > 0
   double atol = 1e-8;          ///< absolute tolerance (m, rad, m/s, rad/s), > 0
   double max_step_s = 0.005;   ///< longest step, s (bounds how long a lift-off can hide)
@@ -54,6 +63,8 @@ struct RunStats {
   long root_evaluations = 0;
   long contact_switches = 0;  ///< mode changes of any wheel
   long reinitialisations = 0;
+  long error_test_failures = 0;        ///< steps rejected by the local error test
+  long convergence_failures = 0;       ///< nonlinear solver failures (implicit methods; 0 for ERK)
   long solver_warnings = 0;   ///< SUNDIALS warnings, e.g. a step too small to advance t
   double wall_time_s = 0;     ///< integration alone, output excluded
 };

@@ -107,6 +107,21 @@ void JsonObjectReader::finish() const {
       fail(item.key(), "unknown key");
 }
 
+namespace {
+
+template <class Source>
+nlohmann::json parse_or_throw(Source&& source, const std::string& name) {
+  try {
+    return nlohmann::json::parse(std::forward<Source>(source));
+  } catch (const nlohmann::json::parse_error& e) {
+    std::string what = e.what();
+    const auto pos = what.find("parse error");
+    throw InputError(name, "", "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  }
+}
+
+}  // namespace
+
 nlohmann::json parse_json_file(const std::string& path) {
   // A device or a pipe (/dev/zero, /dev/stdin) could be read forever.
   std::error_code ec;
@@ -114,13 +129,11 @@ nlohmann::json parse_json_file(const std::string& path) {
     throw InputError(path, "", "not a regular file");
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open file");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    std::string what = e.what();
-    const auto pos = what.find("parse error");
-    throw InputError(path, "", "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
-  }
+  return parse_or_throw(in, path);
+}
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& name) {
+  return parse_or_throw(text, name);
 }
 
 }  // namespace trackride

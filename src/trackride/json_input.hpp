@@ -48,5 +48,7 @@ class JsonObjectReader {
 
 /// Parses a JSON file; throws InputError for a missing file or bad syntax.
 nlohmann::json parse_json_file(const std::string& path);
+/// Parses JSON text; `name` names it in messages.
+nlohmann::json parse_json_text(const std::string& text, const std::string& name);
 
 }  // namespace trackride

@@ -9,6 +9,7 @@
 #include "trackride/json_input.hpp"
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
+#include "trackride/scenario_json.hpp"
 
 namespace trackride {
 namespace {
@@ -130,8 +131,8 @@ TEST(Layout, ReversingAcrossThePitGetsOver) {
                                                           {"center_m", -10.0}}, -30, 3.5));
   ASSERT_TRUE(run.failure.empty()) << run.failure;
   EXPECT_LT(run.rows.back()[1], -10.0 - 6.0);  // all of it past the pit
-  EXPECT_GT(run.summary["contact_switches"].get<long>(), 12);  // every wheel flew and landed
-  EXPECT_GT(run.summary["vertical_amplitude_m"].get<double>(), 0.1);
+  EXPECT_GT(run.summary.contact_switches, 12);  // every wheel flew and landed
+  EXPECT_GT(run.summary.vertical_amplitude_m, 0.1);
 }
 
 double min_arm_angle(const RunArtifacts& run) {
@@ -160,7 +161,7 @@ TEST(Layout, BumpStopsEngageOnThePit) {
   EXPECT_GT(min_arm_angle(soft), min_arm_angle(free_arms) + 0.1);
   EXPECT_GT(min_arm_angle(stiff), min_arm_angle(soft) + 0.05);
   EXPECT_GT(min_arm_angle(stiff), 0.3 - 0.1);
-  EXPECT_GT(stiff.summary["max_normal_force_N"].get<double>(), soft.summary["max_normal_force_N"].get<double>());
+  EXPECT_GT(stiff.summary.max_normal_force_N, soft.summary.max_normal_force_N);
 }
 
 // Table 1's vehicle with every x negated: the sprocket at the front, the
@@ -202,8 +203,8 @@ TEST(Layout, AMirroredVehicleDrivenTheOtherWayGivesTheMirroredHistory) {
   ASSERT_TRUE(b.model->vehicle().sprocket_at_front);
   ASSERT_EQ(a.rows.size(), b.rows.size());
   const int n = 6;
-  EXPECT_GT(a.summary["contact_switches"].get<long>(), 30);  // the crossing is full of lift-offs
-  EXPECT_EQ(a.summary["contact_switches"], b.summary["contact_switches"]);
+  EXPECT_GT(a.summary.contact_switches, 30);  // the crossing is full of lift-offs
+  EXPECT_EQ(a.summary.contact_switches, b.summary.contact_switches);
   double worst_y = 0, worst_x = 0, worst_pitch = 0, worst_alpha = 0, worst_tension = 0;
   for (std::size_t k = 0; k < a.rows.size(); ++k) {
     const auto &ra = a.rows[k], &rb = b.rows[k];

@@ -10,6 +10,7 @@
 #include "trackride/json_input.hpp"
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
+#include "trackride/scenario_json.hpp"
 #include "trackride/sweep.hpp"
 
 namespace trackride {
@@ -73,7 +74,7 @@ TEST(Reliability, AKerbLowerThanTheWheelIsRiddenTheSameByBothModels) {
   ASSERT_TRUE(full.failure.empty()) << full.failure;
   // Over the kerb and up: the chassis ends 0.25 m higher, both models alike.
   EXPECT_NEAR(reduced.rows.back()[2] - reduced.rows.front()[2], 0.25, 0.01);
-  const double a = reduced.summary["vertical_amplitude_m"], b = full.summary["vertical_amplitude_m"];
+  const double a = reduced.summary.vertical_amplitude_m, b = full.summary.vertical_amplitude_m;
   EXPECT_NEAR(a, b, 0.02 * a);
 }
 
@@ -97,7 +98,7 @@ TEST(Reliability, AWallTallerThanTheWheelStopsTheFullModelAndIsRefusedByTheReduc
   for (const auto& row : full.rows) x_max = std::max(x_max, row[1]);
   EXPECT_LT(x_max, 6.06 + 10.0 / 3.6 * std::sqrt(8930.0 / 1e7));
   EXPECT_GT(x_max, 6.06 - 0.1);  // it did reach the wall
-  EXPECT_LT(full.summary["max_y_m"].get<double>(), 1.6);  // and did not climb it
+  EXPECT_LT(full.summary.max_y_m, 1.6);  // and did not climb it
 }
 
 TEST(Reliability, DrivingOffACliffLandsTheSameInBothModels) {
@@ -107,7 +108,7 @@ TEST(Reliability, DrivingOffACliffLandsTheSameInBothModels) {
   ASSERT_TRUE(full.failure.empty()) << full.failure;
   // A 3 m drop: both fall, land on the lower level and drive on.
   EXPECT_NEAR(reduced.rows.back()[2] - reduced.rows.front()[2], -3.0, 0.02);
-  EXPECT_NEAR(reduced.summary["min_y_m"].get<double>(), full.summary["min_y_m"].get<double>(), 0.05);
+  EXPECT_NEAR(reduced.summary.min_y_m, full.summary.min_y_m, 0.05);
   EXPECT_NEAR(reduced.rows.back()[1], full.rows.back()[1], 0.2);
 }
 
@@ -131,7 +132,7 @@ TEST(Reliability, AMillionPointProfileIsTheRoadItSamples) {
   const RunArtifacts analytic = run_scenario(scenario_from_json(j, "s.json", kSource, {}));
   std::remove(path.c_str());
   ASSERT_TRUE(measured.failure.empty()) << measured.failure;
-  const double a = analytic.summary["vertical_amplitude_m"], b = measured.summary["vertical_amplitude_m"];
+  const double a = analytic.summary.vertical_amplitude_m, b = measured.summary.vertical_amplitude_m;
   EXPECT_NEAR(b, a, 0.01 * a);
 }
 
@@ -157,7 +158,7 @@ TEST(Reliability, RunsAreBitIdenticalAloneTwiceAndInASweep) {
   const RunArtifacts first = run_scenario(s), second = run_scenario(s);
   EXPECT_EQ(first.rows, second.rows);  // exact: no tolerance
   std::vector<std::vector<double>> swept_rows;
-  const auto cases = expand_sweep({{"speed_kmh", {20, 25, 30}}});
+  const auto cases = expand_sweep({{"speed_kmh", {"20", "25", "30"}}});
   const std::string dir = testing::TempDir() + "/determinism";
   run_sweep(path, {}, cases, 3, dir, [](const SweepCase&, const CaseOutcome& o) { ASSERT_TRUE(o.ok) << o.error; });
   std::ifstream ts(dir + "/case_1/timeseries.csv"), alone_ts;

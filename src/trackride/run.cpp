@@ -9,6 +9,7 @@
 #include "trackride/equilibrium.hpp"
 #include "trackride/errors.hpp"
 #include "trackride/output.hpp"
+#include "trackride/summary_json.hpp"
 
 namespace trackride {
 namespace {
@@ -34,7 +35,7 @@ XRange trajectory_range(const Scenario& s) {
 // taller, which a wheel cannot roll onto and which the model (no wall or hull
 // contact) cannot stop at.
 void refuse_walls(const Scenario& s, const Trajectory& t) {
-  if (s.model != "reduced") return;
+  if (s.model != ModelKind::kReduced) return;
   constexpr double kSteepest = 50.0;
   const double ahead = s.speed_kmh < 0 ? -1.0 : 1.0;  // rises in the direction of travel
   for (std::size_t k = 0; k + 1 < t.size(); ++k)
@@ -86,7 +87,7 @@ std::unique_ptr<Model> make_model(const Scenario& s, std::shared_ptr<const Traje
   // Landing hysteresis: a few times the wheel-centre error the tolerances
   // allow on an arm angle of order 1 rad.
   model->set_landing_depth(4.0 * s.vehicle.arm_length_m * (s.solver.rtol + s.solver.atol));
-  if (s.model == "full")
+  if (s.model == ModelKind::kFull)
     model->use_penalty_contact({s.road, s.road_stiffness_N_per_m, s.road_damping_Ns_per_m});
   return model;
 }
@@ -160,51 +161,45 @@ RunArtifacts run_scenario(const Scenario& s) {
       final_x - s.vehicle.half_length_m() < trajectory->x_begin_m())
     throw SolverError(run.result.samples.back().t_s, "the vehicle left the precomputed trajectory");
 
-  const RunStats& st = run.result.stats;
-  nlohmann::json& j = run.summary;
-  j["complete"] = run.failure.empty();
-  if (!run.failure.empty()) {
-    j["failure"] = run.failure;
-    j["failure_t_s"] = run.failure_t_s;
-  }
-  j["model"] = s.model;
-  j["scenario"] = s.file;
-  j["vehicle"] = s.vehicle.name;
-  j["road"] = s.road_spec;
-  j["speed_kmh"] = s.speed_kmh;
-  j["duration_s"] = s.duration_s;
-  j["output_interval_s"] = s.output_interval_s;
-  j["solver"] = {{"method", s.solver.method}, {"rtol", s.solver.rtol}, {"atol", s.solver.atol},
-                 {"max_step_s", s.solver.max_step_s}};
-  j["steps"] = st.steps;
-  j["rhs_evaluations"] = st.rhs_evaluations;
-  j["root_evaluations"] = st.root_evaluations;
-  j["reinitialisations"] = st.reinitialisations;
-  j["solver_warnings"] = st.solver_warnings;
-  j["wall_time_s"] = st.wall_time_s;
-  j["trajectory_build_s"] = trajectory_s;
-  j["total_mass_kg"] = s.vehicle.total_mass_kg();
-  j["band_unstretched_length_m"] = s0;
-  j["amplitude_after_s"] = s.amplitude_after_s;
-  j["wheels_held_at_start"] = std::count(start.modes.begin(), start.modes.end(), WheelMode::kHeld);
-  j["start_equilibrium"] = start.method;
-  j["vertical_amplitude_m"] = peak_to_peak(run, "y_m", s.amplitude_after_s);
-  j["pitch_amplitude_rad"] = peak_to_peak(run, "pitch_rad", s.amplitude_after_s);
-  j["min_y_m"] = min_y;
-  j["max_y_m"] = max_y;
-  j["max_abs_pitch_rad"] = max_pitch;
-  j["contact_switches"] = model.full() ? contact_flips : st.contact_switches;
+  RunSummary& j = run.summary;
+  j.complete = run.failure.empty();
+  j.failure = run.failure;
+  j.failure_t_s = run.failure_t_s;
+  j.model = s.model;
+  j.scenario = s.file;
+  j.vehicle = s.vehicle.name;
+  j.road_json = s.road_json;
+  j.speed_kmh = s.speed_kmh;
+  j.duration_s = s.duration_s;
+  j.output_interval_s = s.output_interval_s;
+  j.method = s.solver.method;
+  j.rtol = s.solver.rtol;
+  j.atol = s.solver.atol;
+  j.max_step_s = s.solver.max_step_s;
+  j.stats = run.result.stats;
+  j.trajectory_build_s = trajectory_s;
+  j.total_mass_kg = s.vehicle.total_mass_kg();
+  j.band_unstretched_length_m = s0;
+  j.amplitude_after_s = s.amplitude_after_s;
+  j.wheels_held_at_start = std::count(start.modes.begin(), start.modes.end(), WheelMode::kHeld);
+  j.start_equilibrium = start.method;
+  j.vertical_amplitude_m = peak_to_peak(run, "y_m", s.amplitude_after_s);
+  j.pitch_amplitude_rad = peak_to_peak(run, "pitch_rad", s.amplitude_after_s);
+  j.min_y_m = min_y;
+  j.max_y_m = max_y;
+  j.max_abs_pitch_rad = max_pitch;
+  j.contact_switches = model.full() ? contact_flips : run.result.stats.contact_switches;
   if (model.full()) {
-    j["road_stiffness_N_per_m"] = s.road_stiffness_N_per_m;
-    j["road_damping_Ns_per_m"] = s.road_damping_Ns_per_m;
-    j["max_penetration_m"] = max_penetration;
+    j.road_stiffness_N_per_m = s.road_stiffness_N_per_m;
+    j.road_damping_Ns_per_m = s.road_damping_Ns_per_m;
+    j.max_penetration_m = max_penetration;
   }
-  j["wheel_inertia_scale"] = s.vehicle.wheel_inertia_scale;
-  j["final_x_m"] = final_x;
-  j["min_normal_force_N"] = min_load;
-  j["max_normal_force_N"] = max_load;
-  j["min_tension_N"] = min_tension;
-  j["max_tension_N"] = max_tension;
+  j.wheel_inertia_scale = s.vehicle.wheel_inertia_scale;
+  j.final_x_m = final_x;
+  j.min_normal_force_N = min_load;
+  j.max_normal_force_N = max_load;
+  j.min_tension_N = min_tension;
+  j.max_tension_N = max_tension;
   return run;
 }
 
@@ -218,6 +213,58 @@ double peak_to_peak(const RunArtifacts& run, const std::string& column, double a
     }
   return hi >= lo ? hi - lo : 0.0;
 }
+
+nlohmann::json summary_to_json(const RunSummary& r) {
+  nlohmann::json j;
+  j["complete"] = r.complete;
+  if (!r.complete) {
+    j["failure"] = r.failure;
+    j["failure_t_s"] = r.failure_t_s;
+  }
+  j["model"] = model_name(r.model);
+  j["scenario"] = r.scenario;
+  j["vehicle"] = r.vehicle;
+  j["road"] = nlohmann::json::parse(r.road_json);
+  j["speed_kmh"] = r.speed_kmh;
+  j["duration_s"] = r.duration_s;
+  j["output_interval_s"] = r.output_interval_s;
+  j["solver"] = {{"method", solver_method_name(r.method)}, {"rtol", r.rtol}, {"atol", r.atol},
+                 {"max_step_s", r.max_step_s}};
+  j["steps"] = r.stats.steps;
+  j["rhs_evaluations"] = r.stats.rhs_evaluations;
+  j["root_evaluations"] = r.stats.root_evaluations;
+  j["reinitialisations"] = r.stats.reinitialisations;
+  j["error_test_failures"] = r.stats.error_test_failures;
+  j["convergence_failures"] = r.stats.convergence_failures;
+  j["solver_warnings"] = r.stats.solver_warnings;
+  j["wall_time_s"] = r.stats.wall_time_s;
+  j["trajectory_build_s"] = r.trajectory_build_s;
+  j["total_mass_kg"] = r.total_mass_kg;
+  j["band_unstretched_length_m"] = r.band_unstretched_length_m;
+  j["amplitude_after_s"] = r.amplitude_after_s;
+  j["wheels_held_at_start"] = r.wheels_held_at_start;
+  j["start_equilibrium"] = r.start_equilibrium;
+  j["vertical_amplitude_m"] = r.vertical_amplitude_m;
+  j["pitch_amplitude_rad"] = r.pitch_amplitude_rad;
+  j["min_y_m"] = r.min_y_m;
+  j["max_y_m"] = r.max_y_m;
+  j["max_abs_pitch_rad"] = r.max_abs_pitch_rad;
+  j["contact_switches"] = r.contact_switches;
+  if (r.model == ModelKind::kFull) {
+    j["road_stiffness_N_per_m"] = r.road_stiffness_N_per_m;
+    j["road_damping_Ns_per_m"] = r.road_damping_Ns_per_m;
+    j["max_penetration_m"] = r.max_penetration_m;
+  }
+  j["wheel_inertia_scale"] = r.wheel_inertia_scale;
+  j["final_x_m"] = r.final_x_m;
+  j["min_normal_force_N"] = r.min_normal_force_N;
+  j["max_normal_force_N"] = r.max_normal_force_N;
+  j["min_tension_N"] = r.min_tension_N;
+  j["max_tension_N"] = r.max_tension_N;
+  return j;
+}
+
+std::string summary_json_text(const RunSummary& summary) { return summary_to_json(summary).dump(2) + "\n"; }
 
 void write_run(const RunArtifacts& run, const std::string& dir) {
   for (const auto& row : run.rows)
@@ -239,7 +286,7 @@ void write_run(const RunArtifacts& run, const std::string& dir) {
     std::fputc('\n', ts.handle());
   }
   AtomicFile summary(summary_path);
-  const std::string text = run.summary.dump(2) + "\n";
+  const std::string text = summary_json_text(run.summary);
   std::fputs(text.c_str(), summary.handle());
   ts.commit();
   summary.commit();

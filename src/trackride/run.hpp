@@ -3,7 +3,6 @@
 #pragma once
 
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -29,10 +28,44 @@ std::shared_ptr<const Trajectory> make_trajectory(const Scenario& scenario);
 std::unique_ptr<Model> make_model(const Scenario& scenario,
                                   std::shared_ptr<const Trajectory> trajectory);
 
+/// What a run reports; write_run() turns it into summary.json (same names).
+struct RunSummary {
+  bool complete = true;            ///< the run reached duration_s
+  std::string failure;             ///< else why it stopped (one line)
+  double failure_t_s = 0;          ///< and when, s
+  ModelKind model = ModelKind::kReduced;
+  std::string scenario;            ///< the scenario file
+  std::string vehicle;             ///< the vehicle's name
+  std::string road_json;           ///< the road object as given, JSON text
+  double speed_kmh = 0, duration_s = 0, output_interval_s = 0;
+  SolverMethod method = SolverMethod::kAdams;
+  double rtol = 0, atol = 0, max_step_s = 0;
+  RunStats stats;                  ///< steps, evaluations, failures, wall time
+  double trajectory_build_s = 0;   ///< building (or loading) the trajectory, s
+  double total_mass_kg = 0;
+  double band_unstretched_length_m = 0;
+  double amplitude_after_s = 0;
+  long wheels_held_at_start = 0;
+  std::string start_equilibrium;   ///< InitialState::method
+  double vertical_amplitude_m = 0; ///< peak-to-peak of y_c after amplitude_after_s
+  double pitch_amplitude_rad = 0;  ///< the same of psi
+  double min_y_m = 0, max_y_m = 0, max_abs_pitch_rad = 0;
+  long contact_switches = 0;       ///< full model: contact changes between output samples
+  double wheel_inertia_scale = 1;
+  double final_x_m = 0;
+  double min_normal_force_N = 0, max_normal_force_N = 0;
+  double min_tension_N = 0, max_tension_N = 0;
+  /// Full model only (absent from summary.json otherwise).
+  double road_stiffness_N_per_m = 0, road_damping_Ns_per_m = 0, max_penetration_m = 0;
+};
+
+/// summary.json's text (two-space indented, keys sorted, a final newline).
+std::string summary_json_text(const RunSummary& summary);
+
 struct RunArtifacts {
   std::vector<std::string> columns;   ///< timeseries.csv header
   std::vector<std::vector<double>> rows;
-  nlohmann::json summary;             ///< summary.json
+  RunSummary summary;                 ///< summary.json
   RunResult result;
   std::shared_ptr<const Model> model;  ///< the model that ran (for scene_json)
   /// Empty when the run reached duration_s; else why and when it stopped (the

@@ -7,6 +7,7 @@
 
 #include "trackride/calibration.hpp"
 #include "trackride/json_input.hpp"
+#include "trackride/scenario_json.hpp"
 #include "trackride/vehicle_input.hpp"
 
 namespace trackride {
@@ -51,6 +52,8 @@ bool overrides_under(const std::vector<std::string>& overrides, const std::strin
 }
 
 }  // namespace
+
+const char* model_name(ModelKind model) { return model == ModelKind::kFull ? "full" : "reduced"; }
 
 void read_profile_csv(const std::string& path, std::vector<double>& x_m, std::vector<double>& y_m) {
   // A device or a pipe (/dev/zero, /dev/stdin) could be read forever.
@@ -137,6 +140,11 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
                             overrides);
 }
 
+Scenario scenario_from_text(const std::string& json_text, const std::string& path,
+                            const std::string& base_dir, const std::vector<std::string>& overrides) {
+  return scenario_from_json(parse_json_text(json_text, path), path, base_dir, overrides);
+}
+
 Scenario scenario_from_json(nlohmann::json root, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides) {
   if (!root.is_object()) throw InputError(path, "", "must be a JSON object");
@@ -169,19 +177,20 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
     throw InputError(vehicle_file, (vehicle_prefix.empty() ? "" : vehicle_prefix + ".") + calibration.problem_key,
                      "the vehicle cannot stand on flat ground: " + calibration.problem);
   s.band_unstretched_length_m = calibration.unstretched_band_length_m;
-  s.road_spec = r.raw("road");
-  s.road = read_road(s.road_spec, path, base_dir);
+  s.road = read_road(r.raw("road"), path, base_dir);
+  s.road_json = r.raw("road").dump();
   s.speed_kmh = r.number("speed_kmh", Range::kAny);  // negative: driving backwards
   s.duration_s = r.number("duration_s", Range::kPositive);
-  s.model = r.string_or("model", "reduced");
-  if (s.model != "reduced" && s.model != "full")
-    r.fail("model", "must be \"reduced\" or \"full\", got \"" + s.model + "\"");
+  const std::string model = r.string_or("model", "reduced");
+  if (model != "reduced" && model != "full")
+    r.fail("model", "must be \"reduced\" or \"full\", got \"" + model + "\"");
+  s.model = model == "full" ? ModelKind::kFull : ModelKind::kReduced;
   s.road_stiffness_N_per_m =
       r.number_or("road_stiffness_N_per_m", Range::kPositive, s.road_stiffness_N_per_m);
   s.road_damping_Ns_per_m =
       r.number_or("road_damping_Ns_per_m", Range::kNonNegative, s.road_damping_Ns_per_m);
   // Penalty contact is stiff: the traditional model defaults to BDF.
-  if (s.model == "full") s.solver.method = "bdf";
+  if (s.model == ModelKind::kFull) s.solver.method = SolverMethod::kBdf;
   s.output_interval_s = r.number_or("output_interval_s", Range::kPositive, s.output_interval_s);
   if (s.output_interval_s > s.duration_s) r.fail("output_interval_s", "must not exceed duration_s");
   s.start_x_m = r.number_or("start_x_m", Range::kAny, s.start_x_m);
@@ -198,9 +207,11 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
   if (r.has("sweep")) r.raw("sweep");  // read by `trackride sweep` (sweep.hpp); a run takes the base values
   if (r.has("solver")) {
     auto sol = r.object("solver");
-    s.solver.method = sol.string_or("method", s.solver.method);
-    if (s.solver.method != "bdf" && s.solver.method != "adams" && s.solver.method != "erk")
-      sol.fail("method", "must be \"adams\", \"bdf\" or \"erk\"");
+    if (sol.has("method")) {
+      const std::optional<SolverMethod> method = solver_method_named(sol.string("method"));
+      if (!method) sol.fail("method", "must be \"adams\", \"bdf\" or \"erk\"");
+      s.solver.method = *method;
+    }
     s.solver.rtol = sol.number_or("rtol", Range::kPositive, s.solver.rtol);
     s.solver.atol = sol.number_or("atol", Range::kPositive, s.solver.atol);
     s.solver.max_step_s = sol.number_or("max_step_s", Range::kPositive, s.solver.max_step_s);

@@ -4,7 +4,6 @@
 
 #include <istream>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -14,6 +13,13 @@
 
 namespace trackride {
 
+enum class ModelKind {
+  kReduced,  ///< "reduced": the paper's reduced model (wheels on the trajectory)
+  kFull,     ///< "full": the traditional penalty-contact model (docs/MODEL.md s17)
+};
+/// The name scenario files use ("reduced", "full").
+const char* model_name(ModelKind model);
+
 struct Scenario {
   std::string file;              ///< the scenario file, for messages
   VehicleParams vehicle;
@@ -22,7 +28,7 @@ struct Scenario {
   /// the static solve does not see it).
   double band_unstretched_length_m = 0;
   std::shared_ptr<const Road> road;
-  nlohmann::json road_spec;      ///< the road object as given (for the summary)
+  std::string road_json;         ///< the road object as given, JSON text (for the summary)
   double speed_kmh = 0;          ///< forward > 0, backwards < 0
   double duration_s = 0;         ///< > 0
   double output_interval_s = 0.01;
@@ -31,7 +37,7 @@ struct Scenario {
                                  ///< (default min(2 s, duration / 2))
   double trajectory_step_m = 0.001;
   std::string trajectory_file;   ///< optional precomputed trajectory (trackride trajectory)
-  std::string model = "reduced";  ///< "reduced" or "full" (the traditional penalty-contact model)
+  ModelKind model = ModelKind::kReduced;
   double road_stiffness_N_per_m = 1e7;  ///< full model: k of eq 8, > 0
   double road_damping_Ns_per_m = 5e4;   ///< full model: c of eq 8, >= 0
   SolverOptions solver;
@@ -43,15 +49,11 @@ struct Scenario {
 /// JSON, else taken as a string) and validates everything. Throws InputError.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
 
-/// The same from a parsed object; `path` names it in messages and relative
-/// paths (vehicle, profile, trajectory files) are resolved against `base_dir`.
-Scenario scenario_from_json(nlohmann::json root, const std::string& path,
+/// The same from JSON text (a scenario file's contents); `path` names it in
+/// messages and relative paths (vehicle, profile, trajectory files) are
+/// resolved against `base_dir`.
+Scenario scenario_from_text(const std::string& json_text, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides);
-
-/// Builds a road from its JSON object; relative profile files are resolved
-/// against `base_dir`. Throws InputError.
-std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::string& file,
-                                      const std::string& base_dir);
 
 /// Reads a profile CSV with header `x_m,y_m`. Throws InputError naming the line.
 void read_profile_csv(const std::string& path, std::vector<double>& x_m, std::vector<double>& y_m);

@@ -1,4 +1,5 @@
 #include "trackride/scenario.hpp"
+#include "trackride/scenario_json.hpp"
 
 #include <gtest/gtest.h>
 

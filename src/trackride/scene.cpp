@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "trackride/viewer_html.hpp"  // kViewerHtml, generated from viewer.html by CMake
 
 namespace trackride {
@@ -26,7 +28,7 @@ nlohmann::json hull(const VehicleParams& p) {
 
 }  // namespace
 
-nlohmann::json scene_json(const Model& model, const Road& road, const RunResult& result) {
+std::string scene_json(const Model& model, const Road& road, const RunResult& result) {
   if (result.samples.empty()) throw std::invalid_argument("scene_json: no samples");
   const VehicleParams& p = model.vehicle();
   const int n = model.wheel_count();
@@ -75,11 +77,11 @@ nlohmann::json scene_json(const Model& model, const Road& road, const RunResult&
     times.push_back(r4(s.t_s));
     frames.push_back(std::move(f));
   }
-  return scene;
+  return scene.dump();
 }
 
-std::string viewer_html(const nlohmann::json& scene, const std::string& title) {
-  std::string data = scene.dump();
+std::string viewer_html(const std::string& scene_json_text, const std::string& title) {
+  std::string data = scene_json_text;
   // Inside <script> a "</" would end the element early.
   for (std::size_t k = data.find("</"); k != std::string::npos; k = data.find("</", k + 3))
     data.replace(k, 2, "<\\/");

@@ -3,7 +3,7 @@
 // only: nothing here feeds back into the dynamics.
 #pragma once
 
-#include <nlohmann/json.hpp>
+#include <string>
 
 #include "trackride/dynamics.hpp"
 #include "trackride/integrator.hpp"
@@ -22,9 +22,11 @@ namespace trackride {
 ///        clear of the road, 1 in contact, 2 held at zero load),
 ///     band: per span [depart x, y, arrive x, y], wrap: per circle (rad).
 /// Coordinates are rounded to 0.1 mm, forces to 1 N.
-nlohmann::json scene_json(const Model& model, const Road& road, const RunResult& result);
+/// Returned as compact JSON text.
+std::string scene_json(const Model& model, const Road& road, const RunResult& result);
 
 /// A self-contained HTML page replaying `scene` (no network access needed).
-std::string viewer_html(const nlohmann::json& scene, const std::string& title);
+/// `scene_json_text` as scene_json() returns it.
+std::string viewer_html(const std::string& scene_json_text, const std::string& title);
 
 }  // namespace trackride

@@ -10,6 +10,7 @@
 #include "trackride/json_input.hpp"
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
+#include "trackride/scenario_json.hpp"
 
 namespace trackride {
 namespace {
@@ -41,7 +42,7 @@ std::vector<SweepAxis> read_sweep_axes(const nlohmann::json& root, const std::st
     if (r.has("values")) {
       const nlohmann::json& v = r.raw("values");
       if (!v.is_array() || v.empty()) r.fail("values", "must be a non-empty list");
-      axis.values.assign(v.begin(), v.end());
+      for (const nlohmann::json& value : v) axis.values.push_back(value.dump());
     } else {
       const double from = r.number("from", Range::kAny);
       const double to = r.number("to", Range::kAny);
@@ -50,12 +51,16 @@ std::vector<SweepAxis> read_sweep_axes(const nlohmann::json& root, const std::st
       const double count = std::floor((to - from) / step + 1e-3) + 1.0;
       if (count > 1e6) r.fail("step", "gives more than 10^6 values");
       for (long i = 0; i < static_cast<long>(count); ++i)
-        axis.values.emplace_back(round_significant(from + static_cast<double>(i) * step));
+        axis.values.push_back(nlohmann::json(round_significant(from + static_cast<double>(i) * step)).dump());
     }
     r.finish();
     axes.push_back(std::move(axis));
   }
   return axes;
+}
+
+std::vector<SweepAxis> read_sweep_axes(const std::string& path) {
+  return read_sweep_axes(parse_json_file(path), path);
 }
 
 std::vector<SweepCase> expand_sweep(const std::vector<SweepAxis>& axes) {
@@ -67,7 +72,7 @@ std::vector<SweepCase> expand_sweep(const std::vector<SweepAxis>& axes) {
     c.index = index;
     for (std::size_t a = 0; a < axes.size(); ++a) {
       c.values.push_back(axes[a].values[at[a]]);
-      c.overrides.push_back(axes[a].key + "=" + axes[a].values[at[a]].dump());
+      c.overrides.push_back(axes[a].key + "=" + axes[a].values[at[a]]);
     }
     cases.push_back(std::move(c));
     std::size_t a = axes.size();

@@ -4,27 +4,29 @@
 
 #include <atomic>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "trackride/run.hpp"
 
 namespace trackride {
 
 /// One swept key: a dotted scenario path (as for --set) and its values.
 struct SweepAxis {
   std::string key;
-  std::vector<nlohmann::json> values;
+  std::vector<std::string> values;  ///< JSON text of each value, as --set takes it
 };
 
-/// Reads the scenario's "sweep" list: [{"key": K, "values": [...]} or
-/// {"key": K, "from": a, "to": b, "step": h}, ...]; the first axis varies
-/// slowest. Ranges include both ends (to within step / 1000) and are rounded
-/// to 12 significant digits. Throws InputError naming the entry.
-std::vector<SweepAxis> read_sweep_axes(const nlohmann::json& scenario_root, const std::string& file);
+/// Reads the "sweep" list of the scenario file at `path`: [{"key": K,
+/// "values": [...]} or {"key": K, "from": a, "to": b, "step": h}, ...]; the
+/// first axis varies slowest. Ranges include both ends (to within step /
+/// 1000) and are rounded to 12 significant digits. Empty when the file has
+/// no "sweep". Throws InputError naming the entry.
+std::vector<SweepAxis> read_sweep_axes(const std::string& path);
 
 struct SweepCase {
   int index = 0;                          ///< 0-based, in expansion order
-  std::vector<nlohmann::json> values;     ///< one per axis
+  std::vector<std::string> values;        ///< one per axis, JSON text
   std::vector<std::string> overrides;     ///< "key=value" for scenario_from_json
 };
 /// Every combination, the last axis fastest.
@@ -33,7 +35,7 @@ std::vector<SweepCase> expand_sweep(const std::vector<SweepAxis>& axes);
 struct CaseOutcome {
   bool ok = false;
   std::string error;         ///< one line, when !ok
-  nlohmann::json summary;    ///< summary.json of the run, when ok
+  RunSummary summary;        ///< the run's summary, when ok
   double wall_s = 0;         ///< whole case: load, trajectory, start, integration
 };
 

@@ -10,6 +10,8 @@
 #include <set>
 
 #include "trackride/json_input.hpp"
+#include "trackride/scenario_json.hpp"
+#include "trackride/summary_json.hpp"
 
 namespace trackride {
 namespace {
@@ -32,8 +34,8 @@ TEST(Sweep, RangesIncludeBothEndsAndCombinationsRunLastAxisFastest) {
   const auto axes = read_sweep_axes(root, "s.json");
   ASSERT_EQ(axes.size(), 2u);
   ASSERT_EQ(axes[1].values.size(), 59u);  // Fig 5's 59 frequencies
-  EXPECT_EQ(axes[1].values.back().get<double>(), 0.6);
-  EXPECT_EQ(axes[1].values[28].dump(), "0.3");  // rounded: no 0.30000000000000004
+  EXPECT_EQ(axes[1].values.back(), "0.6");
+  EXPECT_EQ(axes[1].values[28], "0.3");  // rounded: no 0.30000000000000004
   const auto cases = expand_sweep(axes);
   ASSERT_EQ(cases.size(), 118u);
   EXPECT_EQ(cases[0].overrides, (std::vector<std::string>{"speed_kmh=30", "road.frequency_per_m=0.02"}));
@@ -55,7 +57,8 @@ TEST(Sweep, BadEntriesNameTheEntryAndTheProblem) {
 }
 
 // Summaries without the timing fields, which differ from run to run.
-std::string physics(nlohmann::json summary) {
+std::string physics(const RunSummary& run) {
+  nlohmann::json summary = summary_to_json(run);
   for (const char* k : {"wall_time_s", "trajectory_build_s"}) summary.erase(k);
   return summary.dump();
 }
@@ -76,11 +79,11 @@ std::map<int, CaseOutcome> run_all(const std::vector<SweepCase>& cases, int jobs
 TEST(Sweep, ParallelRunsEveryCaseOnceIsolatesFailuresAndMatchesSerial) {
   // A pit -1 m deep is refused when the case is read: those cases fail alone.
   const auto cases = expand_sweep(
-      {{"speed_kmh", {10, 30}}, {"road.depth_m", {1.0, -1.0, 2.0}}});
+      {{"speed_kmh", {"10", "30"}}, {"road.depth_m", {"1.0", "-1.0", "2.0"}}});
   const auto serial = run_all(cases, 1);
   const auto parallel = run_all(cases, 3);
   for (const SweepCase& c : cases) {
-    const bool bad = c.values[1] == -1.0;
+    const bool bad = c.values[1] == "-1.0";
     EXPECT_EQ(serial.at(c.index).ok, !bad) << c.index;
     EXPECT_EQ(parallel.at(c.index).ok, !bad) << c.index;
     if (bad) {

@@ -7,15 +7,15 @@
 namespace trackride {
 
 const std::vector<PaperTable2Row>& paper_table2() {
-  // NOTES.md: the printed row 0.02 is the text's 0.2.
+  // docs/PAPER.md: the printed row 0.02 is the text's 0.2.
   static const std::vector<PaperTable2Row> rows = {
       {0.05, 0.10, 0.17}, {0.2, 0.37, 0.45}, {0.5, 0.07, 0.13}};
   return rows;
 }
 
 Scenario as_full_model(Scenario s) {
-  s.model = "full";
-  s.solver.method = "bdf";
+  s.model = ModelKind::kFull;
+  s.solver.method = SolverMethod::kBdf;
   return s;
 }
 
@@ -25,14 +25,14 @@ ModelRun run_model(const Scenario& s, int repeats) {
   for (int k = 0; k < repeats; ++k) {
     const RunArtifacts run = run_scenario(s);
     if (!run.failure.empty()) throw SolverError(run.failure_t_s, run.failure);
-    const double wall = run.summary["wall_time_s"].get<double>();
+    const double wall = run.summary.stats.wall_time_s;
     if (k > 0 && wall >= out.integration_s) continue;
     out.integration_s = wall;
-    out.trajectory_build_s = run.summary["trajectory_build_s"].get<double>();
-    out.vertical_amplitude_m = run.summary["vertical_amplitude_m"].get<double>();
-    out.steps = run.summary["steps"].get<long>();
-    out.rhs_evaluations = run.summary["rhs_evaluations"].get<long>();
-    out.contact_switches = run.summary["contact_switches"].get<long>();
+    out.trajectory_build_s = run.summary.trajectory_build_s;
+    out.vertical_amplitude_m = run.summary.vertical_amplitude_m;
+    out.steps = run.summary.stats.steps;
+    out.rhs_evaluations = run.summary.stats.rhs_evaluations;
+    out.contact_switches = run.summary.contact_switches;
     out.t_s.clear();
     out.y_m.clear();
     for (const auto& row : run.rows) {
@@ -71,10 +71,10 @@ std::vector<ConvergenceRow> convergence_study(const Scenario& base,
   for (const ConvergenceSetting& setting : ladder) {
     ConvergenceRow row{setting, 0.0, {}, {}, {}, 0.0};
     Scenario reduced = base;
-    reduced.model = "reduced";
+    reduced.model = ModelKind::kReduced;
     reduced.vehicle.wheel_inertia_scale = setting.inertia_scale;
     Scenario full = reduced;
-    full.model = "full";
+    full.model = ModelKind::kFull;
     full.road_stiffness_N_per_m = setting.stiffness_N_per_m;
     // Same damping ratio at every step: c ~ sqrt(k m_eff), m_eff ~ s.
     row.damping_Ns_per_m = base.road_damping_Ns_per_m *
@@ -92,10 +92,10 @@ std::vector<ConvergenceRow> convergence_study(const Scenario& base,
   return rows;
 }
 
-MatchedRun matched_accuracy_run(const Scenario& s, const std::vector<std::string>& methods,
+MatchedRun matched_accuracy_run(const Scenario& s, const std::vector<SolverMethod>& methods,
                                 const std::vector<double>& ladder, double reference_rtol,
                                 double accuracy, int repeats) {
-  auto at = [](Scenario c, const std::string& method, double rtol) {
+  auto at = [](Scenario c, SolverMethod method, double rtol) {
     c.solver.method = method;
     c.solver.rtol = rtol;
     c.solver.atol = rtol / 100.0;
@@ -105,7 +105,8 @@ MatchedRun matched_accuracy_run(const Scenario& s, const std::vector<std::string
   std::vector<double> sorted = ladder;
   std::sort(sorted.begin(), sorted.end());  // tightest first
   MatchedRun best;
-  for (const std::string& method : methods) {
+  bool found = false;
+  for (const SolverMethod method : methods) {
     double loosest = 0.0;
     for (double rtol : sorted) {
       double amplitude;
@@ -119,10 +120,10 @@ MatchedRun matched_accuracy_run(const Scenario& s, const std::vector<std::string
     }
     if (loosest == 0.0) continue;
     const ModelRun run = run_model(at(s, method, loosest), repeats);
-    if (best.method.empty() || run.integration_s < best.run.integration_s)
-      best = {method, loosest, reference, run};
+    if (!found || run.integration_s < best.run.integration_s) best = {method, loosest, reference, run};
+    found = true;
   }
-  if (best.method.empty())
+  if (!found)
     throw std::runtime_error("no method and tolerance of the ladder is within the accuracy asked for");
   return best;
 }

@@ -63,12 +63,12 @@ std::vector<ConvergenceRow> convergence_study(const Scenario& base,
 /// (atol = rtol / 100) from which every tighter rtol keeps the amplitude
 /// within `accuracy` (relative) of it is found and timed; the fastest wins.
 struct MatchedRun {
-  std::string method;
+  SolverMethod method = SolverMethod::kAdams;
   double rtol = 0;
   double reference_amplitude_m = 0;
   ModelRun run;
 };
-MatchedRun matched_accuracy_run(const Scenario& s, const std::vector<std::string>& methods,
+MatchedRun matched_accuracy_run(const Scenario& s, const std::vector<SolverMethod>& methods,
                                 const std::vector<double>& ladder, double reference_rtol,
                                 double accuracy, int repeats);
 
