@@ -51,9 +51,9 @@ std::string row_text(const trackride::SweepCase& c, const trackride::CaseOutcome
   for (const auto& v : c.values) field(csv_value(nlohmann::json::parse(v)));
   field(out.ok ? "ok" : "failed");
   field(out.ok ? std::string() : csv_field(out.error));
-  const nlohmann::json summary = trackride::summary_to_json(out.summary);
+  const nlohmann::json summary = out.ok ? trackride::summary_to_json(out.summary) : nlohmann::json::object();
   for (const std::string& f : trackride::sweep_summary_fields())
-    field(out.ok && summary.contains(f) ? csv_value(summary[f]) : std::string());
+    field(summary.contains(f) ? csv_value(summary[f]) : std::string());
   return row;
 }
 
