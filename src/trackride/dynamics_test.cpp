@@ -53,12 +53,12 @@ TEST(Dynamics, StaticEquilibriumOnFlatRoad) {
   const double weight = s.vehicle.total_mass_kg() * s.vehicle.gravity_mps2;
   EXPECT_NEAR(loads, weight, 1e-6 * weight);  // eq 1 at rest: sum F_N = m g
   EXPECT_NEAR(ev.pitch_acc, 0.0, 1e-9);
-  // NOTES.md: the band rising to the sprocket unloads wheel 1.
+  // docs/PAPER.md: the band rising to the sprocket unloads wheel 1.
   for (int i = 1; i < 6; ++i) EXPECT_LT(ev.wheels[0].load_N, ev.wheels[i].load_N);
   // At rest the band carries its pretension everywhere, and no drive torque.
   for (double t : ev.tension_N) EXPECT_NEAR(t, s.vehicle.track_pretension_N, 1e-6);
   EXPECT_NEAR(ev.sprocket_torque_Nm, 0.0, 1e-6);
-  // Static wheel travel: the paper's suspension is stiff (NOTES.md: ~2 cm).
+  // Static wheel travel: the paper's suspension is stiff (docs/PAPER.md: ~2 cm).
   const double travel = s.vehicle.arm_length_m *
                         (std::sin(s.vehicle.arm_free_angle_rad) - std::sin(ev.wheels[3].alpha_rad));
   EXPECT_GT(travel, 0.005);
@@ -75,7 +75,7 @@ TEST(Dynamics, StaticEquilibriumOnFlatRoad) {
 
 TEST(Dynamics, LinearisedModesOfTable1) {
   // Finite-difference Jacobian of the chassis states about the flat-road
-  // equilibrium (x is cyclic). Table 1's suspension is stiff (NOTES.md: bounce
+  // equilibrium (x is cyclic). Table 1's suspension is stiff (docs/PAPER.md: bounce
   // and pitch in the 3-5 Hz range): trackride finds 4.1 Hz bounce and a 2.2 Hz
   // pitch mode (held to the ground line by the band's friction), and the
   // regularised slip as a fast real mode.

@@ -58,7 +58,7 @@ class SineRoad final : public Road {
   double amplitude_m_, wavenumber_rad_per_m_;
 };
 
-/// Paper eq 22 read as a pit (NOTES.md): f(x) = -depth exp(-(x - x0)^2 / sigma2).
+/// Paper eq 22 read as a pit (docs/PAPER.md): f(x) = -depth exp(-(x - x0)^2 / sigma2).
 class PitRoad final : public Road {
  public:
   PitRoad(double depth_m, double sigma2_m2, double center_m);
