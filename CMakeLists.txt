@@ -19,7 +19,11 @@ find_library(SUNDIALS_CVODE_LIB sundials_cvode REQUIRED)
 find_library(SUNDIALS_ARKODE_LIB sundials_arkode REQUIRED)
 find_library(SUNDIALS_NVECSERIAL_LIB sundials_nvecserial REQUIRED)
 
-add_compile_options(-Wall -Wextra -Wpedantic)
+# Warnings are the project's own, per target (trackride_warnings), not
+# imposed on whoever builds against the installed library.
+function(trackride_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+endfunction()
 # make sanitize-test: the whole suite under AddressSanitizer and UBSan.
 option(TRACKRIDE_SANITIZE "build with -fsanitize=address,undefined" OFF)
 if(TRACKRIDE_SANITIZE)
@@ -58,20 +62,45 @@ add_library(trackride_lib
   src/trackride/validation.cpp
   src/trackride/sweep.cpp
   src/trackride/scene.cpp)
-target_include_directories(trackride_lib PUBLIC src ${SUNDIALS_INCLUDE_DIR}
+# The public headers (installed, reachable from trackride/trackride.hpp) use
+# Eigen and the standard library only; nlohmann-json stays inside the library
+# and its internal headers (json_input, vehicle_input, scenario_json,
+# summary_json), which the CLI, the tests and the fuzzers also include.
+target_include_directories(trackride_lib
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(trackride_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  ${SUNDIALS_CVODE_LIB} ${SUNDIALS_ARKODE_LIB} ${SUNDIALS_NVECSERIAL_LIB} Threads::Threads)
-set_target_properties(trackride_lib PROPERTIES OUTPUT_NAME trackride)
+target_include_directories(trackride_lib SYSTEM PUBLIC ${SUNDIALS_INCLUDE_DIR})
+target_link_libraries(trackride_lib
+  PUBLIC Eigen3::Eigen ${SUNDIALS_CVODE_LIB} ${SUNDIALS_ARKODE_LIB} ${SUNDIALS_NVECSERIAL_LIB} Threads::Threads
+  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)  # header-only: nothing to link
+set_target_properties(trackride_lib PROPERTIES OUTPUT_NAME trackride EXPORT_NAME trackride)
+trackride_warnings(trackride_lib)
+add_library(trackride::trackride ALIAS trackride_lib)
 
 add_executable(trackride app/main.cpp app/validate.cpp app/sweep.cpp)
-target_link_libraries(trackride PRIVATE trackride_lib CLI11::CLI11)
+target_link_libraries(trackride PRIVATE trackride::trackride nlohmann_json::nlohmann_json CLI11::CLI11)
+trackride_warnings(trackride)
+
+# cmake --install: the library, its public headers and the CLI, and a package
+# for find_package(trackride) (target trackride::trackride).
+include(GNUInstallDirs)
+set(TRACKRIDE_PUBLIC_HEADERS
+  trackride band calibration contact dynamics equilibrium errors geometry integrator output road
+  run scenario scene sweep switching tension trajectory validation vehicle)
+foreach(h ${TRACKRIDE_PUBLIC_HEADERS})
+  install(FILES src/trackride/${h}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackride)
+endforeach()
+install(TARGETS trackride_lib EXPORT trackrideTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS trackride RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT trackrideTargets NAMESPACE trackride:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackride)
+install(FILES cmake/trackrideConfig.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackride)
 
 set(TRACKRIDE_FUZZ_TARGETS fuzz_scenario fuzz_vehicle fuzz_overrides fuzz_profile_csv)
 if(TRACKRIDE_FUZZ)
   foreach(target ${TRACKRIDE_FUZZ_TARGETS})
     add_executable(${target} fuzz/${target}.cpp)
-    target_link_libraries(${target} PRIVATE trackride_lib)
+    target_link_libraries(${target} PRIVATE trackride_lib nlohmann_json::nlohmann_json)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
     target_compile_definitions(${target} PRIVATE TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endforeach()
@@ -83,7 +112,8 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
   # input that ever made it crash.
   foreach(target ${TRACKRIDE_FUZZ_TARGETS})
     add_executable(${target}_replay fuzz/${target}.cpp fuzz/replay_main.cpp)
-    target_link_libraries(${target}_replay PRIVATE trackride_lib)
+    target_link_libraries(${target}_replay PRIVATE trackride_lib nlohmann_json::nlohmann_json)
+    trackride_warnings(${target}_replay)
     target_compile_definitions(${target}_replay PRIVATE TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endforeach()
   add_test(NAME fuzz_scenario_replay COMMAND fuzz_scenario_replay ${CMAKE_SOURCE_DIR}/scenarios
@@ -93,7 +123,7 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
   add_test(NAME fuzz_overrides_replay COMMAND fuzz_overrides_replay ${CMAKE_SOURCE_DIR}/fuzz/seeds/overrides
            ${CMAKE_SOURCE_DIR}/fuzz/regressions/fuzz_overrides)
   add_test(NAME fuzz_profile_csv_replay COMMAND fuzz_profile_csv_replay ${CMAKE_SOURCE_DIR}/scenarios/examples
-           ${CMAKE_SOURCE_DIR}/tests/data ${CMAKE_SOURCE_DIR}/fuzz/regressions/fuzz_profile_csv)
+           ${CMAKE_SOURCE_DIR}/fuzz/regressions/fuzz_profile_csv)
   find_package(GTest REQUIRED)
   add_executable(trackride_tests
     src/trackride/road_test.cpp
@@ -106,7 +136,8 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/sweep_test.cpp
     src/trackride/reliability_test.cpp
     src/trackride/layout_test.cpp)
-  target_link_libraries(trackride_tests PRIVATE trackride_lib GTest::gtest_main)
+  target_link_libraries(trackride_tests PRIVATE trackride_lib nlohmann_json::nlohmann_json GTest::gtest_main)
+  trackride_warnings(trackride_tests)
   target_compile_definitions(trackride_tests PRIVATE
     TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   include(GoogleTest)
@@ -121,6 +152,14 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/viewer_test.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME figures_and_results_page
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/figures_test.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  # The installed package: headers free of nlohmann, find_package(trackride)
+  # and a program built against trackride::trackride that runs a scenario
+  # (packaging, so not repeated in the sanitizer build, whose library needs
+  # the sanitizer runtime in every consumer).
+  if(NOT TRACKRIDE_SANITIZE)
+    add_test(NAME install_and_consume
+      COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+  endif()
   add_test(NAME cli_paper_scenarios
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_scenarios.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
 endif()
@@ -128,6 +167,7 @@ endif()
 find_package(benchmark QUIET)
 if(benchmark_FOUND AND NOT TRACKRIDE_FUZZ)
   add_executable(trackride_bench bench/bench_trackride.cpp)
-  target_link_libraries(trackride_bench PRIVATE trackride_lib benchmark::benchmark)
+  target_link_libraries(trackride_bench PRIVATE trackride_lib nlohmann_json::nlohmann_json benchmark::benchmark)
+  trackride_warnings(trackride_bench)
   target_compile_definitions(trackride_bench PRIVATE TRACKRIDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

@@ -14,11 +14,20 @@ int main(int argc, char** argv) {
   int files = 0;
   for (int a = 1; a < argc; ++a) {
     std::vector<std::filesystem::path> paths;
+    if (!std::filesystem::exists(argv[a])) {
+      std::fprintf(stderr, "%s: no such file or folder\n", argv[a]);
+      return 1;
+    }
     if (std::filesystem::is_directory(argv[a])) {
       for (const auto& e : std::filesystem::recursive_directory_iterator(argv[a]))
         if (e.is_regular_file()) paths.push_back(e.path());
     } else {
       paths.emplace_back(argv[a]);
+    }
+    // A folder with nothing in it replays nothing: not a test.
+    if (paths.empty()) {
+      std::fprintf(stderr, "%s: holds no input\n", argv[a]);
+      return 1;
     }
     for (const auto& p : paths) {
       std::ifstream in(p, std::ios::binary);
