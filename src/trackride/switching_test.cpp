@@ -1,0 +1,133 @@
+// Switching stage: the contact-mode rules applied at a switch, on a vehicle
+// built in code. They must leave a consistent set (each wheel's mode agrees
+// with its own test), be a fixed point once settled, and land plastically.
+#include "trackride/switching.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "trackride/equilibrium.hpp"
+#include "trackride/test_vehicles.hpp"
+
+namespace trackride {
+namespace {
+
+using testing::model_on;
+using testing::symmetric_two_wheel_vehicle;
+
+struct Standing {
+  testing::TestModel m;
+  InitialState rest;
+};
+
+Standing standing() {
+  Standing s{model_on(symmetric_two_wheel_vehicle(), FlatRoad(0.0)), {}};
+  s.rest = static_equilibrium(*s.m.model, 0.0, 0.0);
+  return s;
+}
+
+int alpha(int i) { return kChassisStates + 2 * i; }
+
+TEST(Switching, AChassisLiftedOffTheRoadLetsItsWheelsFly) {
+  Standing s = standing();
+  std::vector<double> y = s.rest.y;
+  std::vector<WheelMode> modes = s.rest.modes;
+  y[1] += 0.08;  // above full droop: eq 19 would need the road to pull
+  Evaluation ev = s.m.model->make_evaluation();
+  ASSERT_TRUE(s.m.model->evaluate(y.data(), modes, ev));
+  for (const WheelState& w : ev.wheels) ASSERT_LT(w.load_N, 0.0);
+  const std::vector<double> on_road_alpha = {ev.wheels[0].alpha_rad, ev.wheels[1].alpha_rad};
+  const long changes = settle_contact_modes(*s.m.model, nullptr, y, modes, ev);
+  EXPECT_EQ(changes, 4);  // contact -> held -> airborne, each wheel
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(modes[i], WheelMode::kAirborne);
+    EXPECT_DOUBLE_EQ(y[alpha(i)], on_road_alpha[i]);  // free from where it was
+  }
+  EXPECT_EQ(settle_contact_modes(*s.m.model, nullptr, y, modes, ev), 0);  // a fixed point
+}
+
+TEST(Switching, AWheelBelowTheCurveLandsPlasticallyOnIt) {
+  Standing s = standing();
+  std::vector<double> y = s.rest.y;
+  std::vector<WheelMode> modes(2, WheelMode::kAirborne);
+  const double pre_rate = 3.0;  // rad/s, the arm swinging down fast
+  for (int i = 0; i < 2; ++i) y[alpha(i) + 1] = pre_rate;
+  y[1] -= 0.02;  // centres 2 cm below the curve with the arms at their rest angles
+  Evaluation ev = s.m.model->make_evaluation();
+  EXPECT_GT(settle_contact_modes(*s.m.model, nullptr, y, modes, ev), 0);
+  ASSERT_TRUE(s.m.model->evaluate(y.data(), modes, ev));
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(modes[i], WheelMode::kContact);
+    EXPECT_GT(ev.wheels[i].load_N, 0.0);
+    // On the curve, with the trajectory's rate: the chassis is at rest, so the
+    // arm's rate normal to the curve is gone.
+    EXPECT_NEAR(ev.wheels[i].gap_m, 0.0, 1e-12);
+    EXPECT_DOUBLE_EQ(y[alpha(i)], ev.wheels[i].alpha_rad);
+    EXPECT_NEAR(y[alpha(i) + 1], 0.0, 1e-12);
+  }
+}
+
+TEST(Switching, AFiredReachRootFreesTheWheelWhateverItsSign) {
+  Standing s = standing();
+  std::vector<double> y = s.rest.y;
+  std::vector<WheelMode> modes = s.rest.modes;
+  std::vector<int> fired(kRootsPerWheel * 2, 0);
+  fired[1] = 1;  // wheel 1, slot 1: reach margin
+  Evaluation ev = s.m.model->make_evaluation();
+  const long changes = settle_contact_modes(*s.m.model, fired.data(), y, modes, ev);
+  EXPECT_GE(changes, 1);
+  EXPECT_NE(modes[0], WheelMode::kContact);
+  EXPECT_EQ(modes[1], WheelMode::kContact);
+}
+
+TEST(Switching, EverySettledSetIsConsistent) {
+  // Random chassis heights, pitches, arm states and starting modes: after
+  // the settle each wheel's mode passes its own test (the dead bands of
+  // switching.hpp aside).
+  Standing s = standing();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> dy(-0.03, 0.08), dpsi(-0.05, 0.05), rate(-2.0, 2.0);
+  std::uniform_int_distribution<int> mode(0, 2);
+  Evaluation ev = s.m.model->make_evaluation();
+  int flights = 0, landings = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<double> y = s.rest.y;
+    y[1] += dy(rng);
+    y[2] += dpsi(rng);
+    y[4] = rate(rng);  // vertical velocity
+    std::vector<WheelMode> modes(2);
+    for (int i = 0; i < 2; ++i) {
+      modes[i] = static_cast<WheelMode>(mode(rng));
+      y[alpha(i) + 1] = rate(rng);
+    }
+    try {
+      settle_contact_modes(*s.m.model, nullptr, y, modes, ev);
+    } catch (const std::runtime_error&) {
+      continue;  // an infeasible state (an arm past its reach): refused, not settled
+    }
+    ASSERT_TRUE(s.m.model->evaluate(y.data(), modes, ev));
+    for (int i = 0; i < 2; ++i) {
+      const WheelState& w = ev.wheels[i];
+      switch (modes[i]) {
+        case WheelMode::kContact: EXPECT_GE(w.load_N, -1e-3) << trial; break;
+        case WheelMode::kHeld:
+          EXPECT_LE(w.contact_load_N, 1e-3) << trial;
+          EXPECT_LE(w.separation(), 1e-9) << trial;
+          break;
+        case WheelMode::kAirborne:
+          EXPECT_GE(w.gap_m, -s.m.model->landing_depth_m()) << trial;
+          ++flights;
+          break;
+        case WheelMode::kPenalty: ADD_FAILURE(); break;
+      }
+      landings += modes[i] == WheelMode::kContact;
+    }
+    EXPECT_EQ(settle_contact_modes(*s.m.model, nullptr, y, modes, ev), 0) << trial;
+  }
+  EXPECT_GT(flights, 20);  // both outcomes were exercised
+  EXPECT_GT(landings, 20);
+}
+
+}  // namespace
+}  // namespace trackride
