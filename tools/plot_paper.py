@@ -21,21 +21,33 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-t_start = time.monotonic()
-out = Path(sys.argv[1])
 PAPER_TABLE2 = {0.05: (0.10, 0.17), 0.2: (0.37, 0.45), 0.5: (0.07, 0.13)}
 TABLE2 = [("table2_sine005_30kmh", 0.05), ("table2_sine02_30kmh", 0.2), ("table2_sine05_30kmh", 0.5)]
-figures = []
+PIT_CASES = [("pit_10kmh", "10 km/h"), ("pit_30kmh", "30 km/h")]
 
 
-def run_dir(name, model="reduced"):
-    return out / name if model == "reduced" else out / "full" / name
+class Results:
+    """One results directory: where runs are read from and figures go."""
 
+    def __init__(self, out):
+        self.out = Path(out)
+        self.figures = []  # (stem, caption) in the order drawn
 
-def load(name, model="reduced"):
-    d = run_dir(name, model)
-    return (np.genfromtxt(d / "timeseries.csv", delimiter=",", names=True),
-            json.loads((d / "summary.json").read_text()))
+    def run_dir(self, name, model="reduced"):
+        return self.out / name if model == "reduced" else self.out / "full" / name
+
+    def load(self, name, model="reduced"):
+        d = self.run_dir(name, model)
+        return (np.genfromtxt(d / "timeseries.csv", delimiter=",", names=True),
+                json.loads((d / "summary.json").read_text()))
+
+    def save(self, fig, stem, caption):
+        fig.tight_layout()
+        for ext in ("png", "svg"):
+            fig.savefig(self.out / f"{stem}.{ext}", dpi=110)
+        plt.close(fig)
+        self.figures.append((stem, caption))
+        print(f"figure: {self.out / stem}.png, .svg")
 
 
 def read_csv(path):
@@ -43,91 +55,90 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
-def save(fig, stem, caption):
-    fig.tight_layout()
-    for ext in ("png", "svg"):
-        fig.savefig(out / f"{stem}.{ext}", dpi=110)
-    plt.close(fig)
-    figures.append((stem, caption))
-    print(f"figure: {out / stem}.png, .svg")
+def table2_validation(r):
+    """The validation study's Table 2 rows, by road frequency."""
+    return {float(row["frequency_per_m"]): row for row in read_csv(r.out / "validation" / "table2.csv")}
 
 
-# Fig 4: y_c and pitch, sine 0.15 1/m at 60 km/h, both models.
-fig, ax = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
-fig4 = {}
-for model, style in [("reduced", "-"), ("full", "--")]:
-    ts, sm = load("fig4_sine015_60kmh", model)
-    fig4[model] = sm
-    ax[0].plot(ts["t_s"], ts["y_m"], style, label=f"{model}: p-p {sm['vertical_amplitude_m']:.3f} m")
-    ax[1].plot(ts["t_s"], np.degrees(ts["pitch_rad"]), style,
-               label=f"{model}: p-p {math.degrees(sm['pitch_amplitude_rad']):.2f} deg")
-ax[0].set_ylabel("y_c (m)")
-ax[1].set_ylabel("pitch (deg, nose up +)")
-ax[1].set_xlabel("t (s)")
-ax[0].legend(fontsize=8)
-ax[1].legend(fontsize=8)
-ax[0].set_title("Fig 4: sine 0.15 1/m, A = 0.05 m, 60 km/h (peak-to-peak after 1 s)", fontsize=10)
-save(fig, "fig4", "Fig 4: chassis height and pitch on the 0.15 1/m sine road at 60 km/h, "
-     "reduced (solid) and traditional (dashed) models.")
-
-# Table 2: time histories, and both models' amplitudes and times beside the paper's.
-val = {float(r["frequency_per_m"]): r for r in read_csv(out / "validation" / "table2.csv")}
-fig = plt.figure(figsize=(11, 7))
-grid = fig.add_gridspec(3, 2, width_ratios=[1.6, 1])
-for k, (name, w) in enumerate(TABLE2):
-    a = fig.add_subplot(grid[k, 0])
+def fig4(r):
+    """Fig 4: y_c and pitch, sine 0.15 1/m at 60 km/h, both models."""
+    fig, ax = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     for model, style in [("reduced", "-"), ("full", "--")]:
-        ts, sm = load(name, model)
-        a.plot(ts["t_s"], ts["y_m"], style, lw=1, label=model)
-    a.axvline(sm["amplitude_after_s"], color="0.6", ls=":")
-    a.set_ylabel("y_c (m)")
-    a.set_title(f"omega = {w} 1/m", fontsize=9)
-    if k == 0:
-        a.legend(fontsize=8)
-a.set_xlabel("t (s)")
-ws = [w for _, w in TABLE2]
-x = np.arange(len(ws))
-a = fig.add_subplot(grid[0:2, 1])
-bars = [("trackride reduced", [float(val[w]["reduced_amplitude_m"]) for w in ws]),
-        ("trackride traditional", [float(val[w]["full_amplitude_m"]) for w in ws]),
-        ("paper reduced", [PAPER_TABLE2[w][0] for w in ws]),
-        ("paper traditional", [PAPER_TABLE2[w][1] for w in ws])]
-for j, (label, v) in enumerate(bars):
-    a.bar(x + (j - 1.5) * 0.2, v, 0.2, label=label)
-a.set_xticks(x, [str(w) for w in ws])
-a.set_ylabel("peak-to-peak y_c (m)")
-a.set_title("Table 2 amplitudes (30 km/h, A = 0.05 m)", fontsize=9)
-a.legend(fontsize=7)
-a = fig.add_subplot(grid[2, 1])
-a.bar(x - 0.15, [1e3 * float(val[w]["reduced_integration_s"]) for w in ws], 0.3, label="reduced")
-a.bar(x + 0.15, [1e3 * float(val[w]["full_integration_s"]) for w in ws], 0.3, label="traditional")
-a.set_xticks(x, [str(w) for w in ws])
-a.set_xlabel("omega (1/m)")
-a.set_ylabel("integration (ms)")
-a.legend(fontsize=7)
-save(fig, "table2", "Table 2: chassis height on the three sine roads at 30 km/h in both models, "
-     "amplitudes beside the paper's, and integration times measured in one run.")
-
-# Fig 5: amplitude against road frequency, from the parallel sweep.
-sweep = [r for r in read_csv(out / "fig5" / "sweep.csv") if r["status"] == "ok"]
-fig, ax = plt.subplots(figsize=(8, 4.5))
-for v, style in [(30, "o-"), (60, "s-")]:
-    sel = sorted((float(r["road.frequency_per_m"]), float(r["vertical_amplitude_m"]))
-                 for r in sweep if float(r["speed_kmh"]) == v)
-    if sel:
-        ax.plot(*zip(*sel), style, ms=3, label=f"{v} km/h")
-ax.axhline(0.1, color="0.7", ls="--", label="road peak-to-peak 2A")
-ax.axvline(1 / 4.2, color="0.4", ls=":", label="omega_0 = 1 / 4.2 m = 0.238 1/m (first-to-last bar)")
-ax.set_xlabel("road frequency omega (1/m)")
-ax.set_ylabel("peak-to-peak y_c (m)")
-ax.set_title("Fig 5: vertical amplitude against road frequency (A = 0.05 m)")
-ax.legend(fontsize=8)
-save(fig, "fig5", "Fig 5: vertical amplitude against road frequency at 30 and 60 km/h (reduced model), "
-     "with the 4.2 m torsion-bar spacing marked.")
+        ts, sm = r.load("fig4_sine015_60kmh", model)
+        ax[0].plot(ts["t_s"], ts["y_m"], style, label=f"{model}: p-p {sm['vertical_amplitude_m']:.3f} m")
+        ax[1].plot(ts["t_s"], np.degrees(ts["pitch_rad"]), style,
+                   label=f"{model}: p-p {math.degrees(sm['pitch_amplitude_rad']):.2f} deg")
+    ax[0].set_ylabel("y_c (m)")
+    ax[1].set_ylabel("pitch (deg, nose up +)")
+    ax[1].set_xlabel("t (s)")
+    ax[0].legend(fontsize=8)
+    ax[1].legend(fontsize=8)
+    ax[0].set_title("Fig 4: sine 0.15 1/m, A = 0.05 m, 60 km/h (peak-to-peak after 1 s)", fontsize=10)
+    r.save(fig, "fig4", "Fig 4: chassis height and pitch on the 0.15 1/m sine road at 60 km/h, "
+         "reduced (solid) and traditional (dashed) models.")
 
 
-# Figs 6-7: snapshots of the pit crossing, drawn from the run's own geometry (scene.json).
+def table2_figure(r):
+    """Table 2: time histories, and both models' amplitudes and times beside the paper's."""
+    val = table2_validation(r)
+    fig = plt.figure(figsize=(11, 7))
+    grid = fig.add_gridspec(3, 2, width_ratios=[1.6, 1])
+    for k, (name, w) in enumerate(TABLE2):
+        a = fig.add_subplot(grid[k, 0])
+        for model, style in [("reduced", "-"), ("full", "--")]:
+            ts, sm = r.load(name, model)
+            a.plot(ts["t_s"], ts["y_m"], style, lw=1, label=model)
+        a.axvline(sm["amplitude_after_s"], color="0.6", ls=":")
+        a.set_ylabel("y_c (m)")
+        a.set_title(f"omega = {w} 1/m", fontsize=9)
+        if k == 0:
+            a.legend(fontsize=8)
+    a.set_xlabel("t (s)")
+    ws = [w for _, w in TABLE2]
+    x = np.arange(len(ws))
+    a = fig.add_subplot(grid[0:2, 1])
+    bars = [("trackride reduced", [float(val[w]["reduced_amplitude_m"]) for w in ws]),
+            ("trackride traditional", [float(val[w]["full_amplitude_m"]) for w in ws]),
+            ("paper reduced", [PAPER_TABLE2[w][0] for w in ws]),
+            ("paper traditional", [PAPER_TABLE2[w][1] for w in ws])]
+    for j, (label, v) in enumerate(bars):
+        a.bar(x + (j - 1.5) * 0.2, v, 0.2, label=label)
+    a.set_xticks(x, [str(w) for w in ws])
+    a.set_ylabel("peak-to-peak y_c (m)")
+    a.set_title("Table 2 amplitudes (30 km/h, A = 0.05 m)", fontsize=9)
+    a.legend(fontsize=7)
+    a = fig.add_subplot(grid[2, 1])
+    a.bar(x - 0.15, [1e3 * float(val[w]["reduced_integration_s"]) for w in ws], 0.3, label="reduced")
+    a.bar(x + 0.15, [1e3 * float(val[w]["full_integration_s"]) for w in ws], 0.3, label="traditional")
+    a.set_xticks(x, [str(w) for w in ws])
+    a.set_xlabel("omega (1/m)")
+    a.set_ylabel("integration (ms)")
+    a.legend(fontsize=7)
+    r.save(fig, "table2", "Table 2: chassis height on the three sine roads at 30 km/h in both models, "
+         "amplitudes beside the paper's, and integration times measured in one run.")
+
+
+def fig5(r):
+    """Fig 5: amplitude against road frequency, from the parallel sweep."""
+    sweep = [row for row in read_csv(r.out / "fig5" / "sweep.csv") if row["status"] == "ok"]
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for v, style in [(30, "o-"), (60, "s-")]:
+        sel = sorted((float(row["road.frequency_per_m"]), float(row["vertical_amplitude_m"]))
+                     for row in sweep if float(row["speed_kmh"]) == v)
+        if sel:
+            ax.plot(*zip(*sel), style, ms=3, label=f"{v} km/h")
+    ax.axhline(0.1, color="0.7", ls="--", label="road peak-to-peak 2A")
+    ax.axvline(1 / 4.2, color="0.4", ls=":", label="omega_0 = 1 / 4.2 m = 0.238 1/m (first-to-last bar)")
+    ax.set_xlabel("road frequency omega (1/m)")
+    ax.set_ylabel("peak-to-peak y_c (m)")
+    ax.set_title("Fig 5: vertical amplitude against road frequency (A = 0.05 m)")
+    ax.legend(fontsize=8)
+    r.save(fig, "fig5", "Fig 5: vertical amplitude against road frequency at 30 and 60 km/h (reduced model), "
+         "with the 4.2 m torsion-bar spacing marked.")
+
+
 def draw_frame(a, scene, k, colour):
+    """One frame of a scene: hull, arms, wheels (airborne ones red), sprocket, idler, band."""
     f, veh = scene["frames"][k], scene["vehicle"]
     cx, cy, psi = f["c"]
     c, s = math.cos(psi), math.sin(psi)
@@ -158,139 +169,170 @@ def draw_frame(a, scene, k, colour):
     a.plot(band[:, 0], band[:, 1], color="k", lw=1.2)
 
 
-cases = [("pit_10kmh", "10 km/h"), ("pit_30kmh", "30 km/h")]
-fig, axes = plt.subplots(len(cases), 5, figsize=(15, 5.4))
-for row_axes, (name, label) in zip(axes, cases):
-    scene = json.loads((run_dir(name) / "scene.json").read_text())
-    t = np.array(scene["t_s"])
-    xs = np.array([f["c"][0] for f in scene["frames"]])
-    road = np.array(scene["road"])
-    # Five instants from the first wheel reaching the pit (x = 10 m - 3 m) to the last leaving it.
-    targets = np.linspace(7.0, 13.0, 5)
-    for a, xt in zip(row_axes, targets):
-        k = int(np.argmin(np.abs(xs - xt)))
-        xc = xs[k]
-        a.fill_between(road[:, 0], road[:, 1], -2.3, color="0.88")
-        a.plot(road[:, 0], road[:, 1], color="0.3", lw=1)
-        draw_frame(a, scene, k, "C0")
-        a.set_aspect("equal")
-        a.set_xlim(xc - 4.2, xc + 4.2)
-        a.set_ylim(-2.2, 2.6)
-        a.set_title(f"{label}, t = {t[k]:.2f} s", fontsize=9)
-        a.tick_params(labelsize=7)
-fig.suptitle("Figs 6-7: crossing the pit, 2 m deep (filled red wheels: airborne)", fontsize=11)
-save(fig, "fig6_7_pit_snapshots", "Figs 6-7: the pit crossing at 10 and 30 km/h: road, chassis outline "
-     "(schematic), arms, wheels (airborne ones in red) and the track band, from the run's own geometry.")
+def pit_snapshots(r):
+    """Figs 6-7: snapshots of the pit crossing, drawn from the run's own geometry (scene.json)."""
+    fig, axes = plt.subplots(len(PIT_CASES), 5, figsize=(15, 5.4))
+    for row_axes, (name, label) in zip(axes, PIT_CASES):
+        scene = json.loads((r.run_dir(name) / "scene.json").read_text())
+        t = np.array(scene["t_s"])
+        xs = np.array([f["c"][0] for f in scene["frames"]])
+        road = np.array(scene["road"])
+        # Five instants from the first wheel reaching the pit (x = 10 m - 3 m) to the last leaving it.
+        targets = np.linspace(7.0, 13.0, 5)
+        for a, xt in zip(row_axes, targets):
+            k = int(np.argmin(np.abs(xs - xt)))
+            xc = xs[k]
+            a.fill_between(road[:, 0], road[:, 1], -2.3, color="0.88")
+            a.plot(road[:, 0], road[:, 1], color="0.3", lw=1)
+            draw_frame(a, scene, k, "C0")
+            a.set_aspect("equal")
+            a.set_xlim(xc - 4.2, xc + 4.2)
+            a.set_ylim(-2.2, 2.6)
+            a.set_title(f"{label}, t = {t[k]:.2f} s", fontsize=9)
+            a.tick_params(labelsize=7)
+    fig.suptitle("Figs 6-7: crossing the pit, 2 m deep (filled red wheels: airborne)", fontsize=11)
+    r.save(fig, "fig6_7_pit_snapshots", "Figs 6-7: the pit crossing at 10 and 30 km/h: road, chassis outline "
+         "(schematic), arms, wheels (airborne ones in red) and the track band, from the run's own geometry.")
 
-# Fig 8: vertical and pitch response crossing the pit, both speeds, both models.
-fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
-pits = {}
-for name, label in cases:
-    for model, style in [("reduced", "-"), ("full", "--")]:
-        ts, sm = load(name, model)
-        pits[(label, model)] = sm
-        ax[0].plot(ts["x_m"], ts["y_m"], style, label=f"{label}, {model}")
-        ax[1].plot(ts["x_m"], np.degrees(ts["pitch_rad"]), style, label=f"{label}, {model}")
-ax[0].set_ylabel("y_c (m)")
-ax[1].set_ylabel("pitch (deg)")
-ax[1].set_xlabel("x_c (m); pit centre at 10 m")
-ax[0].legend(fontsize=8)
-ax[0].set_title("Fig 8: crossing the pit")
-save(fig, "fig8", "Fig 8: chassis height and pitch crossing the pit at 10 and 30 km/h, both models.")
 
-# Wheel loads and contact over the pit at 30 km/h.
-ts, sm = load("pit_30kmh")
-n = sum(1 for c in ts.dtype.names if c.startswith("contact"))
-fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
-for i in range(1, n + 1):
-    ax[0].plot(ts["t_s"], ts[f"normal_force{i}_N"] / 1e3, label=f"wheel {i}")
-    ax[1].plot(ts["t_s"], ts[f"contact{i}"] * 0.8 + i, drawstyle="steps-post")
-ax[0].set_ylabel("F_N (kN)")
-ax[0].legend(ncol=3, fontsize=8)
-ax[1].set_ylabel("wheel (raised: on road)")
-ax[1].set_xlabel("t (s)")
-ax[0].set_title("Pit at 30 km/h: road-wheel loads and contact (reduced model)")
-save(fig, "pit_contacts", "Road-wheel loads and contact states crossing the pit at 30 km/h.")
+def fig8(r):
+    """Fig 8: vertical and pitch response crossing the pit, both speeds, both models."""
+    fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    for name, label in PIT_CASES:
+        for model, style in [("reduced", "-"), ("full", "--")]:
+            ts, sm = r.load(name, model)
+            ax[0].plot(ts["x_m"], ts["y_m"], style, label=f"{label}, {model}")
+            ax[1].plot(ts["x_m"], np.degrees(ts["pitch_rad"]), style, label=f"{label}, {model}")
+    ax[0].set_ylabel("y_c (m)")
+    ax[1].set_ylabel("pitch (deg)")
+    ax[1].set_xlabel("x_c (m); pit centre at 10 m")
+    ax[0].legend(fontsize=8)
+    ax[0].set_title("Fig 8: crossing the pit")
+    r.save(fig, "fig8", "Fig 8: chassis height and pitch crossing the pit at 10 and 30 km/h, both models.")
 
-# Tables for summary.md and index.html.
-table2_rows = [[str(w), f"{float(val[w]['reduced_amplitude_m']):.4f}", f"{float(val[w]['full_amplitude_m']):.4f}",
-                str(PAPER_TABLE2[w][0]), str(PAPER_TABLE2[w][1]),
-                f"{1e3 * float(val[w]['reduced_integration_s']):.1f}", f"{1e3 * float(val[w]['full_integration_s']):.1f}",
-                f"{float(val[w]['time_ratio_full_over_reduced']):.1f}"] for w in ws]
-table2_head = ["omega (1/m)", "reduced (m)", "traditional (m)", "paper reduced (m)", "paper traditional (m)",
-               "reduced (ms)", "traditional (ms)", "time ratio"]
-other_head = ["scenario", "model", "y_c peak-to-peak (m)", "pitch peak-to-peak (deg)", "min y_c (m)",
-              "contact changes", "integration (ms)"]
-other_rows = []
-for name in ["fig4_sine015_60kmh", "pit_10kmh", "pit_30kmh"]:
-    for model in ["reduced", "full"]:
-        _, sm = load(name, model)
-        other_rows.append([name, model, f"{sm['vertical_amplitude_m']:.4f}",
-                           f"{math.degrees(sm['pitch_amplitude_rad']):.2f}", f"{sm['min_y_m']:.4f}",
-                           str(sm["contact_switches"]), f"{1e3 * sm['wall_time_s']:.1f}"])
-conv = read_csv(out / "validation" / "convergence.csv")
-conv_head = ["scenario", "k (N/m)", "inertia scale", "reduced A (m)", "traditional A (m)", "|dA|/A", "max dy (mm)"]
-conv_rows = [[r["scenario"], f"{float(r['road_stiffness_N_per_m']):.0e}", r["wheel_inertia_scale"],
-              f"{float(r['reduced_amplitude_m']):.4f}", f"{float(r['full_amplitude_m']):.4f}",
-              f"{100 * float(r['amplitude_relative_difference']):.2f} %", f"{1e3 * float(r['max_dy_m']):.2f}"]
-             for r in conv]
-m113_head = ["scenario", "reduced A (m)", "traditional A (m)", "reduced pitch p-p (deg)", "traditional pitch p-p (deg)"]
-m113_rows = []
-for name in ["table2_sine005_30kmh", "table2_sine02_30kmh", "table2_sine05_30kmh", "pit_30kmh"]:
-    sm = {m: json.loads((out / "m113" / m / name / "summary.json").read_text()) for m in ("reduced", "full")}
-    m113_rows.append([name, f"{sm['reduced']['vertical_amplitude_m']:.4f}", f"{sm['full']['vertical_amplitude_m']:.4f}",
-                      f"{math.degrees(sm['reduced']['pitch_amplitude_rad']):.2f}",
-                      f"{math.degrees(sm['full']['pitch_amplitude_rad']):.2f}"])
-timings = [[r["study"], f"{float(r['seconds']):.1f}"] for r in read_csv(out / "timings.csv")]
-timings.append(["figures and this page", f"{time.monotonic() - t_start:.1f}"])
+
+def pit_contacts(r):
+    """Wheel loads and contact over the pit at 30 km/h."""
+    ts, sm = r.load("pit_30kmh")
+    n = sum(1 for c in ts.dtype.names if c.startswith("contact"))
+    fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    for i in range(1, n + 1):
+        ax[0].plot(ts["t_s"], ts[f"normal_force{i}_N"] / 1e3, label=f"wheel {i}")
+        ax[1].plot(ts["t_s"], ts[f"contact{i}"] * 0.8 + i, drawstyle="steps-post")
+    ax[0].set_ylabel("F_N (kN)")
+    ax[0].legend(ncol=3, fontsize=8)
+    ax[1].set_ylabel("wheel (raised: on road)")
+    ax[1].set_xlabel("t (s)")
+    ax[0].set_title("Pit at 30 km/h: road-wheel loads and contact (reduced model)")
+    r.save(fig, "pit_contacts", "Road-wheel loads and contact states crossing the pit at 30 km/h.")
+
+
+def result_tables(r, t_start):
+    """(heading, column names, rows) of every table the results pages show."""
+    val = table2_validation(r)
+    ws = [w for _, w in TABLE2]
+    table2_rows = [[str(w), f"{float(val[w]['reduced_amplitude_m']):.4f}", f"{float(val[w]['full_amplitude_m']):.4f}",
+                    str(PAPER_TABLE2[w][0]), str(PAPER_TABLE2[w][1]),
+                    f"{1e3 * float(val[w]['reduced_integration_s']):.1f}", f"{1e3 * float(val[w]['full_integration_s']):.1f}",
+                    f"{float(val[w]['time_ratio_full_over_reduced']):.1f}"] for w in ws]
+    table2_head = ["omega (1/m)", "reduced (m)", "traditional (m)", "paper reduced (m)", "paper traditional (m)",
+                   "reduced (ms)", "traditional (ms)", "time ratio"]
+    other_head = ["scenario", "model", "y_c peak-to-peak (m)", "pitch peak-to-peak (deg)", "min y_c (m)",
+                  "contact changes", "integration (ms)"]
+    other_rows = []
+    for name in ["fig4_sine015_60kmh", "pit_10kmh", "pit_30kmh"]:
+        for model in ["reduced", "full"]:
+            _, sm = r.load(name, model)
+            other_rows.append([name, model, f"{sm['vertical_amplitude_m']:.4f}",
+                               f"{math.degrees(sm['pitch_amplitude_rad']):.2f}", f"{sm['min_y_m']:.4f}",
+                               str(sm["contact_switches"]), f"{1e3 * sm['wall_time_s']:.1f}"])
+    conv = read_csv(r.out / "validation" / "convergence.csv")
+    conv_head = ["scenario", "k (N/m)", "inertia scale", "reduced A (m)", "traditional A (m)", "|dA|/A", "max dy (mm)"]
+    conv_rows = [[row["scenario"], f"{float(row['road_stiffness_N_per_m']):.0e}", row["wheel_inertia_scale"],
+                  f"{float(row['reduced_amplitude_m']):.4f}", f"{float(row['full_amplitude_m']):.4f}",
+                  f"{100 * float(row['amplitude_relative_difference']):.2f} %", f"{1e3 * float(row['max_dy_m']):.2f}"]
+                 for row in conv]
+    m113_head = ["scenario", "reduced A (m)", "traditional A (m)", "reduced pitch p-p (deg)", "traditional pitch p-p (deg)"]
+    m113_rows = []
+    for name in ["table2_sine005_30kmh", "table2_sine02_30kmh", "table2_sine05_30kmh", "pit_30kmh"]:
+        sm = {m: json.loads((r.out / "m113" / m / name / "summary.json").read_text()) for m in ("reduced", "full")}
+        m113_rows.append([name, f"{sm['reduced']['vertical_amplitude_m']:.4f}", f"{sm['full']['vertical_amplitude_m']:.4f}",
+                          f"{math.degrees(sm['reduced']['pitch_amplitude_rad']):.2f}",
+                          f"{math.degrees(sm['full']['pitch_amplitude_rad']):.2f}"])
+    timings = [[row["study"], f"{float(row['seconds']):.1f}"] for row in read_csv(r.out / "timings.csv")]
+    timings.append(["figures and this page", f"{time.monotonic() - t_start:.1f}"])
+    return [("Table 2 (sine roads, A = 0.05 m, 30 km/h)", table2_head, table2_rows),
+            ("Fig 4 and the pit", other_head, other_rows),
+            ("Convergence of the traditional model to the reduced one", conv_head, conv_rows),
+            ("The M113 (vehicles/m113.json), 30 km/h", m113_head, m113_rows),
+            ("Time per study", ["study", "s"], timings)]
 
 
 def md_table(head, rows):
-    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + ["| " + " | ".join(r) + " |" for r in rows]
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + ["| " + " | ".join(row) + " |" for row in rows]
 
 
-lines = ["# trackride: the paper's scenarios", "",
-         "Produced by `make demo`. Amplitudes are peak-to-peak of the chassis height y_c after the "
-         "start-up window.", "", "## Table 2 (sine roads, A = 0.05 m, 30 km/h)", ""]
-lines += md_table(table2_head, table2_rows)
-lines += ["", "## Fig 4 and the pit", ""] + md_table(other_head, other_rows)
-lines += ["", "## Convergence of the traditional model to the reduced one", ""] + md_table(conv_head, conv_rows)
-lines += ["", "## The M113 (vehicles/m113.json), 30 km/h", ""] + md_table(m113_head, m113_rows)
-lines += ["", "## Time per study", ""] + md_table(["study", "s"], timings)
-(out / "summary.md").write_text("\n".join(lines) + "\n")
+def write_summary_md(r, tables):
+    """summary.md: every table in Markdown."""
+    lines = ["# trackride: the paper's scenarios", "",
+             "Produced by `make demo`. Amplitudes are peak-to-peak of the chassis height y_c after the "
+             "start-up window."]
+    for heading, head, rows in tables:
+        lines += ["", f"## {heading}", ""] + md_table(head, rows)
+    (r.out / "summary.md").write_text("\n".join(lines) + "\n")
 
 
 def html_table(head, rows):
     h = "".join(f"<th>{html.escape(c)}</th>" for c in head)
-    b = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
+    b = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows)
     return f"<table><tr>{h}</tr>{b}</table>"
 
 
-animations = []
-for d in sorted(p for p in out.glob("**/animation.html")):
-    rel = d.relative_to(out)
-    animations.append(f'<li><a href="{html.escape(str(rel))}">{html.escape(str(rel.parent))}</a></li>')
-page = f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>trackride results</title>
-<style>body{{font:14px sans-serif;margin:24px;max-width:1200px}} table{{border-collapse:collapse;margin:8px 0 20px}}
-td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}} th{{background:#eee}} img{{max-width:100%;border:1px solid #ddd}}
-figure{{margin:16px 0 28px}}</style></head><body>
-<h1>trackride: the paper's studies</h1>
-<p>Sun et al., reduced dynamic model of a tracked vehicle (J. Dynamics and Control, 2025), regenerated by
-<code>make demo</code>. "Traditional" is trackride's penalty-contact model (<code>model: full</code>).
-Amplitudes are peak-to-peak of the chassis height after the start-up window.</p>
-<h2>Table 2</h2>{html_table(table2_head, table2_rows)}
-<h2>Fig 4 and the pit</h2>{html_table(other_head, other_rows)}
-<h2>Convergence of the traditional model to the reduced one</h2>{html_table(conv_head, conv_rows)}
-<h2>The M113 (vehicles/m113.json), 30 km/h</h2>{html_table(m113_head, m113_rows)}
-<p>More: <a href="validation/validation.md">validation/validation.md</a> (speed at matched accuracy),
-<a href="summary.md">summary.md</a>, <a href="fig5/sweep.csv">fig5/sweep.csv</a>.</p>
-<h2>Figures</h2>
-{"".join(f'<figure><img src="{s}.png" alt="{html.escape(c)}"><figcaption>{html.escape(c)} '
-         f'(<a href="{s}.svg">SVG</a>)</figcaption></figure>' for s, c in figures)}
-<h2>Animations</h2><p>Each replays a run offline: play/pause, time slider, speed.</p><ul>{"".join(animations)}</ul>
-<h2>Time per study</h2>{html_table(["study", "s"], timings)}
-</body></html>
-"""
-(out / "index.html").write_text(page)
-print(f"page: {out / 'index.html'}")
+def write_index_html(r, tables):
+    """index.html: the tables, the figures and links to every animation."""
+    tables = {heading: html_table(head, rows) for heading, head, rows in tables}
+    animations = []
+    for d in sorted(p for p in r.out.glob("**/animation.html")):
+        rel = d.relative_to(r.out)
+        animations.append(f'<li><a href="{html.escape(str(rel))}">{html.escape(str(rel.parent))}</a></li>')
+    figures = "".join(f'<figure><img src="{s}.png" alt="{html.escape(c)}"><figcaption>{html.escape(c)} '
+                      f'(<a href="{s}.svg">SVG</a>)</figcaption></figure>' for s, c in r.figures)
+    page = f"""<!DOCTYPE html>
+    <html lang="en"><head><meta charset="utf-8"><title>trackride results</title>
+    <style>body{{font:14px sans-serif;margin:24px;max-width:1200px}} table{{border-collapse:collapse;margin:8px 0 20px}}
+    td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}} th{{background:#eee}} img{{max-width:100%;border:1px solid #ddd}}
+    figure{{margin:16px 0 28px}}</style></head><body>
+    <h1>trackride: the paper's studies</h1>
+    <p>Sun et al., reduced dynamic model of a tracked vehicle (J. Dynamics and Control, 2025), regenerated by
+    <code>make demo</code>. "Traditional" is trackride's penalty-contact model (<code>model: full</code>).
+    Amplitudes are peak-to-peak of the chassis height after the start-up window.</p>
+    <h2>Table 2</h2>{tables["Table 2 (sine roads, A = 0.05 m, 30 km/h)"]}
+    <h2>Fig 4 and the pit</h2>{tables["Fig 4 and the pit"]}
+    <h2>Convergence of the traditional model to the reduced one</h2>{tables["Convergence of the traditional model to the reduced one"]}
+    <h2>The M113 (vehicles/m113.json), 30 km/h</h2>{tables["The M113 (vehicles/m113.json), 30 km/h"]}
+    <p>More: <a href="validation/validation.md">validation/validation.md</a> (speed at matched accuracy),
+    <a href="summary.md">summary.md</a>, <a href="fig5/sweep.csv">fig5/sweep.csv</a>.</p>
+    <h2>Figures</h2>
+    {figures}
+    <h2>Animations</h2><p>Each replays a run offline: play/pause, time slider, speed.</p><ul>{"".join(animations)}</ul>
+    <h2>Time per study</h2>{tables["Time per study"]}
+    </body></html>
+    """
+    (r.out / "index.html").write_text(page)
+    print(f"page: {r.out / 'index.html'}")
+
+
+def main(argv):
+    if len(argv) != 2:
+        sys.exit(__doc__)
+    t_start = time.monotonic()
+    r = Results(argv[1])
+    for figure in (fig4, table2_figure, fig5, pit_snapshots, fig8, pit_contacts):
+        figure(r)
+    tables = result_tables(r, t_start)
+    write_summary_md(r, tables)
+    write_index_html(r, tables)
+
+
+if __name__ == "__main__":
+    main(sys.argv)
