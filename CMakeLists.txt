@@ -59,6 +59,7 @@ add_library(trackride_lib
   src/trackride/calibration.cpp
   src/trackride/output.cpp
   src/trackride/run.cpp
+  src/trackride/summary_json.cpp
   src/trackride/validation.cpp
   src/trackride/sweep.cpp
   src/trackride/scene.cpp)

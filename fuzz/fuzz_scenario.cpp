@@ -7,6 +7,7 @@
 #include "trackride/json_input.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/scenario_json.hpp"
+#include "trackride/sweep_json.hpp"
 #include "trackride/sweep.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,6 +1,6 @@
-// Scenario and sweep readers on parsed JSON (internal header): the library
-// parses a file once and hands these the object (scenario.hpp and sweep.hpp
-// hold the public entry points).
+// Scenario readers on parsed JSON (internal header): the library parses a
+// file once and hands these the object (scenario.hpp holds the public entry
+// points).
 #pragma once
 
 #include <memory>
@@ -10,7 +10,6 @@
 
 #include "trackride/road.hpp"
 #include "trackride/scenario.hpp"
-#include "trackride/sweep.hpp"
 
 namespace trackride {
 
@@ -24,8 +23,5 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
 /// against `base_dir`. Throws InputError.
 std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::string& file,
                                       const std::string& base_dir);
-
-/// The scenario's "sweep" list (see sweep.hpp's read_sweep_axes).
-std::vector<SweepAxis> read_sweep_axes(const nlohmann::json& scenario_root, const std::string& file);
 
 }  // namespace trackride

@@ -11,6 +11,7 @@
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/scenario_json.hpp"
+#include "trackride/sweep_json.hpp"
 
 namespace trackride {
 namespace {

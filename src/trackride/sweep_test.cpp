@@ -11,6 +11,7 @@
 
 #include "trackride/json_input.hpp"
 #include "trackride/scenario_json.hpp"
+#include "trackride/sweep_json.hpp"
 #include "trackride/summary_json.hpp"
 
 namespace trackride {

@@ -1,0 +1,57 @@
+#include "trackride/summary_json.hpp"
+
+namespace trackride {
+
+nlohmann::json summary_to_json(const RunSummary& r) {
+  nlohmann::json j;
+  j["complete"] = r.complete;
+  if (!r.complete) {
+    j["failure"] = r.failure;
+    j["failure_t_s"] = r.failure_t_s;
+  }
+  j["model"] = model_name(r.model);
+  j["scenario"] = r.scenario;
+  j["vehicle"] = r.vehicle;
+  j["road"] = nlohmann::json::parse(r.road_json);
+  j["speed_kmh"] = r.speed_kmh;
+  j["duration_s"] = r.duration_s;
+  j["output_interval_s"] = r.output_interval_s;
+  j["solver"] = {{"method", solver_method_name(r.method)}, {"rtol", r.rtol}, {"atol", r.atol},
+                 {"max_step_s", r.max_step_s}};
+  j["steps"] = r.stats.steps;
+  j["rhs_evaluations"] = r.stats.rhs_evaluations;
+  j["root_evaluations"] = r.stats.root_evaluations;
+  j["reinitialisations"] = r.stats.reinitialisations;
+  j["error_test_failures"] = r.stats.error_test_failures;
+  j["convergence_failures"] = r.stats.convergence_failures;
+  j["solver_warnings"] = r.stats.solver_warnings;
+  j["wall_time_s"] = r.stats.wall_time_s;
+  j["trajectory_build_s"] = r.trajectory_build_s;
+  j["total_mass_kg"] = r.total_mass_kg;
+  j["band_unstretched_length_m"] = r.band_unstretched_length_m;
+  j["amplitude_after_s"] = r.amplitude_after_s;
+  j["wheels_held_at_start"] = r.wheels_held_at_start;
+  j["start_equilibrium"] = r.start_equilibrium;
+  j["vertical_amplitude_m"] = r.vertical_amplitude_m;
+  j["pitch_amplitude_rad"] = r.pitch_amplitude_rad;
+  j["min_y_m"] = r.min_y_m;
+  j["max_y_m"] = r.max_y_m;
+  j["max_abs_pitch_rad"] = r.max_abs_pitch_rad;
+  j["contact_switches"] = r.contact_switches;
+  if (r.model == ModelKind::kFull) {
+    j["road_stiffness_N_per_m"] = r.road_stiffness_N_per_m;
+    j["road_damping_Ns_per_m"] = r.road_damping_Ns_per_m;
+    j["max_penetration_m"] = r.max_penetration_m;
+  }
+  j["wheel_inertia_scale"] = r.wheel_inertia_scale;
+  j["final_x_m"] = r.final_x_m;
+  j["min_normal_force_N"] = r.min_normal_force_N;
+  j["max_normal_force_N"] = r.max_normal_force_N;
+  j["min_tension_N"] = r.min_tension_N;
+  j["max_tension_N"] = r.max_tension_N;
+  return j;
+}
+
+std::string summary_json_text(const RunSummary& summary) { return summary_to_json(summary).dump(2) + "\n"; }
+
+}  // namespace trackride
