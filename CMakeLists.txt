@@ -52,6 +52,7 @@ add_library(trackride_lib
   src/trackride/dynamics.cpp
   src/trackride/equilibrium.cpp
   src/trackride/switching.cpp
+  src/trackride/dopri.cpp
   src/trackride/integrator.cpp
   src/trackride/scenario.cpp
   src/trackride/json_input.cpp

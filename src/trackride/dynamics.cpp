@@ -171,6 +171,7 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
     w.tangent = Vec2{w.normal.y(), -w.normal.x()};
     w.p_G = w.p_W - p.wheel_radius_m * w.normal;
     w.slip_speed_mps = chassis.slip_speed(w.p_G, w.tangent);
+    if (modes[i] == WheelMode::kAirborne) continue;  // no load: no friction, no road moment
     // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
     t.phi = -p.road_friction_coefficient * std::tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
     t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <memory>
 
+#include "trackride/dopri.hpp"
 #include "trackride/switching.hpp"
 
 namespace trackride {
@@ -117,6 +118,9 @@ class Stepper {
   virtual void reinit(double t, N_Vector y) = 0;
   /// Steps and failures since the last reinit (which resets SUNDIALS' counters).
   virtual Counters counters() = 0;
+  /// Model evaluations spent locating switches that rhs() did not count
+  /// under the root function (dopri: they run through its right-hand side).
+  virtual long root_location_evaluations() { return 0; }
 };
 
 std::string worst_component(N_Vector y, int n, int (*weights)(void*, N_Vector),
@@ -275,6 +279,50 @@ class ErkStepper final : public Stepper {
   void* mem_ = nullptr;
 };
 
+// trackride's own Dormand-Prince stepper (dopri.hpp) behind the same driver
+// loop: the switching functions come from each step's last stage, roots are
+// located on the continuous extension, and a restart keeps the step size.
+class DopriStepper final : public Stepper, private Dopri5::System {
+ public:
+  DopriStepper(N_Vector y, const SolverOptions& o, double duration_s, int roots, Callbacks& cb)
+      : n_(static_cast<int>(N_VGetLength(y))), duration_s_(duration_s), rate_scale_(o.airborne_rate_tolerance_scale),
+        cb_(cb), fired_(roots, 0), scale_(n_, 1.0),
+        dopri_(n_, roots, {o.rtol, o.atol, o.max_step_s, o.max_steps, 1e-9}, *this) {
+    reinit(0.0, y);
+  }
+  Outcome advance(double t_out, N_Vector y, double& t) override {
+    return dopri_.advance(t_out, duration_s_, N_VGetArrayPointer(y), t, fired_.data()) == Dopri5::Outcome::kRoot
+               ? kRoot
+               : kReached;
+  }
+  void root_info(int* flags) override { std::copy(fired_.begin(), fired_.end(), flags); }
+  void reinit(double t, N_Vector y) override {
+    for (int i = 0; i < cb_.model->wheel_count(); ++i)
+      scale_[kChassisStates + 2 * i + 1] = cb_.modes[i] == WheelMode::kAirborne ? rate_scale_ : 1.0;
+    dopri_.restart(t, N_VGetArrayPointer(y), scale_);
+    base_ = {dopri_.steps(), dopri_.rejected_steps(), 0};
+  }
+  Counters counters() override { return {dopri_.steps() - base_.steps, dopri_.rejected_steps() - base_.error_test_failures, 0}; }
+  long root_location_evaluations() override { return dopri_.root_iterations(); }
+
+ private:
+  bool rhs(const double* y, double* ydot) override {
+    ++cb_.rhs_calls;
+    if (!cb_.model->evaluate(y, cb_.modes, cb_.ev)) return false;
+    cb_.model->derivatives(y, cb_.modes, cb_.ev, ydot);
+    return true;
+  }
+  void roots(double* g) override { cb_.model->roots(cb_.modes, cb_.ev, g); }
+
+  int n_;
+  double duration_s_, rate_scale_;
+  Callbacks& cb_;
+  std::vector<int> fired_;
+  std::vector<double> scale_;
+  Dopri5 dopri_;
+  Counters base_;
+};
+
 struct Context {
   SUNContext ctx = nullptr;
   N_Vector y = nullptr;
@@ -303,6 +351,7 @@ void trace_roots(double t, const std::vector<int>& flags) {
 
 const char* solver_method_name(SolverMethod method) {
   switch (method) {
+    case SolverMethod::kDopri: return "dopri";
     case SolverMethod::kAdams: return "adams";
     case SolverMethod::kBdf: return "bdf";
     case SolverMethod::kErk: return "erk";
@@ -311,7 +360,7 @@ const char* solver_method_name(SolverMethod method) {
 }
 
 std::optional<SolverMethod> solver_method_named(const std::string& name) {
-  for (SolverMethod m : {SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk})
+  for (SolverMethod m : {SolverMethod::kDopri, SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk})
     if (name == solver_method_name(m)) return m;
   return std::nullopt;
 }
@@ -344,7 +393,9 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   if (!c.y) throw SolverError(0, "N_VNew_Serial failed");
   std::copy(y.begin(), y.end(), N_VGetArrayPointer(c.y));
   std::unique_ptr<Stepper> stepper;
-  if (options.method == SolverMethod::kErk)
+  if (options.method == SolverMethod::kDopri)
+    stepper = std::make_unique<DopriStepper>(c.y, options, duration_s, model.active_root_count(), cb);
+  else if (options.method == SolverMethod::kErk)
     stepper = std::make_unique<ErkStepper>(c.ctx, c.y, options, duration_s, model.active_root_count(), cb);
   else
     stepper = std::make_unique<CvodeStepper>(c.ctx, c.y, options, duration_s, model.active_root_count(), cb);
@@ -366,8 +417,9 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
     result.stats.steps = total.steps;
     result.stats.error_test_failures = total.error_test_failures;
     result.stats.convergence_failures = total.convergence_failures;
-    result.stats.rhs_evaluations = cb.rhs_calls;
-    result.stats.root_evaluations = cb.root_calls - cb.reused;
+    const long locating = stepper->root_location_evaluations();
+    result.stats.rhs_evaluations = cb.rhs_calls - locating;
+    result.stats.root_evaluations = cb.root_calls - cb.reused + locating;
     result.stats.solver_warnings = cb.warnings;
     result.stats.wall_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

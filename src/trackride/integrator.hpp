@@ -28,6 +28,7 @@ struct InitialState {
 };
 
 enum class SolverMethod {
+  kDopri,  ///< "dopri": trackride's own Dormand-Prince 5(4) (dopri.hpp), roots on its extension
   kAdams,  ///< "adams": CVODE Adams-Moulton, fixed-point iteration
   kBdf,    ///< "bdf": CVODE BDF, Newton with a dense difference-quotient Jacobian
   kErk,    ///< "erk": ARKODE explicit Runge-Kutta, Dormand-Prince 5(4)
@@ -45,6 +46,10 @@ struct SolverOptions {
   long max_steps = 2000000;    ///< over the whole run
   int max_order = 0;           ///< method order cap, 0 = CVODE's default (12 Adams, 5 BDF)
   double max_wall_s = 0;       ///< wall-clock limit of the integration, s (0: none)
+  /// dopri only: the tolerance on an airborne arm's rate is this many times
+  /// looser (its angle keeps the full tolerance), >= 1. The rates pick up the
+  /// band's fast friction-slip transients, which decide nothing a user reads.
+  double airborne_rate_tolerance_scale = 30;
   /// Set (to the signal number) by a signal handler: the run stops at the
   /// next output instant, as a failure "interrupted by ...".
   const std::atomic<int>* stop_signal = nullptr;

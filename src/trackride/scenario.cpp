@@ -209,7 +209,7 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
     auto sol = r.object("solver");
     if (sol.has("method")) {
       const std::optional<SolverMethod> method = solver_method_named(sol.string("method"));
-      if (!method) sol.fail("method", "must be \"adams\", \"bdf\" or \"erk\"");
+      if (!method) sol.fail("method", "must be \"dopri\", \"adams\", \"bdf\" or \"erk\"");
       s.solver.method = *method;
     }
     s.solver.rtol = sol.number_or("rtol", Range::kPositive, s.solver.rtol);
@@ -219,6 +219,10 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
     s.solver.max_steps = static_cast<long>(steps);
     s.solver.max_order = static_cast<int>(sol.number_or("max_order", Range::kNonNegative, 0));
     s.solver.max_wall_s = sol.number_or("max_wall_s", Range::kNonNegative, 0.0);
+    s.solver.airborne_rate_tolerance_scale =
+        sol.number_or("airborne_rate_tolerance_scale", Range::kPositive, s.solver.airborne_rate_tolerance_scale);
+    if (s.solver.airborne_rate_tolerance_scale < 1.0)
+      sol.fail("airborne_rate_tolerance_scale", "must be >= 1 (it loosens, never tightens)");
     sol.finish();
   }
   r.finish();
