@@ -140,7 +140,8 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/layout_test.cpp
     src/trackride/equilibrium_test.cpp
     src/trackride/switching_test.cpp
-    src/trackride/integrator_test.cpp)
+    src/trackride/integrator_test.cpp
+    src/trackride/dopri_test.cpp)
   target_link_libraries(trackride_tests PRIVATE trackride_lib nlohmann_json::nlohmann_json GTest::gtest_main)
   trackride_warnings(trackride_tests)
   target_compile_definitions(trackride_tests PRIVATE

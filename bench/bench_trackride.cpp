@@ -1,5 +1,7 @@
-// Speed benchmarks (Google Benchmark). Targets from issue 2, one core:
-//   Fig 4 scenario (4 s simulated): integration <= 4 ms;
+// Speed benchmarks (Google Benchmark); figures and commands in
+// docs/PERFORMANCE.md. Targets, one core:
+//   Fig 4 scenario (4 s simulated): 1000x real time (integration <= 4 ms) at
+//   an amplitude within 0.1 % of an rtol 1e-9 run;
 //   trajectory of 1 km of measured road at 1 mm spacing: <= 50 ms.
 #include <benchmark/benchmark.h>
 
@@ -49,6 +51,17 @@ void BM_Fig4ReducedRtol1e5(benchmark::State& state) {
   integrate_scenario(state, "fig4_sine015_60kmh.json", {"solver.rtol=1e-5", "solver.atol=1e-7"});
 }
 BENCHMARK(BM_Fig4ReducedRtol1e5)->Unit(benchmark::kMillisecond);
+
+// Every solver.method on Fig 4 at the default tolerances, in one run so
+// that the ratios are measured together: range(0) = 0 dopri, 1 adams, 2 bdf,
+// 3 erk.
+void BM_Fig4Method(benchmark::State& state) {
+  static const char* kMethods[] = {"dopri", "adams", "bdf", "erk"};
+  integrate_scenario(state, "fig4_sine015_60kmh.json",
+                     {std::string("solver.method=") + kMethods[state.range(0)]});
+  state.SetLabel(kMethods[state.range(0)]);
+}
+BENCHMARK(BM_Fig4Method)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 void BM_Table2Omega02(benchmark::State& state) {
   integrate_scenario(state, "table2_sine02_30kmh.json", {});

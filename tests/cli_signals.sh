@@ -5,9 +5,12 @@ set -u
 exe=$1; src=$(realpath "$2")
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0
-slow="$src/scenarios/examples/iso8608_c_60kmh.json"   # about 2 s of integration
+# A run far longer than any wait here, whatever the speed of the solver:
+# 600 s over the class C road (flat beyond its 200 m).
+slow="$src/scenarios/examples/iso8608_c_60kmh.json"
+long=(--set duration_s=600)
 # SIGINT during a run: exit 130, the samples so far written, "complete": false.
-"$exe" run "$slow" --set duration_s=30 --out "$tmp/int" >/dev/null 2>"$tmp/err" & pid=$!
+"$exe" run "$slow" "${long[@]}" --out "$tmp/int" >/dev/null 2>"$tmp/err" & pid=$!
 sleep 1.5; kill -INT $pid; wait $pid; rc=$?
 [ $rc -eq 130 ] || { echo "FAIL SIGINT exit $rc"; fail=1; }
 grep -q 'interrupted by SIGINT' "$tmp/err" || { echo "FAIL SIGINT message: $(cat "$tmp/err")"; fail=1; }
@@ -15,21 +18,25 @@ grep -q '"complete": false' "$tmp/int/summary.json" || { echo "FAIL SIGINT summa
 [ "$(tail -n +2 "$tmp/int/timeseries.csv" | wc -l)" -gt 5 ] || { echo "FAIL SIGINT kept no samples"; fail=1; }
 ls "$tmp/int" | grep -q '\.tmp$' && { echo "FAIL temporary files left"; fail=1; }
 # A wall-clock limit: exit 3, same marking.
-"$exe" run "$slow" --max-wall-s 0.3 --out "$tmp/wall" >/dev/null 2>"$tmp/err"; rc=$?
+"$exe" run "$slow" "${long[@]}" --max-wall-s 0.3 --out "$tmp/wall" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 3 ] || { echo "FAIL --max-wall-s exit $rc"; fail=1; }
 grep -q 'wall-clock limit of 0.3' "$tmp/err" || { echo "FAIL --max-wall-s message: $(cat "$tmp/err")"; fail=1; }
 grep -q '"complete": false' "$tmp/wall/summary.json" || { echo "FAIL --max-wall-s summary"; fail=1; }
 # A SUNDIALS failure names its flag (under the sanitizer build this also
 # checks that the flag's name, which SUNDIALS mallocs, is freed).
-"$exe" run "$slow" --set solver.max_steps=10 --out "$tmp/steps" >/dev/null 2>"$tmp/err"; rc=$?
+"$exe" run "$slow" --set solver.method=adams --set solver.max_steps=10 --out "$tmp/steps" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 3 ] || { echo "FAIL max_steps exit $rc: $(cat "$tmp/err")"; fail=1; }
 grep -q 'CV_TOO_MUCH_WORK' "$tmp/err" || { echo "FAIL max_steps message: $(cat "$tmp/err")"; fail=1; }
 grep -q '"complete": false' "$tmp/steps/summary.json" || { echo "FAIL max_steps summary"; fail=1; }
+# The same limit in trackride's own stepper, over the whole run.
+"$exe" run "$slow" --set solver.max_steps=10 --out "$tmp/steps2" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 3 ] || { echo "FAIL dopri max_steps exit $rc: $(cat "$tmp/err")"; fail=1; }
+grep -q 'solver.max_steps (10) reached' "$tmp/err" || { echo "FAIL dopri max_steps message: $(cat "$tmp/err")"; fail=1; }
 # SIGTERM during a sweep: finished cases kept in the partial table, the rest
 # listed as not run, and --resume completes it with the same rows.
 cat >"$tmp/s.json" <<JSON
 {"vehicle": "$src/vehicles/paper.json", "road": {"type": "sine", "amplitude_m": 0.05, "frequency_per_m": 0.2},
- "speed_kmh": 30, "duration_s": 8, "sweep": [{"key": "road.frequency_per_m", "from": 0.1, "to": 0.5, "step": 0.02}]}
+ "speed_kmh": 30, "duration_s": 30, "sweep": [{"key": "road.frequency_per_m", "from": 0.1, "to": 0.5, "step": 0.02}]}
 JSON
 "$exe" sweep "$tmp/s.json" --out "$tmp/sw" --jobs 1 >/dev/null 2>"$tmp/err" & pid=$!
 sleep 0.8; kill -TERM $pid; wait $pid; rc=$?

@@ -167,6 +167,18 @@ TEST(FullModel, SprocketPowerEqualsDissipationAtConstantSpeed) {
   EXPECT_NEAR(ev.sprocket_torque_Nm, (traction + idler) * s.vehicle.sprocket_radius_m, 1e-9);
 }
 
+TEST(FullModel, TheOwnStepperRunsItAndAgreesWithBdf) {
+  // The traditional model has no switching functions: dopri runs it as a
+  // plain ODE (and must not ask the model for roots).
+  const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.2}};
+  const double bdf = run_scenario(full_scenario(road, 30.0, 3.0, {"amplitude_after_s=1", "solver.rtol=1e-9",
+                                                                  "solver.atol=1e-11"}))
+                         .summary.vertical_amplitude_m;
+  const double dopri = run_scenario(full_scenario(road, 30.0, 3.0, {"amplitude_after_s=1", "solver.method=\"dopri\""}))
+                           .summary.vertical_amplitude_m;
+  EXPECT_NEAR(dopri, bdf, 1e-3 * bdf);
+}
+
 TEST(FullModel, ConvergesToTheReducedModelAsTheRoadStiffensAndTheWheelsLighten) {
   for (const char* name : {"table2_sine02_30kmh.json", "pit_30kmh.json"}) {
     Scenario base = load_scenario(kSource + "/scenarios/paper/" + name, {});

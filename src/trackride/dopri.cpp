@@ -59,7 +59,7 @@ void Dopri5::restart(double t, const double* y, const std::vector<double>& toler
   else
     scale_ = tolerance_scale;
   if (!eval(y_.data(), k1_.data())) throw SolverError(t, "the state cannot be evaluated at a restart");
-  sys_.roots(g_.data());
+  if (n_roots_ > 0) sys_.roots(g_.data());
   if (h_ > 0.0) return;  // a restart keeps the last step size: no ramp
   // First start: Hairer's initial step (an explicit Euler probe).
   double d0 = 0, d1n = 0;
@@ -112,7 +112,7 @@ bool Dopri5::step(double h) {
   for (int k = 0; k < n_; ++k)
     ynew_[k] = y[k] + h * (a71 * k1_[k] + a73 * k3_[k] + a74 * k4_[k] + a75 * k5_[k] + a76 * k6_[k]);
   if (!eval(ynew_.data(), k7_.data())) return reject(0.25);
-  sys_.roots(g_new_.data());  // FSAL: the model is evaluated at ynew now
+  if (n_roots_ > 0) sys_.roots(g_new_.data());  // FSAL: the system is evaluated at ynew now
   double err = 0.0;
   for (int k = 0; k < n_; ++k) {
     const double e = h * (e1 * k1_[k] + e3 * k3_[k] + e4 * k4_[k] + e5 * k5_[k] + e6 * k6_[k] + e7 * k7_[k]);

@@ -19,7 +19,8 @@ class Dopri5 {
     virtual ~System() = default;
     /// f at y; false when y cannot be evaluated (the step is cut).
     virtual bool rhs(const double* y, double* ydot) = 0;
-    /// g at the state of the last successful rhs() call.
+    /// g at the state of the last successful rhs() call (called only when
+    /// there are switching functions).
     virtual void roots(double* g) = 0;
   };
 

@@ -245,23 +245,22 @@ TEST(Dynamics, FallingIntoARoadStopsWithAReason) {
 }
 
 TEST(Dynamics, SolverMethodsAgree) {
+  // Every method at its defaults within 1e-3 of a tight run (Adams at rtol
+  // 1e-8), and trackride's own stepper and BDF at tight tolerances within
+  // 1e-5 of it: the amplitude is the model's, not the solver's.
   const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.2}};
-  const double adams = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2"}))
-                           .summary.vertical_amplitude_m;
-  const double bdf = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
-                                  "solver.method=\"bdf\""})).summary.vertical_amplitude_m;
-  const double tight = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
-                                    "solver.rtol=1e-8", "solver.atol=1e-10"}))
-                           .summary.vertical_amplitude_m;
-  const double bdf_tight = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
-                                        "solver.method=\"bdf\"", "solver.rtol=1e-9",
-                                        "solver.atol=1e-11"})).summary.vertical_amplitude_m;
-  EXPECT_NEAR(adams, tight, 1e-3 * tight);
-  EXPECT_NEAR(bdf, tight, 1e-3 * tight);
-  const double erk = run_scenario(scenario(road, 30.0, 5.0, {"amplitude_after_s=2",
-                                  "solver.method=\"erk\""})).summary.vertical_amplitude_m;
-  EXPECT_NEAR(bdf_tight, tight, 1e-5 * tight);
-  EXPECT_NEAR(erk, tight, 1e-3 * tight);
+  auto amplitude = [&](std::vector<std::string> solver) {
+    solver.push_back("amplitude_after_s=2");
+    return run_scenario(scenario(road, 30.0, 5.0, solver)).summary.vertical_amplitude_m;
+  };
+  const double tight = amplitude({"solver.method=\"adams\"", "solver.rtol=1e-8", "solver.atol=1e-10"});
+  for (const char* method : {"dopri", "adams", "bdf", "erk"})
+    EXPECT_NEAR(amplitude({std::string("solver.method=\"") + method + "\""}), tight, 1e-3 * tight) << method;
+  EXPECT_NEAR(amplitude({"solver.method=\"bdf\"", "solver.rtol=1e-9", "solver.atol=1e-11"}), tight, 1e-5 * tight);
+  EXPECT_NEAR(amplitude({"solver.method=\"dopri\"", "solver.rtol=1e-9", "solver.atol=1e-11"}), tight, 1e-5 * tight);
+  EXPECT_NEAR(amplitude({"solver.method=\"dopri\"", "solver.rtol=1e-9", "solver.atol=1e-11",
+                         "solver.airborne_rate_tolerance_scale=1"}),
+              tight, 1e-5 * tight);
 }
 
 TEST(Dynamics, AnyNumberOfRoadWheels) {

@@ -39,7 +39,7 @@ const char* solver_method_name(SolverMethod method);
 std::optional<SolverMethod> solver_method_named(const std::string& name);
 
 struct SolverOptions {
-  SolverMethod method = SolverMethod::kAdams;
+  SolverMethod method = SolverMethod::kDopri;
   double rtol = 1e-6;          ///< relative tolerance, > 0
   double atol = 1e-8;          ///< absolute tolerance (m, rad, m/s, rad/s), > 0
   double max_step_s = 0.005;   ///< longest step, s (bounds how long a lift-off can hide)

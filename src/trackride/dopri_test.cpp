@@ -1,0 +1,100 @@
+// trackride's own Dormand-Prince stepper on problems with known answers: an
+// oscillator's phase and its zero crossings, step-size control, stop time.
+#include "trackride/dopri.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "trackride/integrator.hpp"
+
+namespace trackride {
+namespace {
+
+// y = (x, v), x'' = -w^2 x from x = 1: x = cos(w t); g = x crosses + to -
+// at t = pi / (2 w) (+ k pi / w every other crossing).
+struct Oscillator final : Dopri5::System {
+  double w = 2 * std::numbers::pi * 3.0;  // 3 Hz
+  double last_x = 0;
+  long calls = 0;
+  bool rhs(const double* y, double* dy) override {
+    ++calls;
+    last_x = y[0];
+    dy[0] = y[1];
+    dy[1] = -w * w * y[0];
+    return true;
+  }
+  void roots(double* g) override { g[0] = last_x; }
+};
+
+TEST(Dopri, AnOscillatorKeepsItsPhaseAtTightTolerance) {
+  Oscillator osc;
+  Dopri5 d(2, 0, {1e-10, 1e-12, 0.01, 1000000, 1e-9}, osc);
+  const double y0[2] = {1.0, 0.0};
+  d.restart(0.0, y0, {});
+  double y[2], t = 0;
+  for (int k = 1; k <= 200; ++k) {  // outputs every 5 ms from the continuous extension
+    const double t_out = 0.005 * k;
+    ASSERT_EQ(d.advance(t_out, 1.0, y, t, nullptr), Dopri5::Outcome::kReached);
+    EXPECT_DOUBLE_EQ(t, t_out);
+    EXPECT_NEAR(y[0], std::cos(osc.w * t), 2e-8) << t;
+    EXPECT_NEAR(y[1], -osc.w * std::sin(osc.w * t), 2e-8 * osc.w) << t;
+  }
+  EXPECT_GT(d.steps(), 50);  // the error test, not the 10 ms cap, sets the step
+}
+
+TEST(Dopri, TheStepGrowsAsTheToleranceLoosens) {
+  long steps[2];
+  for (int k = 0; k < 2; ++k) {
+    Oscillator osc;
+    Dopri5 d(2, 0, {k ? 1e-4 : 1e-8, k ? 1e-6 : 1e-10, 1.0, 1000000, 1e-9}, osc);
+    const double y0[2] = {1.0, 0.0};
+    d.restart(0.0, y0, {});
+    double y[2], t;
+    d.advance(1.0, 1.0, y, t, nullptr);
+    steps[k] = d.steps();
+  }
+  // Fifth order: 1e4 in tolerance is about 10^(4/5) = 6.3 in steps.
+  EXPECT_GT(static_cast<double>(steps[0]) / steps[1], 4.0);
+  EXPECT_LT(static_cast<double>(steps[0]) / steps[1], 9.0);
+}
+
+TEST(Dopri, ZeroCrossingsAreLocatedToANanosecond) {
+  Oscillator osc;
+  Dopri5 d(2, 1, {1e-8, 1e-10, 0.01, 1000000, 1e-9}, osc);
+  double y[2] = {1.0, 0.0}, t = 0;
+  d.restart(0.0, y, {});
+  int fired = 0;
+  for (int crossing = 0; crossing < 3; ++crossing) {
+    ASSERT_EQ(d.advance(1.0, 1.0, y, t, &fired), Dopri5::Outcome::kRoot);
+    EXPECT_EQ(fired, 1);
+    // + to - only: at pi/(2w), 5 pi/(2w), 9 pi/(2w); the - to + ones between are not reported.
+    const double exact = (0.5 + 2.0 * crossing) * std::numbers::pi / osc.w;
+    EXPECT_NEAR(t, exact, 2e-9) << crossing;
+    EXPECT_LE(y[0], 0.0);  // just past the crossing
+    EXPECT_GT(y[0], -1e-6);
+    d.restart(t, y, {});  // from the - side: the next + to - crossing is a period on
+  }
+}
+
+TEST(Dopri, NoStepPassesTheStopTime) {
+  Oscillator osc;
+  Dopri5 d(2, 0, {1e-6, 1e-8, 0.5, 1000000, 1e-9}, osc);
+  const double y0[2] = {1.0, 0.0};
+  d.restart(0.0, y0, {});
+  double y[2], t;
+  d.advance(0.123, 0.123, y, t, nullptr);
+  EXPECT_DOUBLE_EQ(t, 0.123);
+  EXPECT_NEAR(y[0], std::cos(osc.w * 0.123), 1e-5);
+  EXPECT_THROW(
+      {
+        Dopri5 few(2, 0, {1e-10, 1e-12, 0.5, 5, 1e-9}, osc);
+        few.restart(0.0, y0, {});
+        few.advance(1.0, 1.0, y, t, nullptr);
+      },
+      SolverError);  // max_steps
+}
+
+}  // namespace
+}  // namespace trackride
