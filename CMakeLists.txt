@@ -63,7 +63,8 @@ add_library(trackride_lib
   src/trackride/summary_json.cpp
   src/trackride/validation.cpp
   src/trackride/sweep.cpp
-  src/trackride/scene.cpp)
+  src/trackride/scene.cpp
+  src/trackride/version.cpp)
 # The public headers (installed, reachable from trackride/trackride.hpp) use
 # Eigen and the standard library only; nlohmann-json stays inside the library
 # and its internal headers (json_input, vehicle_input, scenario_json,
@@ -77,6 +78,7 @@ target_link_libraries(trackride_lib
   PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)  # header-only: nothing to link
 set_target_properties(trackride_lib PROPERTIES OUTPUT_NAME trackride EXPORT_NAME trackride)
 trackride_warnings(trackride_lib)
+target_compile_definitions(trackride_lib PRIVATE TRACKRIDE_VERSION="${PROJECT_VERSION}")
 add_library(trackride::trackride ALIAS trackride_lib)
 
 add_executable(trackride app/main.cpp app/validate.cpp app/sweep.cpp)
@@ -88,7 +90,7 @@ trackride_warnings(trackride)
 include(GNUInstallDirs)
 set(TRACKRIDE_PUBLIC_HEADERS
   trackride band calibration contact dynamics equilibrium errors geometry integrator output road
-  run scenario scene sweep switching tension trajectory validation vehicle)
+  run scenario scene sweep switching tension trajectory validation vehicle version)
 foreach(h ${TRACKRIDE_PUBLIC_HEADERS})
   install(FILES src/trackride/${h}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackride)
 endforeach()
@@ -152,6 +154,8 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_bad_input.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_sweep
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_sweep.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  add_test(NAME cli_outputs_belong_together
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_outputs.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_signals_and_limits
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_signals.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME viewer_in_chromium

@@ -23,28 +23,18 @@ namespace {
 std::atomic<int> g_stop_signal{0};
 extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
 
-void write_file(const std::string& path, const std::string& text) {
-  trackride::AtomicFile f(path);
-  std::fputs(text.c_str(), f.handle());
-  f.commit();
-}
-
 int run_command(const std::string& scenario_path, const std::vector<std::string>& sets,
                 const std::string& out_dir, const std::string& animate_html,
                 const std::string& scene_file) {
   trackride::Scenario s = trackride::load_scenario(scenario_path, sets);
   s.solver.stop_signal = &g_stop_signal;
+  // Every output path is checked, and the directory locked, before the run.
+  trackride::RunWriter writer({out_dir, scene_file, animate_html,
+                               std::filesystem::path(scenario_path).stem().string() + " (" +
+                                   trackride::model_name(s.model) + " model, " +
+                                   std::to_string(static_cast<int>(s.speed_kmh)) + " km/h)"});
   const trackride::RunArtifacts run = trackride::run_scenario(s);
-  trackride::write_run(run, out_dir);
-  if (!animate_html.empty() || !scene_file.empty()) {
-    const std::string scene = trackride::scene_json(*run.model, *s.road, run.result);
-    if (!scene_file.empty()) write_file(scene_file, scene + "\n");
-    if (!animate_html.empty())
-      write_file(animate_html, trackride::viewer_html(
-                                   scene, std::filesystem::path(scenario_path).stem().string() + " (" +
-                                              trackride::model_name(s.model) + " model, " + std::to_string(static_cast<int>(s.speed_kmh)) +
-                                              " km/h)"));
-  }
+  writer.write(run);
   const auto& j = run.summary;
   if (!run.failure.empty()) {
     std::fprintf(stderr, "trackride: %s; the results up to t = %.6f s are in %s, marked \"complete\": false\n",
@@ -56,8 +46,7 @@ int run_command(const std::string& scenario_path, const std::vector<std::string>
       "%s: %.2f s simulated in %.4f s (%ld steps, %ld rhs, %ld switches); vertical amplitude "
       "%.4f m, pitch amplitude %.4f rad -> %s\n",
       scenario_path.c_str(), s.duration_s, j.stats.wall_time_s, j.stats.steps, j.stats.rhs_evaluations,
-      j.contact_switches, j.vertical_amplitude_m, j.pitch_amplitude_rad,
-      out_dir.c_str());
+      j.contact_switches, j.vertical_amplitude_m, j.pitch_amplitude_rad, out_dir.c_str());
   return 0;
 }
 

@@ -9,7 +9,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <cstdint>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <thread>
 
@@ -17,6 +19,7 @@
 #include "trackride/scenario_json.hpp"
 #include "trackride/sweep_json.hpp"
 #include "trackride/summary_json.hpp"
+#include "trackride/version.hpp"
 #include "trackride/output.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/sweep.hpp"
@@ -58,23 +61,163 @@ std::string row_text(const trackride::SweepCase& c, const trackride::CaseOutcome
   return row;
 }
 
-// Rows of an earlier run of the same sweep, by case index; throws if the
-// table is of a different sweep.
-std::map<int, std::string> done_rows(const fs::path& file, const std::string& header) {
+// The fields of one CSV line (quotes as csv_field writes them); false when a
+// quote is left open.
+bool split_csv(const std::string& line, std::vector<std::string>& fields) {
+  fields.assign(1, std::string());
+  bool quoted = false;
+  for (std::size_t k = 0; k < line.size(); ++k) {
+    const char c = line[k];
+    if (quoted) {
+      if (c == '"' && k + 1 < line.size() && line[k + 1] == '"') {
+        fields.back() += '"';
+        ++k;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        fields.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      fields.emplace_back();
+    } else {
+      fields.back() += c;
+    }
+  }
+  return !quoted;
+}
+
+// Rows of an earlier run of this sweep, by case index. Every row is checked:
+// its field count, its case number, its swept values against that case's,
+// its status. A last row cut short (no final newline: the run was killed
+// while writing it) is dropped, so that case runs again; any other bad row
+// is refused with its line number.
+std::map<int, std::string> done_rows(const fs::path& file, const std::string& header,
+                                     const std::vector<trackride::SweepCase>& cases) {
   std::map<int, std::string> rows;
-  std::ifstream in(file);
+  std::ifstream in(file, std::ios::binary);
   if (!in) return rows;
-  std::string line;
-  if (!std::getline(in, line)) return rows;
-  if (line != header)
-    throw trackride::InputError(file.string(), "", "made by a different sweep (its header differs); "
-                                "remove it or run without --resume");
-  while (std::getline(in, line)) {
-    const auto comma = line.find(',');
-    if (line.empty() || comma == std::string::npos) continue;  // a row cut short by an interrupt
-    rows[std::stoi(line.substr(0, comma))] = line;
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string name = file.string();
+  std::vector<std::string> header_fields, fields;
+  split_csv(header, header_fields);
+  std::size_t begin = 0, line_no = 0;
+  while (begin < text.size()) {
+    ++line_no;
+    const std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) {
+      std::fprintf(stderr, "trackride: %s: line %zu was cut short; that case runs again\n", name.c_str(), line_no);
+      break;
+    }
+    const std::string line = text.substr(begin, end - begin);
+    begin = end + 1;
+    auto refuse = [&](const std::string& problem) {
+      throw trackride::InputError(name, "line " + std::to_string(line_no),
+                                  problem + "; remove the file or run without --resume");
+    };
+    if (line_no == 1) {
+      if (line != header) throw trackride::InputError(name, "", "made by a different sweep (its header differs); "
+                                                                 "remove it or run without --resume");
+      continue;
+    }
+    if (!split_csv(line, fields) || fields.size() != header_fields.size())
+      refuse("has " + std::to_string(fields.size()) + " fields, the header " + std::to_string(header_fields.size()));
+    const std::string& index = fields[0];
+    if (index.empty() || index.size() > 9 || index.find_first_not_of("0123456789") != std::string::npos ||
+        std::stol(index) >= static_cast<long>(cases.size()))
+      refuse("'" + index.substr(0, 20) + "' is not a case number of this sweep (0 to " +
+             std::to_string(cases.size() - 1) + ")");
+    const trackride::SweepCase& c = cases[std::stoul(index)];
+    for (std::size_t a = 0; a < c.values.size(); ++a)
+      if (fields[1 + a] != csv_value(nlohmann::json::parse(c.values[a])))
+        refuse("case " + index + " has " + header_fields[1 + a] + " = " + fields[1 + a] + ", this sweep " +
+               csv_value(nlohmann::json::parse(c.values[a])));
+    const std::string& status = fields[1 + c.values.size()];
+    if (status != "ok" && status != "failed") refuse("status '" + status.substr(0, 20) + "' is neither ok nor failed");
+    rows[c.index] = line;
   }
   return rows;
+}
+
+// What a sweep computes, case by case: a fingerprint of each case's expanded
+// scenario (every key and value after every override, the vehicle inlined,
+// the files it reads) and of the program's version, kept in
+// DIR/sweep.manifest.json so that --resume can refuse a table of another sweep.
+struct Manifest {
+  nlohmann::json base;                    ///< the expanded scenario before the swept keys
+  std::vector<std::string> fingerprints;  ///< one per case
+};
+
+std::string fnv1a(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+Manifest make_manifest(const nlohmann::json& root, const SweepOptions& o,
+                       const std::vector<trackride::SweepCase>& cases) {
+  const std::string base_dir = fs::path(o.scenario).parent_path().string();
+  Manifest m;
+  m.base = trackride::expanded_scenario(root, o.scenario, base_dir, o.sets);
+  m.base.erase("sweep");
+  for (const auto& c : cases) {
+    std::vector<std::string> overrides = o.sets;
+    overrides.insert(overrides.end(), c.overrides.begin(), c.overrides.end());
+    nlohmann::json expanded = trackride::expanded_scenario(root, o.scenario, base_dir, overrides);
+    expanded.erase("sweep");
+    m.fingerprints.push_back(fnv1a(std::string(trackride::version()) + "\n" + expanded.dump()));
+  }
+  return m;
+}
+
+nlohmann::json manifest_json(const Manifest& m, const std::vector<trackride::SweepCase>& cases,
+                             const std::vector<std::string>& keys) {
+  nlohmann::json j = {{"trackride_version", trackride::version()}, {"keys", keys}, {"base", m.base}};
+  nlohmann::json& list = j["cases"] = nlohmann::json::array();
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    nlohmann::json values = nlohmann::json::array();
+    for (const auto& v : cases[k].values) values.push_back(nlohmann::json::parse(v));
+    list.push_back({{"case", cases[k].index}, {"values", values}, {"fingerprint", m.fingerprints[k]}});
+  }
+  return j;
+}
+
+// Refuses a directory whose finished rows were made by another sweep,
+// naming what differs.
+void check_same_sweep(const fs::path& file, const nlohmann::json& old, const nlohmann::json& now,
+                      const std::map<int, std::string>& rows) {
+  const std::string name = file.string();
+  auto refuse = [&](const std::string& what) {
+    throw trackride::InputError(name, "", "made by a different sweep: " + what +
+                                              "; remove the directory's tables or run without --resume");
+  };
+  if (!old.is_object() || !old.contains("cases")) refuse("unreadable manifest");
+  if (old.value("trackride_version", "") != now["trackride_version"])
+    refuse("trackride " + old.value("trackride_version", std::string("?")) + ", this is " +
+           now["trackride_version"].get<std::string>());
+  if (old["keys"] != now["keys"]) refuse("swept keys " + old["keys"].dump() + ", now " + now["keys"].dump());
+  if (old["base"] != now["base"]) {
+    std::string where;
+    const nlohmann::json patch = nlohmann::json::diff(old["base"], now["base"]);
+    for (std::size_t k = 0; k < patch.size() && k < 3; ++k) where += (k ? ", " : "") + patch[k]["path"].get<std::string>();
+    refuse("the scenario differs at " + where + " (the file, the vehicle, a --set)");
+  }
+  if (old["cases"].size() != now["cases"].size())
+    refuse(std::to_string(old["cases"].size()) + " cases, now " + std::to_string(now["cases"].size()));
+  for (const auto& [index, line] : rows) {
+    const nlohmann::json& a = old["cases"][index];
+    const nlohmann::json& b = now["cases"][index];
+    if (a["values"] != b["values"])
+      refuse("case " + std::to_string(index) + " had values " + a["values"].dump() + ", now " + b["values"].dump());
+    if (a["fingerprint"] != b["fingerprint"])
+      refuse("case " + std::to_string(index) + " reads a file whose contents changed");
+  }
 }
 
 class Progress {
@@ -134,12 +277,25 @@ int sweep_command(const SweepOptions& o, const std::atomic<int>& stop_signal) {
   header.append(",status,error");
   for (const std::string& f : trackride::sweep_summary_fields()) header.append(",").append(f);
 
-  const fs::path dir(o.out_dir), table = dir / "sweep.csv", partial = dir / "sweep.partial.csv";
-  fs::create_directories(dir);
+  const fs::path dir(o.out_dir), table = dir / "sweep.csv", partial = dir / "sweep.partial.csv",
+                 manifest_path = dir / "sweep.manifest.json";
+  const trackride::DirectoryLock lock(dir.string());  // one sweep (or run) per directory at a time
+  const nlohmann::json manifest = manifest_json(make_manifest(root, o, cases), cases, keys);
   std::map<int, std::string> rows;
   if (o.resume) {
-    rows = done_rows(table, header);
-    for (auto& [k, line] : done_rows(partial, header)) rows[k] = line;
+    rows = done_rows(table, header, cases);
+    for (auto& [k, line] : done_rows(partial, header, cases)) rows[k] = line;
+    if (!rows.empty()) {
+      if (!fs::exists(manifest_path))
+        throw trackride::InputError(manifest_path.string(), "", "missing, so the finished rows cannot be checked "
+                                    "against this sweep; remove the tables or run without --resume");
+      check_same_sweep(manifest_path, trackride::parse_json_file(manifest_path.string()), manifest, rows);
+    }
+  }
+  {
+    trackride::AtomicFile f(manifest_path.string());
+    std::fputs((manifest.dump(1) + "\n").c_str(), f.handle());
+    f.commit();
   }
   std::vector<trackride::SweepCase> todo;
   for (const auto& c : cases)

@@ -20,14 +20,46 @@ head -1 "$tmp/a/sweep.csv" | grep -q '^case,speed_kmh,road.frequency_per_m,statu
 grep -q '^3,fast,0.1,failed,.*speed_kmh: must be a number' "$tmp/a/sweep.csv" || { echo "FAIL failure message"; fail=1; }
 [ "$(grep -c '^case ' "$tmp/err")" -eq 9 ] || { echo "FAIL a progress line per case (stderr not a terminal)"; fail=1; }
 [ -e "$tmp/a/sweep.partial.csv" ] && { echo "FAIL partial table left behind"; fail=1; }
-# An interrupted sweep leaves a partial table: resume runs the rest only.
-mkdir "$tmp/b"; head -4 "$tmp/a/sweep.csv" >"$tmp/b/sweep.partial.csv"
+[ -s "$tmp/a/sweep.manifest.json" ] || { echo "FAIL no sweep manifest"; fail=1; }
+# An interrupted sweep leaves a partial table (and its manifest): resume runs the rest only.
+mkdir "$tmp/b"; head -4 "$tmp/a/sweep.csv" >"$tmp/b/sweep.partial.csv"; cp "$tmp/a/sweep.manifest.json" "$tmp/b/"
 "$exe" sweep "$tmp/s.json" --out "$tmp/b" --resume >"$tmp/out" 2>/dev/null
 grep -q '9 cases (6 run now, 3 failed)' "$tmp/out" || { echo "FAIL resume: $(cat "$tmp/out")"; fail=1; }
 cmp -s <(cut -d, -f1-7 "$tmp/a/sweep.csv") <(cut -d, -f1-7 "$tmp/b/sweep.csv") \
   || { echo "FAIL resumed table differs"; fail=1; }
 "$exe" sweep "$tmp/s.json" --out "$tmp/b" --resume >"$tmp/out" 2>/dev/null
 grep -q '9 cases (0 run now' "$tmp/out" || { echo "FAIL second resume reran cases: $(cat "$tmp/out")"; fail=1; }
+# Resume refuses a table of another sweep, naming what differs, whatever changed:
+# a value alone (same keys, same header), a --set alone, a file the sweep reads.
+resume_refused() {  # resume_refused NAME EXPECTED-TEXT SWEEP-ARGS...
+  local name=$1 text=$2; shift 2
+  "$exe" sweep "$@" --out "$tmp/a" --resume >/dev/null 2>"$tmp/err"; local rc=$?
+  [ $rc -eq 2 ] || { echo "FAIL $name: exit $rc"; fail=1; }
+  grep -q "$text" "$tmp/err" || { echo "FAIL $name message: $(cat "$tmp/err")"; fail=1; }
+}
+sed 's/"values": \[20, "fast", 40\]/"values": [20, "fast", 45]/' "$tmp/s.json" >"$tmp/s_values.json"
+resume_refused "changed value" 'line 8: case 6 has speed_kmh = 40, this sweep 45' "$tmp/s_values.json"
+resume_refused "changed --set" 'the scenario differs at /duration_s' "$tmp/s.json" --set duration_s=0.6
+sed "s#$src/vehicles/paper.json#$tmp/v.json#" "$tmp/s.json" >"$tmp/s_vehicle.json"
+cp "$src/vehicles/paper.json" "$tmp/v.json"
+"$exe" sweep "$tmp/s_vehicle.json" --out "$tmp/d" >/dev/null 2>&1
+sed -i 's/"mass_kg": 7800/"mass_kg": 7900/' "$tmp/v.json"
+"$exe" sweep "$tmp/s_vehicle.json" --out "$tmp/d" --resume >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q 'the scenario differs at /vehicle/chassis/mass_kg' "$tmp/err" \
+  || { echo "FAIL changed vehicle file: rc $rc $(cat "$tmp/err")"; fail=1; }
+# A row cut mid-line is re-run; a garbage row is refused with its line number.
+mkdir "$tmp/e"; cp "$tmp/a/sweep.manifest.json" "$tmp/e/"
+{ head -3 "$tmp/a/sweep.csv"; sed -n 4p "$tmp/a/sweep.csv" | head -c 25; } >"$tmp/e/sweep.partial.csv"
+"$exe" sweep "$tmp/s.json" --out "$tmp/e" --resume >"$tmp/out" 2>"$tmp/err"
+grep -q '9 cases (7 run now, 3 failed)' "$tmp/out" || { echo "FAIL truncated row: $(cat "$tmp/out") $(cat "$tmp/err")"; fail=1; }
+grep -q 'line 4 was cut short' "$tmp/err" || { echo "FAIL truncated row message: $(cat "$tmp/err")"; fail=1; }
+cmp -s <(cut -d, -f1-7 "$tmp/a/sweep.csv") <(cut -d, -f1-7 "$tmp/e/sweep.csv") || { echo "FAIL truncated row table"; fail=1; }
+{ head -3 "$tmp/a/sweep.csv"; echo "x7,garbage"; sed -n 5p "$tmp/a/sweep.csv"; } >"$tmp/e/sweep.csv"
+"$exe" sweep "$tmp/s.json" --out "$tmp/e" --resume >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q 'sweep.csv: line 4: has 2 fields' "$tmp/err" || { echo "FAIL garbage row: rc $rc $(cat "$tmp/err")"; fail=1; }
+{ head -3 "$tmp/a/sweep.csv"; sed -n 4p "$tmp/a/sweep.csv" | sed 's/^[0-9]*,/77,/'; } >"$tmp/e/sweep.csv"
+"$exe" sweep "$tmp/s.json" --out "$tmp/e" --resume >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "line 4: '77' is not a case number" "$tmp/err" || { echo "FAIL bad case number: rc $rc $(cat "$tmp/err")"; fail=1; }
 # A different sweep into the same directory is refused with --resume.
 sed -i 's/"values": \[20, "fast", 40\]/"values": [20, 40]/; s/"key": "speed_kmh"/"key": "speed_kmh", "_": 1/' "$tmp/s.json"
 sed -i 's/{"key": "road.frequency_per_m"/{"key": "duration_s", "values": [0.5]}, {"key": "road.frequency_per_m"/' "$tmp/s.json"

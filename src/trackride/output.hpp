@@ -1,26 +1,63 @@
-// Output stage: files are written to a temporary name and renamed into place
-// on commit(), so a failed run leaves nothing half-written behind.
+// Output stage: files are written under private temporary names and renamed
+// into place together when the whole set is complete, so a failed run leaves
+// nothing half-written behind and two runs never mix their files.
 #pragma once
 
 #include <cstdio>
+#include <memory>
 #include <string>
+#include <vector>
 
 namespace trackride {
 
 class AtomicFile {
  public:
-  /// Opens `path`.tmp for writing; throws std::runtime_error naming the path.
+  /// Opens a temporary name private to this process and file beside `path`
+  /// ("<path>.tmp.<pid>.<n>"); throws std::runtime_error naming the path.
   explicit AtomicFile(std::string path);
   ~AtomicFile();  // removes the temporary file unless committed
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
   std::FILE* handle() { return file_; }
-  /// Flushes, closes and renames into place; throws on any I/O error.
+  /// Flushes and closes; throws on any I/O error (a full disk), removing it.
+  void finish();
+  /// Renames the finished file into place; throws if that fails.
+  void publish();
+  /// finish() then publish().
   void commit();
 
  private:
   std::string path_, tmp_;
   std::FILE* file_ = nullptr;
+  bool published_ = false;
+};
+
+/// Files that belong together: each is written to its own temporary name,
+/// and commit() first finishes every one (any write error: none is
+/// published) and then renames them all into place.
+class OutputSet {
+ public:
+  /// Stages `path` (its directory must exist); throws naming the path.
+  std::FILE* open(const std::string& path);
+  void commit();
+
+ private:
+  std::vector<std::unique_ptr<AtomicFile>> files_;
+};
+
+/// An exclusive lock on an output directory (created if missing), held for
+/// the object's life through DIR/.trackride.lock (flock: released however
+/// the process ends). A second run on the same directory is refused with a
+/// clear message rather than mixing its files with the first's.
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const std::string& dir);
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
 };
 
 }  // namespace trackride

@@ -8,6 +8,7 @@
 
 #include "trackride/equilibrium.hpp"
 #include "trackride/errors.hpp"
+#include "trackride/scene.hpp"
 #include "trackride/output.hpp"
 
 namespace trackride {
@@ -99,17 +100,23 @@ RunArtifacts run_scenario(const Scenario& s) {
   const std::shared_ptr<const Model> model_ptr = make_model(s, trajectory);
   const Model& model = *model_ptr;
   const double s0 = model.unstretched_band_length_m();
-  const InitialState start = static_equilibrium(model, s.start_x_m, s.speed_mps());
-
   RunArtifacts run;
   run.model = model_ptr;
+  run.road = s.road;
+  // From here on every failure is the run's: it keeps what it has (perhaps
+  // nothing) and says "complete": false, so no earlier result looks current.
+  InitialState start;
   try {
+    start = static_equilibrium(model, s.start_x_m, s.speed_mps());
     run.result = simulate(model, start, s.duration_s, s.output_interval_s, s.solver);
   } catch (const SolverError& e) {
-    if (!e.partial()) throw;
-    run.result = *e.partial();
+    if (e.partial()) run.result = *e.partial();
     run.failure = e.what();
     run.failure_t_s = e.t_s();
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    run.failure = std::string("start-up failed: ") + e.what();
   }
   const int n = model.wheel_count();
 
@@ -126,9 +133,20 @@ RunArtifacts run_scenario(const Scenario& s) {
   double min_load = kInf, max_load = 0.0, min_tension = kInf, max_tension = 0.0;
   double min_y = kInf, max_y = -kInf, max_pitch = 0.0, max_penetration = 0.0;
   long contact_flips = 0;  // full model: contact changes seen between output samples
+  const double half_length = s.vehicle.half_length_m();
   for (const Sample& smp : run.result.samples) {
-    if (!model.evaluate(smp.y.data(), smp.modes, ev))
-      throw SolverError(smp.t_s, "output state is infeasible");
+    // The trajectory was built for the x range of the whole run; a vehicle
+    // that went further (slipping back, or a trajectory file too short) stops.
+    if (smp.y[0] + half_length > trajectory->x_end_m() || smp.y[0] - half_length < trajectory->x_begin_m()) {
+      run.failure = SolverError(smp.t_s, "the vehicle left the precomputed trajectory").what();
+      run.failure_t_s = smp.t_s;
+      break;
+    }
+    if (!model.evaluate(smp.y.data(), smp.modes, ev)) {
+      run.failure = SolverError(smp.t_s, "output state is infeasible").what();
+      run.failure_t_s = smp.t_s;
+      break;
+    }
     min_y = std::min(min_y, smp.y[1]);
     max_y = std::max(max_y, smp.y[1]);
     max_pitch = std::max(max_pitch, std::abs(smp.y[2]));
@@ -155,11 +173,9 @@ RunArtifacts run_scenario(const Scenario& s) {
     }
     run.rows.push_back(std::move(row));
   }
-  const double final_x = run.result.samples.back().y[0];
-  if (final_x + s.vehicle.half_length_m() > trajectory->x_end_m() ||
-      final_x - s.vehicle.half_length_m() < trajectory->x_begin_m())
-    throw SolverError(run.result.samples.back().t_s, "the vehicle left the precomputed trajectory");
-
+  run.result.samples.resize(run.rows.size());  // the scene shows what the rows show
+  if (run.rows.empty()) min_load = max_load = min_tension = max_tension = min_y = max_y = 0.0;
+  const double final_x = run.rows.empty() ? s.start_x_m : run.rows.back()[1];
   RunSummary& j = run.summary;
   j.complete = run.failure.empty();
   j.failure = run.failure;
@@ -213,30 +229,37 @@ double peak_to_peak(const RunArtifacts& run, const std::string& column, double a
   return hi >= lo ? hi - lo : 0.0;
 }
 
-void write_run(const RunArtifacts& run, const std::string& dir) {
+RunWriter::RunWriter(RunOutputPaths paths) : paths_(std::move(paths)), lock_(paths_.dir) {
+  namespace fs = std::filesystem;
+  // Every file is opened now, so that an unwritable path is found before the run.
+  timeseries_ = files_.open((fs::path(paths_.dir) / "timeseries.csv").string());
+  summary_ = files_.open((fs::path(paths_.dir) / "summary.json").string());
+  if (!paths_.scene_file.empty()) scene_ = files_.open(paths_.scene_file);
+  if (!paths_.animation_file.empty()) animation_ = files_.open(paths_.animation_file);
+}
+
+void RunWriter::write(const RunArtifacts& run) {
   for (const auto& row : run.rows)
     for (std::size_t c = 0; c < row.size(); ++c)
       if (!std::isfinite(row[c]))
-        throw std::runtime_error("non-finite " + run.columns[c] + " at t = " +
-                                 std::to_string(row[0]) + " s; nothing written");
-  std::filesystem::create_directories(dir);
-  const std::string ts_path = (std::filesystem::path(dir) / "timeseries.csv").string();
-  const std::string summary_path = (std::filesystem::path(dir) / "summary.json").string();
-  std::filesystem::remove(summary_path);  // a stale summary must not outlive a failed write
-  AtomicFile ts(ts_path);
+        throw std::runtime_error("non-finite " + run.columns[c] + " at t = " + std::to_string(row[0]) +
+                                 " s; nothing written");
   for (std::size_t c = 0; c < run.columns.size(); ++c)
-    std::fprintf(ts.handle(), "%s%s", c ? "," : "", run.columns[c].c_str());
-  std::fputc('\n', ts.handle());
+    std::fprintf(timeseries_, "%s%s", c ? "," : "", run.columns[c].c_str());
+  std::fputc('\n', timeseries_);
   for (const auto& row : run.rows) {
-    for (std::size_t c = 0; c < row.size(); ++c)
-      std::fprintf(ts.handle(), c ? ",%.10g" : "%.10g", row[c]);
-    std::fputc('\n', ts.handle());
+    for (std::size_t c = 0; c < row.size(); ++c) std::fprintf(timeseries_, c ? ",%.10g" : "%.10g", row[c]);
+    std::fputc('\n', timeseries_);
   }
-  AtomicFile summary(summary_path);
-  const std::string text = summary_json_text(run.summary);
-  std::fputs(text.c_str(), summary.handle());
-  ts.commit();
-  summary.commit();
+  std::fputs(summary_json_text(run.summary).c_str(), summary_);
+  if (scene_ || animation_) {
+    const std::string scene = run.result.samples.empty() ? std::string("{}") : scene_json(*run.model, *run.road, run.result);
+    if (scene_) std::fprintf(scene_, "%s\n", scene.c_str());
+    if (animation_) std::fputs(viewer_html(scene, paths_.title).c_str(), animation_);
+  }
+  files_.commit();
 }
+
+void write_run(const RunArtifacts& run, const std::string& dir) { RunWriter({dir, "", "", ""}).write(run); }
 
 }  // namespace trackride

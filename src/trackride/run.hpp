@@ -8,6 +8,7 @@
 
 #include "trackride/dynamics.hpp"
 #include "trackride/integrator.hpp"
+#include "trackride/output.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/trajectory.hpp"
 
@@ -68,6 +69,7 @@ struct RunArtifacts {
   RunSummary summary;                 ///< summary.json
   RunResult result;
   std::shared_ptr<const Model> model;  ///< the model that ran (for scene_json)
+  std::shared_ptr<const Road> road;    ///< the road it ran on (for scene_json)
   /// Empty when the run reached duration_s; else why and when it stopped (the
   /// rows then end there, and the summary says "complete": false).
   std::string failure;
@@ -82,8 +84,34 @@ RunArtifacts run_scenario(const Scenario& scenario);
 /// Peak-to-peak of column `column` over rows with t >= after_s.
 double peak_to_peak(const RunArtifacts& run, const std::string& column, double after_s);
 
-/// Writes DIR/timeseries.csv and DIR/summary.json (creating DIR), each through
-/// a temporary file; refuses non-finite values before writing anything.
+/// Where a run's files go; empty scene and animation paths are not written.
+struct RunOutputPaths {
+  std::string dir;             ///< timeseries.csv and summary.json (created if missing)
+  std::string scene_file;      ///< scene.json of scene_json()
+  std::string animation_file;  ///< the HTML viewer of viewer_html()
+  std::string title;           ///< the viewer's title
+};
+
+/// A run's files, written as one set. Constructed before the run: it locks
+/// the directory (a second run on it is refused, DirectoryLock) and opens
+/// every file under a private temporary name, so an unwritable path is found
+/// at once. write() refuses non-finite values, writes everything, and only
+/// then renames the whole set into place: the files always come from one run,
+/// and a failed write leaves the previous set as it was. Throws
+/// std::runtime_error naming the path.
+class RunWriter {
+ public:
+  explicit RunWriter(RunOutputPaths paths);
+  void write(const RunArtifacts& run);
+
+ private:
+  RunOutputPaths paths_;
+  DirectoryLock lock_;
+  OutputSet files_;
+  std::FILE *timeseries_ = nullptr, *summary_ = nullptr, *scene_ = nullptr, *animation_ = nullptr;
+};
+
+/// RunWriter of DIR/timeseries.csv and DIR/summary.json alone.
 void write_run(const RunArtifacts& run, const std::string& dir);
 
 }  // namespace trackride

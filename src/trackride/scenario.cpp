@@ -1,6 +1,8 @@
 #include "trackride/scenario.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -145,12 +147,17 @@ Scenario scenario_from_text(const std::string& json_text, const std::string& pat
   return scenario_from_json(parse_json_text(json_text, path), path, base_dir, overrides);
 }
 
-Scenario scenario_from_json(nlohmann::json root, const std::string& path,
-                            const std::string& base_dir, const std::vector<std::string>& overrides) {
+namespace {
+
+// The vehicle file inlined and the overrides applied; `vehicle_file` and
+// `vehicle_prefix` say where the vehicle's keys are, for messages.
+nlohmann::json expand(nlohmann::json root, const std::string& path, const std::string& base_dir,
+                      const std::vector<std::string>& overrides, std::string& vehicle_file,
+                      std::string& vehicle_prefix) {
   if (!root.is_object()) throw InputError(path, "", "must be a JSON object");
   // A vehicle given as a file is inlined before overrides reach into it.
-  std::string vehicle_file = path;
-  std::string vehicle_prefix = "vehicle";
+  vehicle_file = path;
+  vehicle_prefix = "vehicle";
   for (const auto& o : overrides)
     if (o.rfind("vehicle=", 0) == 0) apply_override(root, o, path);
   if (root.contains("vehicle") && root["vehicle"].is_string()) {
@@ -164,6 +171,51 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
     if (o.rfind("vehicle=", 0) != 0) apply_override(root, o, path);
   if (vehicle_file != path && overrides_under(overrides, "vehicle"))
     vehicle_file += " (with --set vehicle.*)";
+  return root;
+}
+
+// FNV-1a, 64 bit: a fingerprint of a file's bytes (not a security hash).
+std::string content_hash(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return "unreadable";
+  std::uint64_t h = 14695981039346656037ull;
+  char buf[65536];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    for (std::streamsize k = 0; k < in.gcount(); ++k) {
+      h ^= static_cast<unsigned char>(buf[k]);
+      h *= 1099511628211ull;
+    }
+    if (!in) break;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+}  // namespace
+
+nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& path, const std::string& base_dir,
+                                 const std::vector<std::string>& overrides) {
+  std::string vehicle_file, vehicle_prefix;
+  nlohmann::json out = expand(root, path, base_dir, overrides, vehicle_file, vehicle_prefix);
+  // What the files the scenario names hold, so that a changed file is a changed case.
+  nlohmann::json files = nlohmann::json::object();
+  auto add = [&](const nlohmann::json& name) {
+    if (!name.is_string()) return;
+    std::string f = name.get<std::string>();
+    if (fs::path(f).is_relative()) f = (fs::path(base_dir) / f).string();
+    files[f] = content_hash(f);
+  };
+  if (out.contains("road") && out["road"].is_object() && out["road"].contains("file")) add(out["road"]["file"]);
+  if (out.contains("trajectory_file")) add(out["trajectory_file"]);
+  out["_file_contents"] = files;
+  return out;
+}
+
+Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
+                            const std::string& base_dir, const std::vector<std::string>& overrides) {
+  std::string vehicle_file, vehicle_prefix;
+  nlohmann::json root = expand(std::move(root_in), path, base_dir, overrides, vehicle_file, vehicle_prefix);
 
   Scenario s;
   s.file = path;

@@ -19,6 +19,13 @@ namespace trackride {
 Scenario scenario_from_json(nlohmann::json root, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides);
 
+/// The scenario object a run of it sees: the vehicle file inlined, every
+/// override applied, and under "_file_contents" a fingerprint (FNV-1a) of
+/// each file it names (a road profile, a trajectory). Two runs whose expanded
+/// scenarios are equal compute the same thing. Throws InputError.
+nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& path, const std::string& base_dir,
+                                 const std::vector<std::string>& overrides);
+
 /// Builds a road from its JSON object; relative profile files are resolved
 /// against `base_dir`. Throws InputError.
 std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::string& file,

@@ -24,3 +24,4 @@
 #include "trackride/validation.hpp"
 #include "trackride/sweep.hpp"
 #include "trackride/scene.hpp"
+#include "trackride/version.hpp"

@@ -1,0 +1,7 @@
+#include "trackride/version.hpp"
+
+namespace trackride {
+
+const char* version() { return TRACKRIDE_VERSION; }
+
+}  // namespace trackride
