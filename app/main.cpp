@@ -5,7 +5,9 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <cmath>
 #include <iostream>
+#include <new>
 
 #include "trackride/json_input.hpp"
 #include "trackride/output.hpp"
@@ -57,8 +59,16 @@ int trajectory_command(const std::string& scenario_path, const std::vector<std::
   const trackride::XRange range = trackride::trajectory_range(s);
   const double begin = from_m ? *from_m : range.begin_m;
   const double end = to_m ? *to_m : range.end_m;
+  if (!std::isfinite(begin)) throw trackride::InputError("command line", "--from-m", "must be a finite number");
+  if (!std::isfinite(end)) throw trackride::InputError("command line", "--to-m", "must be a finite number");
   if (!(end > begin)) throw trackride::InputError("command line", "--to-m", "must exceed --from-m");
-  const auto t = trackride::Trajectory::build(*s.road, s.vehicle.wheel_radius_m, begin, end, step_m);
+  const auto t = [&] {
+    try {
+      return trackride::Trajectory::build(*s.road, s.vehicle.wheel_radius_m, begin, end, step_m);
+    } catch (const std::logic_error& e) {  // too many nodes, or a road it cannot resolve
+      throw trackride::InputError(scenario_path, "--from-m/--to-m/--step-m", e.what());
+    }
+  }();
   trackride::write_trajectory_csv(t, out_file);
   std::printf("%s: %zu points, x in [%g, %g] m, step %g m, wheel radius %g m -> %s\n",
               scenario_path.c_str(), t.size(), t.x_begin_m(), t.x_end_m(), step_m,
@@ -120,7 +130,9 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   if (max_wall_s > 0) {
-    sets.push_back("solver.max_wall_s=" + std::to_string(max_wall_s));
+    char exact[32];  // every digit: 1e-9 s must not become "0.000000", no limit
+    std::snprintf(exact, sizeof exact, "%.17g", max_wall_s);
+    sets.push_back(std::string("solver.max_wall_s=") + exact);
     so.sets.push_back(sets.back());
   }
   std::signal(SIGINT, on_stop_signal);
@@ -134,6 +146,10 @@ int main(int argc, char** argv) {
   } catch (const trackride::SolverError& e) {
     std::fprintf(stderr, "trackride: %s\n", e.what());
     return 3;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "trackride: out of memory: the run, the trajectory or the sweep is larger than this machine "
+                         "can hold; shorten it or coarsen trajectory_step_m / output_interval_s\n");
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "trackride: %s\n", e.what());
     return 2;

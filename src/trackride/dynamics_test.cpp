@@ -176,6 +176,25 @@ TEST(Dynamics, LongWavesAreFollowed) {
   EXPECT_EQ(run.summary.contact_switches, 0);
 }
 
+TEST(Dynamics, AmplitudesDoNotDependOnTheOutputGrid) {
+  // Extremes come from the driver's own 1 ms grid on the stepper's dense
+  // output: a 0.2 s output interval, or one equal to the duration, gives
+  // Fig 4's amplitude (sampling every 0.2 s alone would miss it by 11 %).
+  const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}};
+  auto run = [&](const char* interval) {
+    return run_scenario(scenario(road, 60.0, 4.0, {"amplitude_after_s=1", std::string("output_interval_s=") + interval}))
+        .summary;
+  };
+  const RunSummary fine = run("0.005"), coarse = run("0.2"), single = run("4");
+  for (const RunSummary* r : {&coarse, &single}) {
+    EXPECT_NEAR(r->vertical_amplitude_m, fine.vertical_amplitude_m, 1e-4 * fine.vertical_amplitude_m);
+    EXPECT_NEAR(r->pitch_amplitude_rad, fine.pitch_amplitude_rad, 1e-4 * fine.pitch_amplitude_rad);
+    EXPECT_NEAR(r->min_y_m, fine.min_y_m, 1e-6);
+    EXPECT_NEAR(r->max_abs_pitch_rad, fine.max_abs_pitch_rad, 1e-6);
+  }
+  EXPECT_GT(fine.vertical_amplitude_m, 0.15);
+}
+
 TEST(Dynamics, FrictionRegularisationHasConverged) {
   const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}};
   const double a = run_scenario(scenario(road, 60.0, 4.0, {"amplitude_after_s=1"}))

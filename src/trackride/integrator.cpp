@@ -28,6 +28,13 @@ std::string format_time(double t) {
   return buf;
 }
 
+std::string format_seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", s);
+  return buf;
+}
+
+
 // Beyond this pitch the hull of any tracked vehicle meets the road, which
 // neither model represents: the run stops rather than tumble on.
 constexpr double kMaxPitchRad = 1.0;
@@ -118,6 +125,10 @@ class Stepper {
   virtual void reinit(double t, N_Vector y) = 0;
   /// Steps and failures since the last reinit (which resets SUNDIALS' counters).
   virtual Counters counters() = 0;
+  /// SUNDIALS sizes the first step after a (re)start from the distance to the
+  /// first target time: that call must target the output instant, as it
+  /// always has, or the first step changes with the extremes grid.
+  virtual bool first_step_from_target() const { return true; }
   /// Model evaluations spent locating switches that rhs() did not count
   /// under the root function (dopri: they run through its right-hand side).
   virtual long root_location_evaluations() { return 0; }
@@ -304,6 +315,7 @@ class DopriStepper final : public Stepper, private Dopri5::System {
   }
   Counters counters() override { return {dopri_.steps() - base_.steps, dopri_.rejected_steps() - base_.error_test_failures, 0}; }
   long root_location_evaluations() override { return dopri_.root_iterations(); }
+  bool first_step_from_target() const override { return false; }
 
  private:
   bool rhs(const double* y, double* ydot) override {
@@ -369,8 +381,28 @@ SolverError::SolverError(double t_s, const std::string& why, std::shared_ptr<con
     : std::runtime_error("solver failed at " + format_time(t_s) + ": " + why), t_s_(t_s), why_(why),
       partial_(std::move(partial)) {}
 
+void ChassisExtremes::add(double t_s, double y_m, double pitch_rad) {
+  if (!any) {
+    min_y_m = max_y_m = y_m;
+    any = true;
+  }
+  min_y_m = std::min(min_y_m, y_m);
+  max_y_m = std::max(max_y_m, y_m);
+  max_abs_pitch_rad = std::max(max_abs_pitch_rad, std::abs(pitch_rad));
+  if (t_s < window_start_s - 1e-12) return;
+  if (!window_any) {
+    window_min_y_m = window_max_y_m = y_m;
+    window_min_pitch_rad = window_max_pitch_rad = pitch_rad;
+    window_any = true;
+  }
+  window_min_y_m = std::min(window_min_y_m, y_m);
+  window_max_y_m = std::max(window_max_y_m, y_m);
+  window_min_pitch_rad = std::min(window_min_pitch_rad, pitch_rad);
+  window_max_pitch_rad = std::max(window_max_pitch_rad, pitch_rad);
+}
+
 RunResult simulate(const Model& model, const InitialState& start, double duration_s,
-                   double output_interval_s, const SolverOptions& options) {
+                   double output_interval_s, const SolverOptions& options, double extremes_after_s) {
   const int n_state = model.state_size();
   Callbacks cb{.model = &model, .modes = start.modes, .ev = model.make_evaluation(),
                .evaluated_y = {}, .last_error = {}};
@@ -385,6 +417,8 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   }
   result.samples.reserve(static_cast<std::size_t>(duration_s / output_interval_s) + 2);
   result.samples.push_back({0.0, y, cb.modes});
+  result.extremes.window_start_s = extremes_after_s;
+  result.extremes.add(0.0, y[1], y[2]);
 
   const auto wall_start = std::chrono::steady_clock::now();
   Context c;
@@ -406,6 +440,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   long output_index = 1;
   double t = 0.0;
   long repeated_roots = 0;
+  bool fresh = true;  // no advance since the stepper was (re)started
   double last_root_t = -1.0;
   auto finish_stats = [&] {
     Counters total = before;
@@ -431,12 +466,19 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
       if (options.max_wall_s > 0.0 &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() >
               options.max_wall_s)
-        throw SolverError(t, "wall-clock limit of " + std::to_string(options.max_wall_s) + " s reached");
+        throw SolverError(t, "wall-clock limit of " + format_seconds(options.max_wall_s) + " s reached");
       const double t_out = std::min(static_cast<double>(output_index) * output_interval_s, duration_s);
-      const Stepper::Outcome outcome = stepper->advance(t_out, c.y, t);
+      // The limits above are checked, and the extremes tracked, on a grid of
+      // kExtremesInterval_s of simulated time (k dt, the same in every run),
+      // however sparse the output grid.
+      const double grid = (std::floor(t / kExtremesInterval_s + 1e-9) + 1.0) * kExtremesInterval_s;
+      const double t_target = fresh && stepper->first_step_from_target() ? t_out : std::min(t_out, grid);
+      const Stepper::Outcome outcome = stepper->advance(t_target, c.y, t);
+      fresh = false;
       double* yv = N_VGetArrayPointer(c.y);
       if (!std::all_of(yv, yv + n_state, [](double v) { return std::isfinite(v); }))
         throw SolverError(t, "the state became non-finite");
+      result.extremes.add(t, yv[1], yv[2]);
       if (outcome == Stepper::kRoot) {
         stepper->root_info(root_info.data());
         if (trace) trace_roots(t, root_info);
@@ -454,9 +496,10 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         std::copy(y.begin(), y.end(), yv);
         before += stepper->counters();
         stepper->reinit(t, c.y);
+        fresh = true;
         ++result.stats.reinitialisations;
-        if (t < t_out) continue;
       }
+      if (t < t_out) continue;  // a switch or a check point between output instants
       result.samples.push_back({t, std::vector<double>(yv, yv + n_state), cb.modes});
       ++output_index;
       if (std::abs(yv[2]) > kMaxPitchRad)

@@ -74,9 +74,26 @@ struct RunStats {
   double wall_time_s = 0;     ///< integration alone, output excluded
 };
 
+/// The chassis's extremes, tracked by the driver on a grid of its own
+/// (every kExtremesInterval_s of simulated time, from the stepper's dense
+/// output) and at every switch and output instant: independent of the
+/// output grid.
+struct ChassisExtremes {
+  double min_y_m = 0, max_y_m = 0, max_abs_pitch_rad = 0;  ///< over the whole run
+  /// After `window_start_s` (simulate's extremes_after_s): for peak-to-peak amplitudes.
+  double window_start_s = 0;
+  double window_min_y_m = 0, window_max_y_m = 0, window_min_pitch_rad = 0, window_max_pitch_rad = 0;
+  bool any = false, window_any = false;  ///< whether any point was seen
+  void add(double t_s, double y_m, double pitch_rad);
+};
+/// Grid on which ChassisExtremes are tracked, s (also how often the stop
+/// signal and the wall-clock limit are checked).
+constexpr double kExtremesInterval_s = 1e-3;
+
 struct RunResult {
   std::vector<Sample> samples;
   RunStats stats;
+  ChassisExtremes extremes;
 };
 
 /// Thrown when the integration cannot go on; says when and why. From
@@ -97,7 +114,8 @@ class SolverError : public std::runtime_error {
 /// `output_interval_s` (both s, > 0). On failure (the solver's, a wall-clock
 /// limit, a stop signal) throws SolverError naming the time, the cause and
 /// every wheel's mode, with the samples so far.
+/// `extremes_after_s`: where RunResult::extremes' window begins.
 RunResult simulate(const Model& model, const InitialState& start, double duration_s,
-                   double output_interval_s, const SolverOptions& options);
+                   double output_interval_s, const SolverOptions& options, double extremes_after_s = 0.0);
 
 }  // namespace trackride

@@ -82,7 +82,9 @@ TEST(Integrator, StatisticsCountWhatTheSolverDid) {
     EXPECT_GE(r.stats.rhs_evaluations, r.stats.steps) << solver_method_name(method);
     EXPECT_GE(r.stats.error_test_failures, 0);
     EXPECT_LT(r.stats.error_test_failures, r.stats.steps);
-    if (method == SolverMethod::kErk) EXPECT_EQ(r.stats.convergence_failures, 0);
+    if (method == SolverMethod::kErk) {
+      EXPECT_EQ(r.stats.convergence_failures, 0);
+    }
     EXPECT_GT(r.stats.wall_time_s, 0.0);
   }
 }

@@ -8,6 +8,8 @@ namespace trackride {
 namespace {
 
 std::string describe(const nlohmann::json& v) {
+  if (v.is_array()) return "an array of " + std::to_string(v.size());
+  if (v.is_object()) return "an object of " + std::to_string(v.size()) + " keys";
   std::string s = v.dump();
   return s.size() > 40 ? s.substr(0, 40) + "..." : s;
 }
@@ -109,14 +111,34 @@ void JsonObjectReader::finish() const {
 
 namespace {
 
+// Nesting deeper than any scenario needs is refused while parsing: a
+// document nested 60,000 deep would otherwise exhaust the stack in whatever
+// walks it recursively (dump, compare, destroy).
+constexpr int kMaxJsonDepth = 64;
+
+template <class Source>
+nlohmann::json parse_json_limited(Source&& source, const std::string& name) {
+  const nlohmann::json::parser_callback_t limit = [&name](int depth, nlohmann::json::parse_event_t,
+                                                          nlohmann::json&) {
+    if (depth > kMaxJsonDepth)
+      throw InputError(name, "", "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    return true;
+  };
+  return nlohmann::json::parse(std::forward<Source>(source), limit);
+}
+
 template <class Source>
 nlohmann::json parse_or_throw(Source&& source, const std::string& name) {
   try {
-    return nlohmann::json::parse(std::forward<Source>(source));
+    return parse_json_limited(std::forward<Source>(source), name);
   } catch (const nlohmann::json::parse_error& e) {
     std::string what = e.what();
     const auto pos = what.find("parse error");
     throw InputError(name, "", "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  } catch (const nlohmann::json::out_of_range& e) {
+    std::string what = e.what();
+    const auto pos = what.find("number overflow");
+    throw InputError(name, "", "a number is out of range: " + (pos == std::string::npos ? what : what.substr(pos)));
   }
 }
 
@@ -134,6 +156,14 @@ nlohmann::json parse_json_file(const std::string& path) {
 
 nlohmann::json parse_json_text(const std::string& text, const std::string& name) {
   return parse_or_throw(text, name);
+}
+
+std::optional<nlohmann::json> try_parse_json_text(const std::string& text, const std::string& name) {
+  try {
+    return parse_json_limited(text, name);
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;
+  }
 }
 
 }  // namespace trackride

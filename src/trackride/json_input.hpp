@@ -5,6 +5,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -48,7 +49,11 @@ class JsonObjectReader {
 
 /// Parses a JSON file; throws InputError for a missing file or bad syntax.
 nlohmann::json parse_json_file(const std::string& path);
-/// Parses JSON text; `name` names it in messages.
+/// Parses JSON text; `name` names it in messages. Both refuse nesting
+/// deeper than 64 levels and numbers beyond double range (InputError).
 nlohmann::json parse_json_text(const std::string& text, const std::string& name);
+/// The same, or nullopt where the text is not JSON (a --set value taken as
+/// a string); nesting too deep still throws InputError.
+std::optional<nlohmann::json> try_parse_json_text(const std::string& text, const std::string& name);
 
 }  // namespace trackride

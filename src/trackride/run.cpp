@@ -54,8 +54,10 @@ std::shared_ptr<const Trajectory> make_trajectory(const Scenario& s) {
     try {
       t = std::make_shared<Trajectory>(Trajectory::build(
           *s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m));
-    } catch (const std::domain_error& e) {
+    } catch (const std::domain_error& e) {  // a road it cannot resolve
       throw InputError(s.file, "road", e.what());
+    } catch (const std::invalid_argument& e) {  // more nodes than the limit
+      throw InputError(s.file, "trajectory_step_m", std::string(e.what()) + " (the range follows duration_s and speed_kmh)");
     }
     refuse_walls(s, *t);
     return t;
@@ -108,7 +110,7 @@ RunArtifacts run_scenario(const Scenario& s) {
   InitialState start;
   try {
     start = static_equilibrium(model, s.start_x_m, s.speed_mps());
-    run.result = simulate(model, start, s.duration_s, s.output_interval_s, s.solver);
+    run.result = simulate(model, start, s.duration_s, s.output_interval_s, s.solver, s.amplitude_after_s);
   } catch (const SolverError& e) {
     if (e.partial()) run.result = *e.partial();
     run.failure = e.what();
@@ -131,7 +133,7 @@ RunArtifacts run_scenario(const Scenario& s) {
   Evaluation ev = model.make_evaluation();
   constexpr double kInf = std::numeric_limits<double>::infinity();
   double min_load = kInf, max_load = 0.0, min_tension = kInf, max_tension = 0.0;
-  double min_y = kInf, max_y = -kInf, max_pitch = 0.0, max_penetration = 0.0;
+  double max_penetration = 0.0;
   long contact_flips = 0;  // full model: contact changes seen between output samples
   const double half_length = s.vehicle.half_length_m();
   for (const Sample& smp : run.result.samples) {
@@ -147,9 +149,6 @@ RunArtifacts run_scenario(const Scenario& s) {
       run.failure_t_s = smp.t_s;
       break;
     }
-    min_y = std::min(min_y, smp.y[1]);
-    max_y = std::max(max_y, smp.y[1]);
-    max_pitch = std::max(max_pitch, std::abs(smp.y[2]));
     std::vector<double> row(smp.y.begin(), smp.y.begin() + kChassisStates);
     row.insert(row.begin(), smp.t_s);
     for (int i = 0; i < n; ++i) {
@@ -174,7 +173,7 @@ RunArtifacts run_scenario(const Scenario& s) {
     run.rows.push_back(std::move(row));
   }
   run.result.samples.resize(run.rows.size());  // the scene shows what the rows show
-  if (run.rows.empty()) min_load = max_load = min_tension = max_tension = min_y = max_y = 0.0;
+  if (run.rows.empty()) min_load = max_load = min_tension = max_tension = 0.0;
   const double final_x = run.rows.empty() ? s.start_x_m : run.rows.back()[1];
   RunSummary& j = run.summary;
   j.complete = run.failure.empty();
@@ -198,11 +197,13 @@ RunArtifacts run_scenario(const Scenario& s) {
   j.amplitude_after_s = s.amplitude_after_s;
   j.wheels_held_at_start = std::count(start.modes.begin(), start.modes.end(), WheelMode::kHeld);
   j.start_equilibrium = start.method;
-  j.vertical_amplitude_m = peak_to_peak(run, "y_m", s.amplitude_after_s);
-  j.pitch_amplitude_rad = peak_to_peak(run, "pitch_rad", s.amplitude_after_s);
-  j.min_y_m = min_y;
-  j.max_y_m = max_y;
-  j.max_abs_pitch_rad = max_pitch;
+  // From the driver's own fine grid, not from the output samples.
+  const ChassisExtremes& x = run.result.extremes;
+  j.vertical_amplitude_m = x.window_any ? x.window_max_y_m - x.window_min_y_m : 0.0;
+  j.pitch_amplitude_rad = x.window_any ? x.window_max_pitch_rad - x.window_min_pitch_rad : 0.0;
+  j.min_y_m = x.any ? x.min_y_m : 0.0;
+  j.max_y_m = x.any ? x.max_y_m : 0.0;
+  j.max_abs_pitch_rad = x.max_abs_pitch_rad;
   j.contact_switches = model.full() ? contact_flips : run.result.stats.contact_switches;
   if (model.full()) {
     j.road_stiffness_N_per_m = s.road_stiffness_N_per_m;

@@ -29,8 +29,8 @@ void apply_override(nlohmann::json& root, const std::string& assignment, const s
   }
   const std::string key = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
-  nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
-  if (value.is_discarded()) value = text;
+  const std::optional<nlohmann::json> parsed = try_parse_json_text(text, file + ": --set " + key);
+  const nlohmann::json value = parsed ? *parsed : nlohmann::json(text);
   nlohmann::json* node = &root;
   std::stringstream parts(key);
   std::string part, walked;
@@ -232,7 +232,9 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
   s.road = read_road(r.raw("road"), path, base_dir);
   s.road_json = r.raw("road").dump();
   s.speed_kmh = r.number("speed_kmh", Range::kAny);  // negative: driving backwards
+  if (!(std::abs(s.speed_kmh) <= 1000.0)) r.fail("speed_kmh", "must be within +-1000 km/h");
   s.duration_s = r.number("duration_s", Range::kPositive);
+  if (!(s.duration_s <= 1e6)) r.fail("duration_s", "must be at most 1e6 s (11.6 days)");
   const std::string model = r.string_or("model", "reduced");
   if (model != "reduced" && model != "full")
     r.fail("model", "must be \"reduced\" or \"full\", got \"" + model + "\"");
@@ -245,6 +247,8 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
   if (s.model == ModelKind::kFull) s.solver.method = SolverMethod::kBdf;
   s.output_interval_s = r.number_or("output_interval_s", Range::kPositive, s.output_interval_s);
   if (s.output_interval_s > s.duration_s) r.fail("output_interval_s", "must not exceed duration_s");
+  if (s.duration_s / s.output_interval_s > 1e8)
+    r.fail("output_interval_s", "gives more than 1e8 output samples over duration_s");
   s.start_x_m = r.number_or("start_x_m", Range::kAny, s.start_x_m);
   s.amplitude_after_s = r.number_or("amplitude_after_s", Range::kNonNegative,
                                     std::min(s.amplitude_after_s, 0.5 * s.duration_s));
@@ -268,8 +272,14 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
     s.solver.atol = sol.number_or("atol", Range::kPositive, s.solver.atol);
     s.solver.max_step_s = sol.number_or("max_step_s", Range::kPositive, s.solver.max_step_s);
     const double steps = sol.number_or("max_steps", Range::kPositive, s.solver.max_steps);
+    if (!(steps >= 1 && steps <= 1e12)) sol.fail("max_steps", "must be from 1 to 1e12");
     s.solver.max_steps = static_cast<long>(steps);
-    s.solver.max_order = static_cast<int>(sol.number_or("max_order", Range::kNonNegative, 0));
+    const double max_order = sol.number_or("max_order", Range::kNonNegative, 0);
+    const int order_cap = s.solver.method == SolverMethod::kBdf ? 5 : 12;
+    if (max_order != std::floor(max_order) || max_order > order_cap)
+      sol.fail("max_order", "must be a whole number from 0 (the method's default) to " + std::to_string(order_cap) +
+                                " for " + solver_method_name(s.solver.method));
+    s.solver.max_order = static_cast<int>(max_order);
     s.solver.max_wall_s = sol.number_or("max_wall_s", Range::kNonNegative, 0.0);
     s.solver.airborne_rate_tolerance_scale =
         sol.number_or("airborne_rate_tolerance_scale", Range::kPositive, s.solver.airborne_rate_tolerance_scale);

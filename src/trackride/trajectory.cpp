@@ -200,8 +200,18 @@ Trajectory Trajectory::build(const Road& road, double wheel_radius_m, double x_b
                              double x_end_m, double step_m) {
   if (!(wheel_radius_m > 0.0)) throw std::invalid_argument("wheel radius must be positive");
   if (!(step_m > 0.0)) throw std::invalid_argument("trajectory step must be positive");
+  if (!std::isfinite(x_begin_m) || !std::isfinite(x_end_m)) throw std::invalid_argument("trajectory range is not finite");
   if (!(x_end_m > x_begin_m)) throw std::invalid_argument("trajectory range is empty");
-  const auto n = static_cast<std::size_t>(std::ceil((x_end_m - x_begin_m) / step_m)) + 1;
+  const double nodes = std::ceil((x_end_m - x_begin_m) / step_m) + 1.0;
+  if (!(nodes <= kMaxTrajectoryNodes)) {
+    char what[256];
+    std::snprintf(what, sizeof what,
+                  "the trajectory over [%g, %g] m at a step of %g m would need %.3g nodes, more than the "
+                  "limit of %.3g: give a coarser step or a shorter range", x_begin_m, x_end_m, step_m, nodes,
+                  kMaxTrajectoryNodes);
+    throw std::invalid_argument(what);
+  }
+  const auto n = static_cast<std::size_t>(nodes);
   Rasteriser raster(wheel_radius_m, x_begin_m, step_m, n);
   // Road points up to 2R beyond the grid can carry a grid node's highest centre.
   const double a = x_begin_m - 2.0 * wheel_radius_m;
@@ -232,7 +242,7 @@ void write_trajectory_csv(const Trajectory& trajectory, const std::string& path)
   std::fputs("x_m,y_m,normal_angle_rad\n", f);
   for (std::size_t k = 0; k < trajectory.size(); ++k) {
     const double x = trajectory.x_begin_m() + static_cast<double>(k) * trajectory.step_m();
-    std::fprintf(f, "%.10g,%.12g,%.12g\n", x, trajectory.node_y_m(k),
+    std::fprintf(f, "%.17g,%.12g,%.12g\n", x, trajectory.node_y_m(k),
                  normal_angle_rad(trajectory.node_slope(k)));
   }
   file.commit();
@@ -255,7 +265,12 @@ Trajectory read_trajectory_csv(const std::string& path) {
     if (line.empty()) continue;
     if (line[0] == '#') {
       const auto pos = line.find("wheel_radius_m=");
-      if (pos != std::string::npos) radius = std::stod(line.substr(pos + 15));
+      if (pos != std::string::npos) {
+        char* end = nullptr;
+        const std::string value = line.substr(pos + 15);
+        radius = std::strtod(value.c_str(), &end);
+        if (end == value.c_str() || !std::isfinite(radius)) fail("wheel_radius_m= is not a number");
+      }
       continue;
     }
     if (!header) {

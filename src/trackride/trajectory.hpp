@@ -18,6 +18,11 @@ struct TrajectorySample {
   double curvature_per_m = 0.0; ///< d^2 f_wc / dx^2, 1/m
 };
 
+/// The most nodes a trajectory may have (16 bytes each: 800 MB), so that a
+/// long run or a fine grid is refused with a message rather than exhausting
+/// memory.
+constexpr double kMaxTrajectoryNodes = 5e7;
+
 /// Tabulated on a uniform grid (heights and slopes at nodes), looked up in
 /// O(1) by a C1 cubic Hermite interpolant. Beyond the grid it continues flat
 /// at the end heights, like the roads.
