@@ -81,8 +81,8 @@ struct MatchedSetting {
 };
 const MatchedSetting kMatched[] = {
     {"table2_sine005_30kmh.json", "bdf", "3e-3", "bdf", "1e-2"},
-    {"table2_sine02_30kmh.json", "adams", "1e-3", "adams", "1e-2"},
-    {"table2_sine05_30kmh.json", "adams", "1e-3", "adams", "1e-2"},
+    {"table2_sine02_30kmh.json", "dopri", "3e-4", "dopri", "1e-2"},
+    {"table2_sine05_30kmh.json", "dopri", "1e-3", "dopri", "1e-2"},
 };
 
 std::vector<std::string> solver_overrides(const char* method, const char* rtol) {
