@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad input: one line on stderr naming file and key, non-zero exit, and no
+# Bad input: one line on stderr naming file and key, exit 2 exactly, and no
 # summary.json or partial CSV left behind.
 set -u
 exe=$1; src=$2
@@ -8,7 +8,7 @@ fail=0
 check() {  # check NAME EXPECTED_SUBSTRING ARGS...
   local name=$1 expect=$2; shift 2
   "$exe" "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
-  if [ $rc -eq 0 ]; then echo "FAIL $name: exit 0"; fail=1; fi
+  if [ $rc -ne 2 ]; then echo "FAIL $name: exit $rc, not 2"; fail=1; fi
   if [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL $name: stderr is not one line:"; cat "$tmp/err"; fail=1; fi
   grep -qF -- "$expect" "$tmp/err" || { echo "FAIL $name: expected '$expect' in: $(cat "$tmp/err")"; fail=1; }
   if [ -e "$tmp/run/summary.json" ] || [ -e "$tmp/run/timeseries.csv" ] || ls "$tmp/run"/*.tmp >/dev/null 2>&1; then
@@ -32,5 +32,18 @@ check dev-zero-profile "/dev/zero: not a regular file" run "$scen" --set road='{
 check bad-utf8 "--set: not valid UTF-8 text" run "$scen" --set "$(printf 'road.x=\xdb0')" --out "$tmp/run"
 check wall "road: rises almost vertically" run "$scen" --set road='{"type":"profile","x_m":[0,8,8.001,40],"y_m":[0,0,1,1],"interpolation":"linear"}' --out "$tmp/run"
 check trajectory-bad "road.type: unknown road type" trajectory "$scen" --set road.type=moon --out "$tmp/run/t.csv"
+# Hostile input: refused in one line, never a crash.
+{ head -c 60000 /dev/zero | tr '\0' '['; head -c 60000 /dev/zero | tr '\0' ']'; } >"$tmp/nest"
+{ printf '{"vehicle": "%s", "road": {"type": "flat"}, "duration_s": 1, "speed_kmh": ' "$src/vehicles/paper.json"; cat "$tmp/nest"; printf '}'; } >"$tmp/deep.json"
+check deep-json "deep.json: nested deeper than 64 levels" run "$tmp/deep.json" --out "$tmp/run"
+check deep-set "nested deeper than 64 levels" run "$scen" --set "speed_kmh=$(cat "$tmp/nest")" --out "$tmp/run"
+printf '{"speed_kmh": 1e999}' >"$tmp/big.json"
+check huge-number "big.json: a number is out of range" run "$tmp/big.json" --out "$tmp/run"
+check huge-duration "duration_s: must be at most 1e6 s" run "$scen" --set duration_s=1e38 --out "$tmp/run"
+check huge-speed "speed_kmh: must be within +-1000 km/h" run "$scen" --set speed_kmh=1e300 --out "$tmp/run"
+check long-run "trajectory_step_m: the trajectory over" run "$scen" --set duration_s=3600 --out "$tmp/run"
+check max-order "solver.max_order: must be a whole number from 0" run "$scen" --set solver.max_order=13 --out "$tmp/run"
+check infinite-range "--from-m: must be a finite number" trajectory "$scen" --from-m -inf --to-m inf --out "$tmp/run/t.csv"
+check vast-range "would need 2e+12 nodes" trajectory "$scen" --from-m -1e9 --to-m 1e9 --out "$tmp/run/t.csv"
 [ $fail -eq 0 ] && echo "cli_bad_input: all checks passed"
 exit $fail

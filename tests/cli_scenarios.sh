@@ -54,8 +54,15 @@ grep -q "trajectory_file: covers x in" "$tmp/err" || { echo "FAIL short trajecto
 "$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" --out "$tmp/full.csv" >/dev/null
 "$exe" run "$src/scenarios/paper/pit_30kmh.json" --set trajectory_file="\"$tmp/full.csv\"" --out "$tmp/reuse" >/dev/null \
   || { echo "FAIL reuse of a saved trajectory"; fail=1; }
-cmp -s <(grep -o '"vertical_amplitude_m": [0-9.e-]*' "$tmp/reuse/summary.json") \
-       <(grep -o '"vertical_amplitude_m": [0-9.e-]*' "$tmp/pit_30kmh/summary.json") \
-  || echo "note: reused trajectory gives $(grep -o '"vertical_amplitude_m": [0-9.e-]*' "$tmp/reuse/summary.json")"
+# The saved trajectory holds heights to 12 digits: the same answer to 1e-6.
+a=$(grep -o '"vertical_amplitude_m": [0-9.e-]*' "$tmp/reuse/summary.json" | awk '{print $2}')
+b=$(grep -o '"vertical_amplitude_m": [0-9.e-]*' "$tmp/pit_30kmh/summary.json" | awk '{print $2}')
+awk -v a="$a" -v b="$b" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 1e-6 * b) }' \
+  || { echo "FAIL reused trajectory gives $a, built $b"; fail=1; }
+# A trajectory on a grid that is not a round decimal, far from 0, reads back.
+"$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" --from-m -6.12345678 --to-m 120 --out "$tmp/odd.csv" >/dev/null \
+  || { echo "FAIL odd trajectory"; fail=1; }
+"$exe" run "$src/scenarios/paper/pit_30kmh.json" --set trajectory_file="\"$tmp/odd.csv\"" --set duration_s=1 \
+  --set amplitude_after_s=0.5 --out "$tmp/odd" >/dev/null 2>"$tmp/err" || { echo "FAIL odd trajectory refused: $(cat "$tmp/err")"; fail=1; }
 [ $fail -eq 0 ] && echo "cli_scenarios: all checks passed"
 exit $fail

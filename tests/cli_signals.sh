@@ -22,6 +22,17 @@ ls "$tmp/int" | grep -q '\.tmp$' && { echo "FAIL temporary files left"; fail=1; 
 [ $rc -eq 3 ] || { echo "FAIL --max-wall-s exit $rc"; fail=1; }
 grep -q 'wall-clock limit of 0.3' "$tmp/err" || { echo "FAIL --max-wall-s message: $(cat "$tmp/err")"; fail=1; }
 grep -q '"complete": false' "$tmp/wall/summary.json" || { echo "FAIL --max-wall-s summary"; fail=1; }
+# One output interval over 300 s of flat road: SIGINT still stops it at once,
+# and a limit of 1e-9 s is a limit, not "0.000000" (none).
+cat >"$tmp/flat.json" <<JSON
+{"vehicle": "$src/vehicles/paper.json", "road": {"type": "flat"}, "speed_kmh": 60, "duration_s": 300,
+ "output_interval_s": 300, "trajectory_step_m": 0.01}
+JSON
+"$exe" run "$tmp/flat.json" --out "$tmp/flat" >/dev/null 2>"$tmp/err" & pid=$!
+sleep 0.5; kill -INT $pid; wait $pid; rc=$?
+[ $rc -eq 130 ] && grep -q 'interrupted by SIGINT' "$tmp/err" || { echo "FAIL SIGINT between outputs: rc $rc $(cat "$tmp/err")"; fail=1; }
+"$exe" run "$tmp/flat.json" --max-wall-s 1e-9 --out "$tmp/flat" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 3 ] && grep -q 'wall-clock limit of 1e-09 s' "$tmp/err" || { echo "FAIL --max-wall-s 1e-9: rc $rc $(cat "$tmp/err")"; fail=1; }
 # A SUNDIALS failure names its flag (under the sanitizer build this also
 # checks that the flag's name, which SUNDIALS mallocs, is freed).
 "$exe" run "$slow" --set solver.method=adams --set solver.max_steps=10 --out "$tmp/steps" >/dev/null 2>"$tmp/err"; rc=$?
