@@ -18,7 +18,10 @@ namespace {
 using testing::model_on;
 using testing::symmetric_two_wheel_vehicle;
 
-// The vehicle dropped from 1 m above its resting height, wheels free.
+constexpr SolverMethod kMethods[] = {SolverMethod::kDopri, SolverMethod::kAdams, SolverMethod::kBdf,
+                                     SolverMethod::kErk};
+
+// The vehicle dropped from `height_m` above its resting height, wheels free.
 InitialState dropped(const Model& model, double height_m) {
   InitialState s = static_equilibrium(model, 0.0, 0.0);
   s.y[1] += height_m;
@@ -32,7 +35,7 @@ TEST(Integrator, FreeFallIsAParabolaUntilTheFirstLanding) {
   const VehicleParams v = symmetric_two_wheel_vehicle();
   const auto m = model_on(v, FlatRoad(0.0));
   const InitialState start = dropped(*m.model, 1.0);
-  for (const SolverMethod method : {SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk}) {
+  for (const SolverMethod method : kMethods) {
     SolverOptions o;
     o.method = method;
     o.rtol = 1e-10;
@@ -74,7 +77,7 @@ TEST(Integrator, StatisticsCountWhatTheSolverDid) {
   const VehicleParams v = symmetric_two_wheel_vehicle();
   const auto m = model_on(v, FlatRoad(0.0));
   const InitialState start = dropped(*m.model, 0.2);
-  for (const SolverMethod method : {SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk}) {
+  for (const SolverMethod method : kMethods) {
     SolverOptions o;
     o.method = method;
     const RunResult r = simulate(*m.model, start, 1.0, 0.1, o);
@@ -82,7 +85,7 @@ TEST(Integrator, StatisticsCountWhatTheSolverDid) {
     EXPECT_GE(r.stats.rhs_evaluations, r.stats.steps) << solver_method_name(method);
     EXPECT_GE(r.stats.error_test_failures, 0);
     EXPECT_LT(r.stats.error_test_failures, r.stats.steps);
-    if (method == SolverMethod::kErk) {
+    if (method == SolverMethod::kErk || method == SolverMethod::kDopri) {
       EXPECT_EQ(r.stats.convergence_failures, 0);
     }
     EXPECT_GT(r.stats.wall_time_s, 0.0);
@@ -107,8 +110,7 @@ TEST(Integrator, AStopSignalEndsTheRunWithItsSamplesSoFar) {
 }
 
 TEST(Integrator, SolverMethodNamesRoundTrip) {
-  for (const SolverMethod m : {SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk})
-    EXPECT_EQ(solver_method_named(solver_method_name(m)), m);
+  for (const SolverMethod m : kMethods) EXPECT_EQ(solver_method_named(solver_method_name(m)), m);
   EXPECT_FALSE(solver_method_named("rk4").has_value());
 }
 
