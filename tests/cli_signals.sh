@@ -6,12 +6,13 @@ exe=$1; src=$(realpath "$2")
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0
 # A run far longer than any wait here, whatever the speed of the solver:
-# 600 s over the class C road (flat beyond its 200 m).
+# 600 s over the class C road (flat beyond its 200 m), on a 1 cm trajectory
+# grid so that its 10 km build stays short even under the sanitizers.
 slow="$src/scenarios/examples/iso8608_c_60kmh.json"
-long=(--set duration_s=600)
+long=(--set duration_s=600 --set trajectory_step_m=0.01)
 # SIGINT during a run: exit 130, the samples so far written, "complete": false.
 "$exe" run "$slow" "${long[@]}" --out "$tmp/int" >/dev/null 2>"$tmp/err" & pid=$!
-sleep 1.5; kill -INT $pid; wait $pid; rc=$?
+sleep 3; kill -INT $pid; wait $pid; rc=$?
 [ $rc -eq 130 ] || { echo "FAIL SIGINT exit $rc"; fail=1; }
 grep -q 'interrupted by SIGINT' "$tmp/err" || { echo "FAIL SIGINT message: $(cat "$tmp/err")"; fail=1; }
 grep -q '"complete": false' "$tmp/int/summary.json" || { echo "FAIL SIGINT summary not marked incomplete"; fail=1; }
@@ -47,7 +48,7 @@ grep -q 'solver.max_steps (10) reached' "$tmp/err" || { echo "FAIL dopri max_ste
 # listed as not run, and --resume completes it with the same rows.
 cat >"$tmp/s.json" <<JSON
 {"vehicle": "$src/vehicles/paper.json", "road": {"type": "sine", "amplitude_m": 0.05, "frequency_per_m": 0.2},
- "speed_kmh": 30, "duration_s": 30, "sweep": [{"key": "road.frequency_per_m", "from": 0.1, "to": 0.5, "step": 0.02}]}
+ "speed_kmh": 30, "duration_s": 15, "sweep": [{"key": "road.frequency_per_m", "from": 0.1, "to": 0.5, "step": 0.02}]}
 JSON
 "$exe" sweep "$tmp/s.json" --out "$tmp/sw" --jobs 1 >/dev/null 2>"$tmp/err" & pid=$!
 sleep 0.8; kill -TERM $pid; wait $pid; rc=$?
