@@ -10,7 +10,8 @@ namespace {
 
 // Dormand & Prince (1980), the RK5(4)7FM pair; dense output of order 4
 // (Hairer, Norsett & Wanner, Solving ODEs I, II.6, and their DOPRI5 code).
-constexpr double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
+// The system is autonomous, so the nodes c_i (1/5, 3/10, 4/5, 8/9, 1, 1) do
+// not appear.
 constexpr double a21 = 1.0 / 5;
 constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
 constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
@@ -85,7 +86,6 @@ void Dopri5::restart(double t, const double* y, const std::vector<double>& toler
     h1 = dm <= 1e-15 ? std::max(1e-6, 1e-3 * h0) : std::pow(0.01 / dm, 0.2);
   }
   h_ = std::min({100.0 * h0, h1, o_.max_step_s});
-  sys_.rhs(y_.data(), k1_.data());  // leave the system evaluated at y (for roots())
 }
 
 bool Dopri5::step(double h) {
