@@ -149,17 +149,6 @@ struct Manifest {
   std::vector<std::string> fingerprints;  ///< one per case
 };
 
-std::string fnv1a(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
-}
-
 Manifest make_manifest(const nlohmann::json& root, const SweepOptions& o,
                        const std::vector<trackride::SweepCase>& cases) {
   const std::string base_dir = fs::path(o.scenario).parent_path().string();
@@ -171,7 +160,7 @@ Manifest make_manifest(const nlohmann::json& root, const SweepOptions& o,
     overrides.insert(overrides.end(), c.overrides.begin(), c.overrides.end());
     nlohmann::json expanded = trackride::expanded_scenario(root, o.scenario, base_dir, overrides);
     expanded.erase("sweep");
-    m.fingerprints.push_back(fnv1a(std::string(trackride::version()) + "\n" + expanded.dump()));
+    m.fingerprints.push_back(trackride::fingerprint_hex(std::string(trackride::version()) + "\n" + expanded.dump()));
   }
   return m;
 }

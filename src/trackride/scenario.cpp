@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "trackride/calibration.hpp"
@@ -174,25 +175,24 @@ nlohmann::json expand(nlohmann::json root, const std::string& path, const std::s
   return root;
 }
 
-// FNV-1a, 64 bit: a fingerprint of a file's bytes (not a security hash).
 std::string content_hash(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return "unreadable";
-  std::uint64_t h = 14695981039346656037ull;
-  char buf[65536];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    for (std::streamsize k = 0; k < in.gcount(); ++k) {
-      h ^= static_cast<unsigned char>(buf[k]);
-      h *= 1099511628211ull;
-    }
-    if (!in) break;
+  return fingerprint_hex(std::string((std::istreambuf_iterator<char>(in)), {}));
+}
+
+}  // namespace
+
+std::string fingerprint_hex(const std::string& bytes) {
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a, 64 bit
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
   }
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
   return hex;
 }
-
-}  // namespace
 
 nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& path, const std::string& base_dir,
                                  const std::vector<std::string>& overrides) {

@@ -26,6 +26,10 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
 nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& path, const std::string& base_dir,
                                  const std::vector<std::string>& overrides);
 
+/// FNV-1a (64 bit) of `bytes` as 16 hex digits: a fingerprint for telling
+/// inputs apart, not a security hash.
+std::string fingerprint_hex(const std::string& bytes);
+
 /// Builds a road from its JSON object; relative profile files are resolved
 /// against `base_dir`. Throws InputError.
 std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::string& file,
