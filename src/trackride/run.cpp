@@ -12,15 +12,6 @@
 #include "trackride/output.hpp"
 
 namespace trackride {
-namespace {
-
-std::size_t column_index(const RunArtifacts& run, const std::string& name) {
-  const auto it = std::find(run.columns.begin(), run.columns.end(), name);
-  if (it == run.columns.end()) throw std::logic_error("no column " + name);
-  return static_cast<std::size_t>(it - run.columns.begin());
-}
-
-}  // namespace
 
 XRange trajectory_range(const Scenario& s) {
   const double half = s.vehicle.half_length_m() + 2.0;
@@ -217,17 +208,6 @@ RunArtifacts run_scenario(const Scenario& s) {
   j.min_tension_N = min_tension;
   j.max_tension_N = max_tension;
   return run;
-}
-
-double peak_to_peak(const RunArtifacts& run, const std::string& column, double after_s) {
-  const std::size_t c = column_index(run, column);
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const auto& row : run.rows)
-    if (row[0] >= after_s - 1e-12) {
-      lo = std::min(lo, row[c]);
-      hi = std::max(hi, row[c]);
-    }
-  return hi >= lo ? hi - lo : 0.0;
 }
 
 RunWriter::RunWriter(RunOutputPaths paths) : paths_(std::move(paths)), lock_(paths_.dir) {

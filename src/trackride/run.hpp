@@ -81,9 +81,6 @@ struct RunArtifacts {
 /// not even the start could be computed.
 RunArtifacts run_scenario(const Scenario& scenario);
 
-/// Peak-to-peak of column `column` over rows with t >= after_s.
-double peak_to_peak(const RunArtifacts& run, const std::string& column, double after_s);
-
 /// Where a run's files go; empty scene and animation paths are not written.
 struct RunOutputPaths {
   std::string dir;             ///< timeseries.csv and summary.json (created if missing)
