@@ -51,6 +51,7 @@ add_library(trackride_lib
   src/trackride/tension.cpp
   src/trackride/dynamics.cpp
   src/trackride/equilibrium.cpp
+  src/trackride/impact.cpp
   src/trackride/switching.cpp
   src/trackride/dopri.cpp
   src/trackride/integrator.cpp
@@ -89,7 +90,7 @@ trackride_warnings(trackride)
 # for find_package(trackride) (target trackride::trackride).
 include(GNUInstallDirs)
 set(TRACKRIDE_PUBLIC_HEADERS
-  trackride band calibration contact dynamics equilibrium errors geometry integrator output road
+  trackride band calibration contact dynamics equilibrium errors geometry impact integrator output road
   run scenario scene sweep switching tension trajectory validation vehicle version)
 foreach(h ${TRACKRIDE_PUBLIC_HEADERS})
   install(FILES src/trackride/${h}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackride)
@@ -142,6 +143,7 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/layout_test.cpp
     src/trackride/equilibrium_test.cpp
     src/trackride/switching_test.cpp
+    src/trackride/impact_test.cpp
     src/trackride/integrator_test.cpp
     src/trackride/dopri_test.cpp)
   target_link_libraries(trackride_tests PRIVATE trackride_lib nlohmann_json::nlohmann_json GTest::gtest_main)

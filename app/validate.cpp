@@ -111,6 +111,46 @@ int validate_command(const ValidateOptions& o) {
     }
   }
 
+  // The wheel inertia on the road against a near-rigid road in the full model.
+  std::ostringstream inertia_csv;
+  inertia_csv << "scenario,full_amplitude_m,reduced_paper_amplitude_m,reduced_inertia_amplitude_m,"
+                 "full_pitch_rad,reduced_paper_pitch_rad,reduced_inertia_pitch_rad,"
+                 "reduced_paper_integration_s,reduced_inertia_integration_s\n";
+  md << "\n### The wheel inertia on the road (`reduced.wheel_inertia`)\n\n"
+     << "The full model at k = 1e9 N/m (c = 5e5 N s/m) with the printed wheel inertia, against the "
+        "reduced model without (the paper's eq 19, `false`) and with it (`true`, the default). "
+        "rtol 1e-8 (reduced: dopri; full: BDF). A: peak-to-peak of y_c, and of the pitch.\n\n"
+     << "| scenario | full A (m) | reduced, J_w = 0 | reduced, with J_w | full pitch (rad) | J_w = 0 | with J_w "
+        "| time J_w = 0 (s) | time with J_w (s) |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const char* name : {"table2_sine005_30kmh.json", "table2_sine02_30kmh.json", "table2_sine05_30kmh.json",
+                           "fig4_sine015_60kmh.json", "pit_30kmh.json"}) {
+    Scenario with = trackride::load_scenario((fs::path(o.scenario_dir) / name).string(), o.sets);
+    with.solver.method = trackride::SolverMethod::kDopri;
+    with.solver.rtol = 1e-8;
+    with.solver.atol = 1e-10;
+    with.wheel_inertia_on_road = true;
+    Scenario without = with;
+    without.wheel_inertia_on_road = false;
+    Scenario full = trackride::as_full_model(with);
+    full.solver.method = trackride::SolverMethod::kBdf;
+    full.road_stiffness_N_per_m = 1e9;
+    full.road_damping_Ns_per_m = 5e5;
+    const auto f = trackride::run_model(full);
+    const auto a = trackride::run_model(without, o.repeats);
+    const auto b = trackride::run_model(with, o.repeats);
+    auto pct = [&](double v, double ref) { return fmt("%.4f", v) + fmt(" (%+.1f %%)", 100.0 * (v - ref) / ref); };
+    inertia_csv << name << ',' << f.vertical_amplitude_m << ',' << a.vertical_amplitude_m << ','
+                << b.vertical_amplitude_m << ',' << f.pitch_amplitude_rad << ',' << a.pitch_amplitude_rad << ','
+                << b.pitch_amplitude_rad << ',' << a.integration_s << ',' << b.integration_s << '\n';
+    md << "| " << name << " | " << fmt("%.4f", f.vertical_amplitude_m) << " | "
+       << pct(a.vertical_amplitude_m, f.vertical_amplitude_m) << " | " << pct(b.vertical_amplitude_m, f.vertical_amplitude_m)
+       << " | " << fmt("%.4f", f.pitch_amplitude_rad) << " | " << pct(a.pitch_amplitude_rad, f.pitch_amplitude_rad)
+       << " | " << pct(b.pitch_amplitude_rad, f.pitch_amplitude_rad) << " | " << fmt("%.4f", a.integration_s)
+       << " | " << fmt("%.4f", b.integration_s) << " |\n";
+    std::fprintf(stderr, "validate: wheel inertia %s: full %.4f, J_w = 0 %.4f, with J_w %.4f m\n", name,
+                 f.vertical_amplitude_m, a.vertical_amplitude_m, b.vertical_amplitude_m);
+  }
+
   // Speed at matched accuracy.
   const std::vector<double> ladder = {1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7};
   const std::vector<trackride::SolverMethod> methods = {trackride::SolverMethod::kDopri,
@@ -147,6 +187,7 @@ int validate_command(const ValidateOptions& o) {
   write_text(out / "table2.csv", table_csv.str());
   write_text(out / "convergence.csv", conv_csv.str());
   write_text(out / "matched_speed.csv", speed_csv.str());
+  write_text(out / "wheel_inertia.csv", inertia_csv.str());
   write_text(out / "validation.md", md.str());
   if (!o.doc_path.empty()) {
     std::ifstream in(o.doc_path);

@@ -8,7 +8,7 @@ fail=0
 for f in "$src"/scenarios/paper/*.json "$src"/scenarios/examples/*.json; do
   name=$(basename "$f" .json)
   "$exe" run "$f" --out "$tmp/$name" >/dev/null || { echo "FAIL $name: exit $?"; fail=1; continue; }
-  head -1 "$tmp/$name/timeseries.csv" | grep -q '^t_s,x_m,y_m,pitch_rad,vx_mps,vy_mps,pitch_rate_radps,alpha1_rad,contact1,normal_force1_N,' \
+  head -1 "$tmp/$name/timeseries.csv" | grep -q '^t_s,x_m,y_m,pitch_rad,vx_mps,vy_mps,pitch_rate_radps,alpha1_rad,contact1,mode1,normal_force1_N,' \
     || { echo "FAIL $name: header"; fail=1; }
   head -1 "$tmp/$name/timeseries.csv" | grep -q 'tension8_N,sprocket_torque_Nm$' || { echo "FAIL $name: header end"; fail=1; }
   if grep -qiE 'nan|inf' "$tmp/$name/timeseries.csv"; then echo "FAIL $name: non-finite value"; fail=1; fi
@@ -40,7 +40,7 @@ for f in "$src"/scenarios/paper/*.json; do
     fi
     [ $rc -eq 0 ] || { echo "FAIL $name: exit $rc $(cat "$tmp/err")"; fail=1; continue; }
     grep -q '"vehicle": "M113 (both sides lumped)"' "$tmp/$name/summary.json" || { echo "FAIL $name: vehicle"; fail=1; }
-    head -1 "$tmp/$name/timeseries.csv" | grep -q 'alpha5_rad,contact5,normal_force5_N,tension1_N' || { echo "FAIL $name: header"; fail=1; }
+    head -1 "$tmp/$name/timeseries.csv" | grep -q 'alpha5_rad,contact5,mode5,normal_force5_N,tension1_N' || { echo "FAIL $name: header"; fail=1; }
   done
 done
 "$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" --step-m 0.01 --from-m 0 --to-m 20 --out "$tmp/t.csv" >/dev/null \

@@ -6,10 +6,11 @@ exe=$1; src=$(realpath "$2")
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0
 # A run far longer than any wait here, whatever the speed of the solver:
-# 600 s over the class C road (flat beyond its 200 m), on a 1 cm trajectory
-# grid so that its 10 km build stays short even under the sanitizers.
+# 3000 s over the class C road (flat beyond its 200 m) at rtol 1e-8 (about
+# 15 s on a fast machine, 600 s took under 3 s), on a 2 cm trajectory grid
+# so that its 50 km build stays short even under the sanitizers.
 slow="$src/scenarios/examples/iso8608_c_60kmh.json"
-long=(--set duration_s=600 --set trajectory_step_m=0.01)
+long=(--set duration_s=3000 --set trajectory_step_m=0.02 --set solver.rtol=1e-8 --set solver.atol=1e-10)
 # SIGINT during a run: exit 130, the samples so far written, "complete": false.
 "$exe" run "$slow" "${long[@]}" --out "$tmp/int" >/dev/null 2>"$tmp/err" & pid=$!
 sleep 3; kill -INT $pid; wait $pid; rc=$?

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/LU>
+#include <array>
+
 namespace trackride {
 
 namespace {
@@ -81,6 +84,11 @@ Evaluation Model::make_evaluation() const {
   ev.tension_N.assign(n + 2, 0.0);
   ev.load_N.assign(n, 0.0);
   ev.contact_load_N.assign(n, 0.0);
+  ev.free_m_known.assign(n, 0.0);
+  ev.theta_acc_offset.assign(n, 0.0);
+  ev.theta_acc_gain.assign(n, ChassisAcc::Zero());
+  ev.response_moment_Nm.assign(n, 0.0);
+  for (auto& column : ev.load_response_N) column.assign(n, 0.0);
   return ev;
 }
 
@@ -93,7 +101,7 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   if (!road_contact_stage(chassis, modes, ev)) return false;
   suspension_stage(ev);
   if (!band_stage(ev)) return false;
-  if (!tension_stage(modes, ev)) return false;
+  if (!tension_stage(chassis, modes, ev)) return false;
   force_stage(chassis, modes, ev);
   arm_acceleration_stage(chassis, modes, ev);
   return true;
@@ -207,33 +215,141 @@ bool Model::band_stage(Evaluation& ev) const {
   return true;
 }
 
-// terms, band => tension_N, load_N, wheels[i].contact_load_N of held wheels,
-// sprocket_torque_Nm: eqs 3, 12, 13, 19. A held wheel carries no load, but
-// the load it would carry if it alone went back to contact decides when it
-// does, so that is solved first, one held wheel at a time (O(N) each).
-// False: the system is singular.
-bool Model::tension_stage(const std::vector<WheelMode>& modes, Evaluation& ev) const {
+// terms, band => tension_N, load_N, slack, wheels[i].contact_load_N of held
+// wheels, sprocket_torque_Nm: eqs 3, 12, 13 (unilateral, MODEL.md s7a), 19
+// (with the wheel inertia on the road when it is kept, s7b). A held wheel
+// carries no load, but the load it would carry if it alone went back to
+// contact decides when it does, so that is solved first, one held wheel at a
+// time (O(N) each). False: the system is singular.
+bool Model::tension_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                          Evaluation& ev) const {
   const VehicleParams& p = vehicle_;
   const int n = wheel_count();
   TensionInputs inputs = tension_inputs_;
   inputs.prescribed_rear_tension_N = prescribed_tension_N_;
+  if (inertia_on_road_ && !inertial_loads(chassis, modes, inputs, ev)) return false;
   for (int i = 0; i < n; ++i) {
     ev.wheels[i].contact_load_N = 0.0;
     if (modes[i] != WheelMode::kHeld) continue;
     ev.terms[i].loaded = true;
+    BandSlack trial_slack;
     if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N,
-                                 ev.contact_load_N))
+                                 ev.contact_load_N, trial_slack))
       return false;
     ev.wheels[i].contact_load_N = ev.contact_load_N[i];
     ev.terms[i].loaded = false;
   }
-  if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N, ev.load_N))
+  if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N, ev.load_N,
+                               ev.slack))
     return false;
   // The sprocket winds the band from its incoming span into its outgoing one.
   ev.sprocket_torque_Nm = (p.sprocket_at_front ? ev.tension_N[n + 1] - ev.tension_N[n]
                                                : ev.tension_N[0] - ev.tension_N[n + 1]) *
                           p.sprocket_radius_m;
   return true;
+}
+
+// Eq 19 with the inertia kept (MODEL.md s7b): a wheel on the road turns with
+// theta''_c, affine in the chassis accelerations q = (a_x, a_y, psi''), so its
+// moment balance reads M_tb + M_G + M_tk + a N = sense J_w theta''_c(q),
+// while q is affine in the loads (eqs 1-2). The loads are linear in the
+// moments, N = u - v T_1 + U q, so q = q_a + q_b T_1 from a 3x3 solve, the
+// loads are again affine in T_1 alone, and the band's loop (eq 13 or the slack
+// rule) closes exactly as without inertia. Leaves terms[i].m_known of the
+// wheels on the road at the resulting q, for tension_stage's solves.
+bool Model::inertial_loads(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                           const TensionInputs& inputs, Evaluation& ev) const {
+  const VehicleParams& p = vehicle_;
+  const int n = wheel_count();
+  const double j_w = p.arm_inertia_kgm2();
+  auto on_road = [&](int i) { return modes[i] == WheelMode::kContact || modes[i] == WheelMode::kHeld; };
+  bool any = false;
+  for (int i = 0; i < n; ++i) {
+    if (!on_road(i)) continue;
+    any = true;
+    const WheelState& w = ev.wheels[i];
+    const Vec2 r_B = w.p_B - chassis.r_c;
+    const Vec2 g = arm_rate_gain(w.arm, p.arm_length_m);
+    // theta''_c at q = 0: the centripetal pivot acceleration alone (s5).
+    ev.theta_acc_offset[i] = arm_acceleration_on_trajectory(
+        w.arm, -chassis.psi_dot * chassis.psi_dot * r_B, w.theta_rate_radps, w.v_W.x(), p.arm_length_m, p.sense(i));
+    ev.theta_acc_gain[i] = ChassisAcc{g.x(), g.y(), g.dot(perp(r_B))};
+    ev.free_m_known[i] = ev.terms[i].m_known;
+  }
+  if (!any) return true;
+  auto set_inertia_at = [&](const ChassisAcc& q) {
+    for (int i = 0; i < n; ++i)
+      if (on_road(i))
+        ev.terms[i].m_known = ev.free_m_known[i] - p.sense(i) * j_w *
+                              (ev.theta_acc_offset[i] + ev.theta_acc_gain[i].dot(q));
+  };
+  set_inertia_at(ChassisAcc::Zero());
+  TensionWorkspace& ws = ev.tension_ws;
+  if (!forward_loads(ev.terms, ws)) return false;
+  for (int j = 0; j < 3; ++j) {  // U, column by column: the moment -sense J_w dtheta''_c/dq_j
+    for (int i = 0; i < n; ++i)
+      ev.response_moment_Nm[i] = on_road(i) ? -p.sense(i) * j_w * ev.theta_acc_gain[i](j) : 0.0;
+    load_response(ev.terms, ev.response_moment_Nm, ev.load_response_N[j]);
+  }
+  // q = unloaded + sum_i gain_i N_i with N = u - v T_1 + U q.
+  Eigen::Matrix3d a = Eigen::Matrix3d::Identity();
+  ChassisAcc rhs_a = unloaded_chassis_acc(chassis, modes, ev), rhs_b = ChassisAcc::Zero();
+  for (int i = 0; i < n; ++i) {
+    if (!ev.terms[i].loaded) continue;
+    const ChassisAcc gain = load_gain(chassis, ev.wheels[i], ev.terms[i]);
+    const ChassisAcc u_row{ev.load_response_N[0][i], ev.load_response_N[1][i], ev.load_response_N[2][i]};
+    a -= gain * u_row.transpose();
+    rhs_a += gain * ws.u[i];
+    rhs_b -= gain * ws.v[i];
+  }
+  const Eigen::PartialPivLU<Eigen::Matrix3d> lu(a);
+  const ChassisAcc q_a = lu.solve(rhs_a), q_b = lu.solve(rhs_b);
+  if (!q_a.allFinite() || !q_b.allFinite()) return false;
+  for (int i = 0; i < n; ++i) {
+    if (!ev.terms[i].loaded) continue;
+    const ChassisAcc u_row{ev.load_response_N[0][i], ev.load_response_N[1][i], ev.load_response_N[2][i]};
+    ws.u[i] += u_row.dot(q_a);
+    ws.v[i] -= u_row.dot(q_b);
+  }
+  BandSlack slack;
+  if (!close_band_loop(ev.terms, ev.band, inputs, ws, ev.tension_N, ev.load_N, slack)) return false;
+  set_inertia_at(q_a + q_b * ev.tension_N[0]);
+  return true;
+}
+
+// Eqs 1-2 with every load of a wheel on the road at 0: body damping, gravity,
+// the weights' moments about C and the road forces already known (penalty
+// wheels). As q = (a_x, a_y, psi'').
+ChassisAcc Model::unloaded_chassis_acc(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                                       const Evaluation& ev) const {
+  const VehicleParams& p = vehicle_;
+  const Vec2& r_c = chassis.r_c;
+  Vec2 force{-p.damping_x_Ns_per_m * chassis.v_c.x(),
+             -p.damping_y_Ns_per_m * chassis.v_c.y() - p.total_mass_kg() * p.gravity_mps2};
+  double moment = -p.damping_pitch_Nms_per_rad * chassis.psi_dot;
+  auto add_weight = [&](const Vec2& at, double mass_kg) {
+    moment += cross(at - r_c, Vec2{0.0, -mass_kg * p.gravity_mps2});
+  };
+  add_weight(r_c + chassis.rotation * p.p_CS_C, p.sprocket_mass_kg);
+  add_weight(r_c + chassis.rotation * p.p_CI_C, p.idler_mass_kg);
+  for (int i = 0; i < wheel_count(); ++i) {
+    const WheelState& w = ev.wheels[i];
+    add_weight(w.p_W, p.wheel_mass_kg);
+    add_weight(0.5 * (w.p_B + w.p_W), p.arm_mass_kg);
+    if (modes[i] != WheelMode::kPenalty) continue;
+    force += w.road_force;
+    moment += w.road_moment_B_Nm + cross(w.p_B - r_c, w.road_force);
+  }
+  return ChassisAcc{force.x() / p.total_mass_kg(), force.y() / p.total_mass_kg(),
+                    moment / p.chassis_pitch_inertia_kgm2};
+}
+
+// The chassis accelerations per newton of a loaded wheel's load: its road
+// force n + phi t (eqs 9, 11) in eq 1 and that force's moment about C in eq 2.
+ChassisAcc Model::load_gain(const ChassisMotion& chassis, const WheelState& w, const WheelLoadTerms& t) const {
+  const Vec2 f = w.normal + t.phi * w.tangent;
+  return ChassisAcc{f.x() / vehicle_.total_mass_kg(), f.y() / vehicle_.total_mass_kg(),
+                    cross(w.p_G - chassis.r_c, f) / vehicle_.chassis_pitch_inertia_kgm2};
 }
 
 // Loads, tensions, road forces => wheels[i].{load, friction, road_force,
@@ -243,17 +359,9 @@ bool Model::tension_stage(const std::vector<WheelMode>& modes, Evaluation& ev) c
 void Model::force_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
                         Evaluation& ev) const {
   const VehicleParams& p = vehicle_;
-  const Vec2& r_c = chassis.r_c;
   const Vec2& v_c = chassis.v_c;
   const double psi_dot = chassis.psi_dot;
-  Vec2 force{-p.damping_x_Ns_per_m * v_c.x(),
-             -p.damping_y_Ns_per_m * v_c.y() - p.total_mass_kg() * p.gravity_mps2};
-  double moment = -p.damping_pitch_Nms_per_rad * psi_dot;
-  auto add_weight = [&](const Vec2& at, double mass_kg) {
-    moment += cross(at - r_c, Vec2{0.0, -mass_kg * p.gravity_mps2});
-  };
-  add_weight(r_c + chassis.rotation * p.p_CS_C, p.sprocket_mass_kg);
-  add_weight(r_c + chassis.rotation * p.p_CI_C, p.idler_mass_kg);
+  ChassisAcc q = unloaded_chassis_acc(chassis, modes, ev);
   double dissipated = p.damping_x_Ns_per_m * v_c.x() * v_c.x() +
                       p.damping_y_Ns_per_m * v_c.y() * v_c.y() +
                       p.damping_pitch_Nms_per_rad * psi_dot * psi_dot +
@@ -265,18 +373,15 @@ void Model::force_stage(const ChassisMotion& chassis, const std::vector<WheelMod
       w.friction_N = ev.terms[i].phi * w.load_N;
       w.road_force = w.load_N * w.normal + w.friction_N * w.tangent;
       w.road_moment_B_Nm = cross(w.p_G - w.p_B, w.road_force);
+      if (w.load_N != 0.0) q += w.load_N * load_gain(chassis, w, ev.terms[i]);
     }
     if (modes[i] != WheelMode::kHeld) w.contact_load_N = w.load_N;
-    force += w.road_force;
-    moment += w.road_moment_B_Nm + cross(w.p_B - r_c, w.road_force);
-    add_weight(w.p_W, p.wheel_mass_kg);
-    add_weight(0.5 * (w.p_B + w.p_W), p.arm_mass_kg);
     w.moment_tension_Nm = ev.terms[i].b * ev.tension_N[i] + ev.terms[i].c * ev.tension_N[i + 1];
     dissipated += p.torsion_damping_Nms_per_rad * w.alpha_rate_radps * w.alpha_rate_radps -
                   w.friction_N * w.slip_speed_mps;
   }
-  ev.chassis_acc = force / p.total_mass_kg();
-  ev.pitch_acc = moment / p.chassis_pitch_inertia_kgm2;
+  ev.chassis_acc = Vec2{q.x(), q.y()};
+  ev.pitch_acc = q.z();
   ev.sprocket_power_W = ev.sprocket_torque_Nm * sprocket_speed_radps_;
   ev.dissipated_W = dissipated;
 }

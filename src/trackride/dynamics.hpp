@@ -8,6 +8,7 @@
 // frozen in y (zero derivative) until the wheel lifts off.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -50,6 +51,9 @@ inline const char* mode_name(WheelMode mode) {
   return "?";
 }
 
+/// Chassis accelerations (a_x, a_y in m/s^2, psi'' in rad/s^2), ground frame.
+using ChassisAcc = Eigen::Vector3d;
+
 /// Everything the pipeline computes for one wheel at one instant.
 struct WheelState {
   double alpha_rad = 0, alpha_rate_radps = 0;  ///< arm angle in the chassis frame and its rate
@@ -88,9 +92,18 @@ struct Evaluation {
   BandPath band;
   std::vector<WheelLoadTerms> terms;
   TensionWorkspace tension_ws;
-  std::vector<double> tension_N;  ///< span tensions T_1 .. T_{N+2}
+  std::vector<double> tension_N;  ///< span tensions T_1 .. T_{N+2}, >= 0
+  BandSlack slack;                ///< the slack span, if any, and the length it holds
   std::vector<double> load_N;
   std::vector<double> contact_load_N;  ///< scratch: loads with one held wheel put back in contact
+  /// Wheel inertia on the road (Model::set_wheel_inertia_on_road): per wheel on
+  /// the road, M_tb + M_G without the inertia term, and theta''_c = offset +
+  /// gain . (a_x, a_y, psi'') (eq 18 twice differentiated).
+  std::vector<double> free_m_known;
+  std::vector<double> theta_acc_offset;
+  std::vector<ChassisAcc> theta_acc_gain;
+  std::vector<double> response_moment_Nm;            ///< scratch of the inertia solve
+  std::array<std::vector<double>, 3> load_response_N;  ///< dN/dq, one column per q_j
   int unreachable_wheel = -1;      ///< after a failed evaluate: the wheel whose arm missed
   Vec2 chassis_acc{0, 0};          ///< m/s^2, ground frame
   double pitch_acc = 0;            ///< rad/s^2
@@ -152,6 +165,13 @@ class Model {
   /// Root functions the integrator must watch: none in the full model.
   int active_root_count() const { return full() ? 0 : root_count(); }
 
+  /// Keeps the inertia J_w of the arms and wheels on the road (the paper
+  /// drops it, eq 19): a wheel on the road turns with theta''_c, so its load
+  /// carries J_w theta''_c and the chassis feels it through the road force
+  /// (docs/MODEL.md s7b). Off by default, as in the paper.
+  void set_wheel_inertia_on_road(bool on) { inertia_on_road_ = on; }
+  bool wheel_inertia_on_road() const { return inertia_on_road_; }
+
   /// Replaces eq 13 by T_1 = value (calibration of S_0 at a given pretension).
   void prescribe_rear_tension(std::optional<double> tension_N) { prescribed_tension_N_ = tension_N; }
 
@@ -181,7 +201,13 @@ class Model {
                           Evaluation& ev) const;
   void suspension_stage(Evaluation& ev) const;
   bool band_stage(Evaluation& ev) const;
-  bool tension_stage(const std::vector<WheelMode>& modes, Evaluation& ev) const;
+  bool tension_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                     Evaluation& ev) const;
+  bool inertial_loads(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                      const TensionInputs& inputs, Evaluation& ev) const;
+  ChassisAcc unloaded_chassis_acc(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                                  const Evaluation& ev) const;
+  ChassisAcc load_gain(const ChassisMotion& chassis, const WheelState& w, const WheelLoadTerms& t) const;
   void force_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
                    Evaluation& ev) const;
   void arm_acceleration_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
@@ -193,6 +219,7 @@ class Model {
   TensionInputs tension_inputs_;
   std::optional<double> prescribed_tension_N_;
   double landing_depth_m_ = 1e-6;
+  bool inertia_on_road_ = false;
   PenaltyContact penalty_;
 };
 

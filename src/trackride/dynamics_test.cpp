@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -73,13 +74,18 @@ TEST(Dynamics, StaticEquilibriumOnFlatRoad) {
   EXPECT_EQ(r.stats.contact_switches, 0);
 }
 
-TEST(Dynamics, LinearisedModesOfTable1) {
-  // Finite-difference Jacobian of the chassis states about the flat-road
-  // equilibrium (x is cyclic). Table 1's suspension is stiff (docs/PAPER.md: bounce
-  // and pitch in the 3-5 Hz range): trackride finds 4.1 Hz bounce and a 2.2 Hz
-  // pitch mode (held to the ground line by the band's friction), and the
-  // regularised slip as a fast real mode.
-  const Scenario s = scenario({{"type", "flat"}}, 30.0, 1.0);
+struct ChassisModes {
+  std::vector<double> hz;     ///< oscillatory modes, ascending
+  double fastest = 0;         ///< most negative real eigenvalue, 1/s
+  double added_mass_kg = 0;   ///< sum over wheels on the road of J_w / (l cos theta)^2
+  double total_mass_kg = 0;
+};
+
+// Finite-difference Jacobian of the chassis states about the flat-road
+// equilibrium at 30 km/h (x is cyclic), and its eigenvalues.
+ChassisModes linearised_chassis_modes(bool wheel_inertia) {
+  const Scenario s = scenario({{"type", "flat"}}, 30.0, 1.0,
+                              {std::string("reduced.wheel_inertia=") + (wheel_inertia ? "true" : "false")});
   const Built b = build(s);
   const InitialState start = static_equilibrium(*b.model, 0.0, s.speed_mps());
   Evaluation ev = b.model->make_evaluation();
@@ -98,20 +104,47 @@ TEST(Dynamics, LinearisedModesOfTable1) {
     const std::vector<double> f1 = accel(y);
     for (int r = 0; r < 5; ++r) jac(r, c) = (f1[states[r]] - f0[states[r]]) / 1e-7;
   }
-  std::vector<double> hz;
-  double fastest = 0;
+  ChassisModes m;
   const Eigen::EigenSolver<Eigen::MatrixXd> eigen(jac);
-  const Eigen::VectorXcd lambda = eigen.eigenvalues();
-  for (const auto& l : lambda) {
+  for (const auto& l : eigen.eigenvalues()) {
     EXPECT_LT(l.real(), 0.0);  // stable
-    if (l.imag() > 0) hz.push_back(std::abs(l) / (2 * M_PI));
-    if (l.imag() == 0) fastest = std::min(fastest, l.real());
+    if (l.imag() > 0) m.hz.push_back(std::abs(l) / (2 * M_PI));
+    if (l.imag() == 0) m.fastest = std::min(m.fastest, l.real());
   }
-  std::sort(hz.begin(), hz.end());
-  ASSERT_EQ(hz.size(), 2u);
-  EXPECT_NEAR(hz[0], 2.19, 0.05);
-  EXPECT_NEAR(hz[1], 4.14, 0.05);
-  EXPECT_LT(fastest, -500.0);  // the slip mode that limits explicit steps
+  std::sort(m.hz.begin(), m.hz.end());
+  accel(start.y);
+  const VehicleParams& v = s.vehicle;
+  for (const WheelState& w : ev.wheels) {
+    const double lever = v.arm_length_m * std::cos(w.theta_rad);
+    m.added_mass_kg += v.arm_inertia_kgm2() / (lever * lever);
+  }
+  m.total_mass_kg = v.total_mass_kg();
+  return m;
+}
+
+TEST(Dynamics, LinearisedModesOfTable1) {
+  // Table 1's suspension is stiff (docs/PAPER.md: bounce and pitch in the 3-5
+  // Hz range): the paper's reduced model (J_w = 0 on the road) has 4.1 Hz
+  // bounce and a 2.2 Hz pitch mode (held to the ground line by the band's
+  // friction), and the regularised slip as a fast real mode.
+  const ChassisModes paper = linearised_chassis_modes(false);
+  ASSERT_EQ(paper.hz.size(), 2u);
+  EXPECT_NEAR(paper.hz[0], 2.19, 0.05);
+  EXPECT_NEAR(paper.hz[1], 4.14, 0.05);
+  EXPECT_LT(paper.fastest, -500.0);  // the slip mode that limits explicit steps
+}
+
+TEST(Dynamics, WheelInertiaOnTheRoadIsAnAddedMassInBounce) {
+  // A wheel held on a flat road turns with theta'' = y'' / (l cos theta), so
+  // its arm's inertia J_w loads the chassis like a mass J_w / (l cos theta)^2
+  // at the pivot: the bounce frequency falls by sqrt(m / (m + that mass)).
+  const ChassisModes paper = linearised_chassis_modes(false);
+  const ChassisModes with = linearised_chassis_modes(true);
+  ASSERT_EQ(with.hz.size(), 2u);
+  const double predicted = paper.hz[1] * std::sqrt(with.total_mass_kg / (with.total_mass_kg + with.added_mass_kg));
+  EXPECT_GT(with.added_mass_kg, 0.1 * with.total_mass_kg);  // 190 kg wheels on 0.46 m arms: a lot
+  EXPECT_NEAR(with.hz[1], predicted, 0.02 * predicted);
+  EXPECT_LT(with.hz[0], paper.hz[0]);  // pitch, too, carries the wheels' inertia
 }
 
 TEST(Dynamics, StartsInEquilibriumOnASineRoad) {
@@ -166,6 +199,68 @@ TEST(Dynamics, SprocketPowerEqualsDissipationAtConstantSpeed) {
   EXPECT_GT(end.y[3], 0.99 * s.speed_mps());
 }
 
+TEST(Dynamics, SprocketPowerEqualsDissipationWithASlackSpan) {
+  // 100 N of pretension against about 870 N of traction and idler loss: the
+  // steady band must go slack somewhere ahead of the sprocket.
+  const Scenario s = scenario({{"type", "flat"}}, 30.0, 5.0, {"vehicle.track.pretension_N=100"});
+  const Built b = build(s);
+  const InitialState start = static_equilibrium(*b.model, 0.0, s.speed_mps());
+  SolverOptions tight;
+  tight.rtol = 1e-10;
+  tight.atol = 1e-12;
+  const RunResult r = simulate(*b.model, start, 5.0, 0.5, tight);
+  Evaluation ev = b.model->make_evaluation();
+  const Sample& end = r.samples.back();
+  ASSERT_TRUE(b.model->evaluate(end.y.data(), end.modes, ev));
+  ASSERT_NEAR(ev.chassis_acc.x(), 0.0, 1e-7);
+  ASSERT_GE(ev.slack.span, 0);
+  EXPECT_EQ(ev.tension_N[ev.slack.span], 0.0);
+  EXPECT_GT(ev.slack.length_m, 0.0);
+  for (double t : ev.tension_N) EXPECT_GE(t, 0.0);
+  EXPECT_GT(ev.sprocket_power_W, 0.0);
+  EXPECT_NEAR(ev.sprocket_power_W, ev.dissipated_W, 1e-6 * ev.sprocket_power_W);
+  // The tension differences are the friction and the idler loss, as when taut.
+  double traction = 0;
+  for (const WheelState& w : ev.wheels) traction += w.friction_N;
+  const double idler = s.vehicle.idler_friction_moment_Nm / s.vehicle.idler_radius_m;
+  EXPECT_NEAR(ev.sprocket_torque_Nm, (traction + idler) * s.vehicle.sprocket_radius_m, 1e-9);
+  EXPECT_NEAR(r.band.slack_time_s, 5.0, 0.05);  // slack from the start on
+}
+
+TEST(Dynamics, SlackBandOnAPit) {
+  // The 30 km/h pit at 2 kN of pretension: spans go slack and taut again.
+  const nlohmann::json pit = {{"type", "pit"}, {"depth_m", 2.0}, {"sigma2_m2", 0.5}, {"center_m", 10.0}};
+  const RunArtifacts run = run_scenario(scenario(pit, 30.0, 3.5, {"vehicle.track.pretension_N=2000"}));
+  ASSERT_TRUE(run.summary.complete) << run.summary.failure;
+  EXPECT_GE(run.summary.min_tension_N, 0.0);
+  EXPECT_GT(run.summary.slack_time_s, 0.01);
+  EXPECT_LT(run.summary.slack_time_s, 3.5);
+  EXPECT_GT(run.summary.max_slack_m, 0.0);
+  // At every sample: no span below 0, and where one is at 0 the band is
+  // longer than its stretched path by what that span holds.
+  const Model& model = *run.model;
+  Evaluation ev = model.make_evaluation();
+  int slack_samples = 0;
+  for (const Sample& smp : run.result.samples) {
+    ASSERT_TRUE(model.evaluate(smp.y.data(), smp.modes, ev));
+    double stretch_m = 0;
+    for (std::size_t k = 0; k < ev.tension_N.size(); ++k) {
+      ASSERT_GE(ev.tension_N[k], 0.0) << "t = " << smp.t_s << ", span " << k + 1;
+      stretch_m += ev.tension_N[k] * ev.band.segment_m[k] / model.vehicle().track_axial_stiffness_N;
+    }
+    const double needed_m = ev.band.total_m - model.unstretched_band_length_m();
+    if (ev.slack.span < 0) {
+      EXPECT_NEAR(stretch_m, needed_m, 1e-9);  // eq 13
+      continue;
+    }
+    ++slack_samples;
+    EXPECT_EQ(ev.tension_N[ev.slack.span], 0.0);
+    EXPECT_NEAR(ev.slack.length_m, stretch_m - needed_m, 1e-9);
+    EXPECT_GE(ev.slack.length_m, 0.0);
+  }
+  EXPECT_GT(slack_samples, 0);
+}
+
 TEST(Dynamics, LongWavesAreFollowed) {
   // 50 m waves at 30 km/h (0.17 Hz) are far below the 3-5 Hz modes.
   const RunArtifacts run = run_scenario(scenario(
@@ -192,7 +287,7 @@ TEST(Dynamics, AmplitudesDoNotDependOnTheOutputGrid) {
     EXPECT_NEAR(r->min_y_m, fine.min_y_m, 1e-6);
     EXPECT_NEAR(r->max_abs_pitch_rad, fine.max_abs_pitch_rad, 1e-6);
   }
-  EXPECT_GT(fine.vertical_amplitude_m, 0.15);
+  EXPECT_GT(fine.vertical_amplitude_m, 0.13);  // Fig 4: 0.149 m (0.139 m in the full model at k = 1e9)
 }
 
 TEST(Dynamics, FrictionRegularisationHasConverged) {
@@ -305,7 +400,7 @@ TEST(Dynamics, AnyNumberOfRoadWheels) {
     const auto& last = flat.rows.back();
     const double torque = last.back();
     EXPECT_GT(torque, 0.0) << n << " wheels";
-    EXPECT_EQ(flat.columns.size(), 7u + 3u * n + (n + 2u) + 1u);
+    EXPECT_EQ(flat.columns.size(), 7u + 4u * n + (n + 2u) + 1u);  // alpha, contact, mode, load
 
     const RunArtifacts sine = run_scenario(scenario(
         {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}}, 60.0, 4.0, set));
@@ -327,11 +422,13 @@ TEST(Tension, StructuredSolveMatchesDenseLu) {
     w[i] = {i != 2, -0.4 + 0.05 * u(rng), 0.3 * u(rng), 0.2 * u(rng), 0.2 * u(rng), 5e3 * u(rng),
             i == 2 ? 700.0 : 0.0};  // wheel 3: a penalty wheel's friction, given
   for (const bool front_drive : {false, true}) {
-    TensionInputs in{8e5, band.total_m - 0.02, 40.0, std::nullopt, front_drive};
+    TensionInputs in{8e5, band.total_m - 0.5, 40.0, std::nullopt, front_drive};
     TensionWorkspace ws;
     ws.resize(n);
     std::vector<double> t(n + 2), load(n);
-    ASSERT_TRUE(solve_tension_and_loads(w, band, in, ws, t, load));
+    BandSlack slack;
+    ASSERT_TRUE(solve_tension_and_loads(w, band, in, ws, t, load, slack));
+    ASSERT_EQ(slack.span, -1);  // 50 kN of mean tension: every span taut, eq 13 holds
     // Residuals of the original equations, each written out independently.
     double stretch = 0;
     for (int k = 0; k < n + 2; ++k) stretch += t[k] * band.segment_m[k] / in.axial_stiffness_N;
@@ -349,6 +446,90 @@ TEST(Tension, StructuredSolveMatchesDenseLu) {
     else
       EXPECT_NEAR(t[n + 1], t[n] - in.idler_jump_N, 1e-9);  // eq 12 corrected, front idler
   }
+}
+
+// The unilateral band against brute force: for each span k in turn, the
+// dense system with eq 13 replaced by T_k = 0 (Eigen LU); exactly one of
+// them leaves no span in compression and the band at least as long as its
+// stretch needs, and the structured solve must be that one.
+TEST(Tension, SlackSpanMatchesBruteForce) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = 6, spans = n + 2, unknowns = 2 * n + 2;
+  int slack_cases = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    BandPath band;
+    band.resize(spans);
+    band.total_m = 0;
+    for (auto& s : band.segment_m) band.total_m += (s = 1.0 + u(rng));
+    std::vector<WheelLoadTerms> w(n);
+    for (int i = 0; i < n; ++i)
+      w[i] = {i != 2, -0.4 + 0.05 * u(rng), 0.5 * u(rng), 0.2 * u(rng), 0.2 * u(rng), 2e4 * u(rng),
+              i == 2 ? 3e3 * u(rng) : 0.0};
+    // Stretch for a mean tension from 0 to 20 kN against friction offsets of
+    // tens of kN.
+    TensionInputs in{8e5, band.total_m - 0.1 * (1.0 + u(rng)), 40.0 * u(rng), std::nullopt, trial % 2 == 1};
+    TensionWorkspace ws;
+    ws.resize(n);
+    std::vector<double> t(spans), load(n);
+    BandSlack slack;
+    ASSERT_TRUE(solve_tension_and_loads(w, band, in, ws, t, load, slack));
+    for (double tk : t) EXPECT_GE(tk, 0.0);  // a band cannot push
+    double stretch_m = 0;
+    for (int k = 0; k < spans; ++k) stretch_m += t[k] * band.segment_m[k] / in.axial_stiffness_N;
+    if (slack.span < 0) {
+      EXPECT_NEAR(stretch_m, band.total_m - in.unstretched_length_m, 1e-12);  // eq 13
+      continue;
+    }
+    ++slack_cases;
+    EXPECT_EQ(t[slack.span], 0.0);
+    EXPECT_NEAR(slack.length_m, stretch_m - (band.total_m - in.unstretched_length_m), 1e-12);
+    EXPECT_GE(slack.length_m, 0.0);
+    int feasible = 0;
+    for (int k = 0; k < spans; ++k) {
+      // x = [T_1 .. T_{N+2}, N_1 .. N_N]
+      Eigen::MatrixXd a = Eigen::MatrixXd::Zero(unknowns, unknowns);
+      Eigen::VectorXd b = Eigen::VectorXd::Zero(unknowns);
+      int row = 0;
+      for (int i = 0; i < n; ++i, ++row) {  // eq 3 corrected across wheel i
+        a(row, i + 1) = 1.0;
+        a(row, i) = -1.0;
+        if (w[i].loaded) a(row, spans + i) = w[i].phi;
+        else b(row) = -w[i].given_friction_N;
+      }
+      if (in.drive_at_front) {  // eq 12 at a rear idler
+        a(row, n + 1) = 1.0;
+        a(row, 0) = -1.0;
+        b(row++) = in.idler_jump_N;
+      } else {  // eq 12 corrected, front idler
+        a(row, n + 1) = 1.0;
+        a(row, n) = -1.0;
+        b(row++) = -in.idler_jump_N;
+      }
+      for (int i = 0; i < n; ++i, ++row) {  // eq 19, or N_i = 0
+        a(row, spans + i) = w[i].loaded ? w[i].a : 1.0;
+        if (!w[i].loaded) continue;
+        a(row, i) = w[i].b;
+        a(row, i + 1) = w[i].c;
+        b(row) = -w[i].m_known;
+      }
+      a(row, k) = 1.0;  // span k slack
+      const Eigen::VectorXd x = a.fullPivLu().solve(b);
+      double x_stretch = 0, x_min = 0;
+      for (int j = 0; j < spans; ++j) {
+        x_stretch += x(j) * band.segment_m[j] / in.axial_stiffness_N;
+        x_min = std::min(x_min, x(j));
+      }
+      if (x_min < -1e-6 || x_stretch < band.total_m - in.unstretched_length_m - 1e-12) continue;
+      ++feasible;
+      EXPECT_EQ(k, slack.span);
+      for (int j = 0; j < spans; ++j) EXPECT_NEAR(t[j], x(j), 1e-6);
+      for (int i = 0; i < n; ++i) EXPECT_NEAR(load[i], x(spans + i), 1e-6);
+    }
+    EXPECT_EQ(feasible, 1);
+  }
+  EXPECT_GT(slack_cases, 50);  // the draw exercises both branches
+  EXPECT_LT(slack_cases, 200);
 }
 
 }  // namespace

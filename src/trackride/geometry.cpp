@@ -101,6 +101,10 @@ double arm_rate_on_trajectory(const ArmOnTrajectory& arm, const Vec2& v_B, doubl
   return (v_B.y() - arm.centre.slope * v_B.x()) / (arm_length_m * arm.reach);
 }
 
+Vec2 arm_rate_gain(const ArmOnTrajectory& arm, double arm_length_m) {
+  return Vec2{-arm.centre.slope, 1.0} / (arm_length_m * arm.reach);
+}
+
 double arm_acceleration_on_trajectory(const ArmOnTrajectory& arm, const Vec2& a_B,
                                       double theta_dot, double v_W_x, double arm_length_m,
                                       double sense) {

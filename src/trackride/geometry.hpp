@@ -58,6 +58,12 @@ bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, doub
 /// once: n . dW/dt = 0 with n ~ (-f', 1). v_B: pivot velocity, m/s.
 double arm_rate_on_trajectory(const ArmOnTrajectory& arm, const Vec2& v_B, double arm_length_m);
 
+/// How a wheel held on the trajectory turns with its pivot's motion:
+/// (-f', 1) / (l reach), the rad/s of theta per m/s of pivot velocity, and
+/// equally the rad/s^2 of theta'' per m/s^2 of pivot acceleration (eq 18
+/// differentiated once and twice).
+Vec2 arm_rate_gain(const ArmOnTrajectory& arm, double arm_length_m);
+
 /// d^2 theta / dt^2 of a wheel held on the trajectory (eq 18 differentiated
 /// twice). a_B: pivot acceleration (m/s^2), theta_dot: arm rate (rad/s),
 /// v_W_x: horizontal velocity of the wheel centre (m/s).

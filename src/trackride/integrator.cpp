@@ -48,6 +48,7 @@ struct Callbacks {
   std::vector<double> evaluated_y;  // the state `ev` holds, for reuse by the root function
   long reused = 0;         // root calls answered from `ev` (ERK's FSAL stage)
   std::string last_error;  // SUNDIALS' own message, folded into SolverError
+  BandSlack last_slack;    // the band's slack at the latest successful right-hand side
 };
 
 // SUNDIALS reports through this instead of printing to stderr, so that a
@@ -67,6 +68,7 @@ int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
   cb->evaluated_y.clear();
   if (!cb->model->evaluate(yv, cb->modes, cb->ev)) return 1;  // recoverable: the step is cut
   cb->evaluated_y.assign(yv, yv + N_VGetLength(y));
+  cb->last_slack = cb->ev.slack;
   double* dv = N_VGetArrayPointer(ydot);
   cb->model->derivatives(yv, cb->modes, cb->ev, dv);
   // Non-finite rates: recoverable, the step is cut (and fails if it persists).
@@ -125,10 +127,6 @@ class Stepper {
   virtual void reinit(double t, N_Vector y) = 0;
   /// Steps and failures since the last reinit (which resets SUNDIALS' counters).
   virtual Counters counters() = 0;
-  /// SUNDIALS sizes the first step after a (re)start from the distance to the
-  /// first target time: that call must target the output instant, as it
-  /// always has, or the first step changes with the extremes grid.
-  virtual bool first_step_from_target() const { return true; }
   /// Model evaluations spent locating switches that rhs() did not count
   /// under the root function (dopri: they run through its right-hand side).
   virtual long root_location_evaluations() { return 0; }
@@ -315,12 +313,12 @@ class DopriStepper final : public Stepper, private Dopri5::System {
   }
   Counters counters() override { return {dopri_.steps() - base_.steps, dopri_.rejected_steps() - base_.error_test_failures, 0}; }
   long root_location_evaluations() override { return dopri_.root_iterations(); }
-  bool first_step_from_target() const override { return false; }
 
  private:
   bool rhs(const double* y, double* ydot) override {
     ++cb_.rhs_calls;
     if (!cb_.model->evaluate(y, cb_.modes, cb_.ev)) return false;
+    cb_.last_slack = cb_.ev.slack;
     cb_.model->derivatives(y, cb_.modes, cb_.ev, ydot);
     return true;
   }
@@ -405,7 +403,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
                    double output_interval_s, const SolverOptions& options, double extremes_after_s) {
   const int n_state = model.state_size();
   Callbacks cb{.model = &model, .modes = start.modes, .ev = model.make_evaluation(),
-               .evaluated_y = {}, .last_error = {}};
+               .evaluated_y = {}, .last_error = {}, .last_slack = {}};
   std::vector<double> y = start.y;
   RunResult result;
   // A wheel the start-up equilibrium left touching at zero load may already be
@@ -440,7 +438,6 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   long output_index = 1;
   double t = 0.0;
   long repeated_roots = 0;
-  bool fresh = true;  // no advance since the stepper was (re)started
   double last_root_t = -1.0;
   auto finish_stats = [&] {
     Counters total = before;
@@ -472,9 +469,18 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
       // kExtremesInterval_s of simulated time (k dt, the same in every run),
       // however sparse the output grid.
       const double grid = (std::floor(t / kExtremesInterval_s + 1e-9) + 1.0) * kExtremesInterval_s;
-      const double t_target = fresh && stepper->first_step_from_target() ? t_out : std::min(t_out, grid);
+      // SUNDIALS sizes its first step after a (re)start from the distance to
+      // this target: the grid's, never the output instant's, so that neither
+      // the steps nor the extremes depend on output_interval_s.
+      const double t_target = std::min(t_out, grid);
+      const double t_before = t;
       const Stepper::Outcome outcome = stepper->advance(t_target, c.y, t);
-      fresh = false;
+      // The slack read at the stepper's latest evaluation, which lies in the
+      // step that reached t: slack time is resolved to one step.
+      if (cb.last_slack.span >= 0) {
+        result.band.slack_time_s += t - t_before;
+        result.band.max_slack_m = std::max(result.band.max_slack_m, cb.last_slack.length_m);
+      }
       double* yv = N_VGetArrayPointer(c.y);
       if (!std::all_of(yv, yv + n_state, [](double v) { return std::isfinite(v); }))
         throw SolverError(t, "the state became non-finite");
@@ -496,7 +502,6 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         std::copy(y.begin(), y.end(), yv);
         before += stepper->counters();
         stepper->reinit(t, c.y);
-        fresh = true;
         ++result.stats.reinitialisations;
       }
       if (t < t_out) continue;  // a switch or a check point between output instants

@@ -90,10 +90,19 @@ struct ChassisExtremes {
 /// signal and the wall-clock limit are checked).
 constexpr double kExtremesInterval_s = 1e-3;
 
+/// The unilateral band's slack over a run, read at the end of every advance
+/// on the extremes grid from the stepper's latest evaluation (to within one
+/// integrator step; independent of the output grid).
+struct BandSlackHistory {
+  double slack_time_s = 0;  ///< time with any span slack, s
+  double max_slack_m = 0;   ///< most band held slack in a span, m
+};
+
 struct RunResult {
   std::vector<Sample> samples;
   RunStats stats;
   ChassisExtremes extremes;
+  BandSlackHistory band;
 };
 
 /// Thrown when the integration cannot go on; says when and why. From

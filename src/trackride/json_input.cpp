@@ -67,6 +67,13 @@ std::string JsonObjectReader::string_or(const std::string& key, const std::strin
   return has(key) ? string(key) : fallback;
 }
 
+bool JsonObjectReader::boolean_or(const std::string& key, bool fallback) {
+  if (!has(key)) return fallback;
+  const nlohmann::json& v = get(key);
+  if (!v.is_boolean()) fail(key, "must be true or false");
+  return v.get<bool>();
+}
+
 std::vector<double> JsonObjectReader::numbers(const std::string& key) {
   const nlohmann::json& v = get(key);
   if (!v.is_array()) fail(key, "must be an array of numbers");

@@ -29,6 +29,7 @@ class JsonObjectReader {
   double number_or(const std::string& key, Range range, double fallback);
   std::string string(const std::string& key);
   std::string string_or(const std::string& key, const std::string& fallback);
+  bool boolean_or(const std::string& key, bool fallback);
   Vec2 point(const std::string& key);
   std::vector<Vec2> points(const std::string& key);
   std::vector<double> numbers(const std::string& key);

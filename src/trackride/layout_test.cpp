@@ -135,10 +135,19 @@ TEST(Layout, ReversingAcrossThePitGetsOver) {
   EXPECT_GT(run.summary.vertical_amplitude_m, 0.1);
 }
 
+// The index of timeseries column `name`.
+std::size_t column(const RunArtifacts& run, const std::string& name) {
+  const auto at = std::find(run.columns.begin(), run.columns.end(), name);
+  EXPECT_NE(at, run.columns.end()) << name;
+  return static_cast<std::size_t>(at - run.columns.begin());
+}
+
 double min_arm_angle(const RunArtifacts& run) {
   double lo = 1e9;
-  for (const auto& row : run.rows)
-    for (int i = 0; i < 6; ++i) lo = std::min(lo, row[kChassisStates + 1 + 3 * i]);
+  for (int i = 1; i <= 6; ++i) {
+    const std::size_t alpha = column(run, "alpha" + std::to_string(i) + "_rad");
+    for (const auto& row : run.rows) lo = std::min(lo, row[alpha]);
+  }
   return lo;
 }
 
@@ -180,7 +189,10 @@ nlohmann::json mirrored_paper_vehicle() {
 
 TEST(Layout, AMirroredVehicleDrivenTheOtherWayGivesTheMirroredHistory) {
   // The pit at 30 km/h as a measured profile (1 cm samples, cubic), and its
-  // mirror image x -> -x, driven backwards by the mirrored vehicle.
+  // mirror image x -> -x, driven backwards by the mirrored vehicle. The
+  // trajectories are built on 0.1 mm grids: with a slack span the band's
+  // tension is the friction behind it, which moves by some 4.5 N per micrometre per second of slip,
+  // and the two grids' different node positions must not show through.
   std::vector<double> x, y, mx, my;
   for (int k = 0; k <= 2000; ++k) {
     x.push_back(-5.0 + 0.01 * k);
@@ -193,7 +205,7 @@ TEST(Layout, AMirroredVehicleDrivenTheOtherWayGivesTheMirroredHistory) {
   auto run = [](nlohmann::json vehicle, const std::vector<double>& rx, const std::vector<double>& ry,
                 double speed) {
     nlohmann::json j = {{"vehicle", vehicle}, {"road", {{"type", "profile"}, {"x_m", rx}, {"y_m", ry}}},
-                        {"speed_kmh", speed}, {"duration_s", 3.5}, {"amplitude_after_s", 0.0},
+                        {"speed_kmh", speed}, {"duration_s", 3.5}, {"amplitude_after_s", 0.0}, {"trajectory_step_m", 0.0001},
                         {"solver", {{"rtol", 1e-9}, {"atol", 1e-11}}}};
     return run_scenario(scenario_from_json(j, "mirror", kSource, {}));
   };
@@ -211,11 +223,13 @@ TEST(Layout, AMirroredVehicleDrivenTheOtherWayGivesTheMirroredHistory) {
     worst_x = std::max(worst_x, std::abs(ra[1] + rb[1]));
     worst_y = std::max(worst_y, std::abs(ra[2] - rb[2]));
     worst_pitch = std::max(worst_pitch, std::abs(ra[3] + rb[3]));
-    for (int i = 0; i < n; ++i)  // wheel i is the mirror's wheel n + 1 - i
-      worst_alpha = std::max(worst_alpha, std::abs(ra[7 + 3 * i] - rb[7 + 3 * (n - 1 - i)]));
-    for (int j = 0; j <= n; ++j)  // span j (rear circle to wheel j+1 ...) is the mirror's span n - j
-      worst_tension = std::max(worst_tension, std::abs(ra[7 + 3 * n + j] - rb[7 + 3 * n + (n - j)]));
-    worst_tension = std::max(worst_tension, std::abs(ra[7 + 3 * n + n + 1] - rb[7 + 3 * n + n + 1]));  // top run
+    for (int i = 1; i <= n; ++i)  // wheel i is the mirror's wheel n + 1 - i
+      worst_alpha = std::max(worst_alpha, std::abs(ra[column(a, "alpha" + std::to_string(i) + "_rad")] -
+                                                   rb[column(b, "alpha" + std::to_string(n + 1 - i) + "_rad")]));
+    auto tension = [](const RunArtifacts& run, int span) { return column(run, "tension" + std::to_string(span) + "_N"); };
+    for (int j = 1; j <= n + 1; ++j)  // span j (rear circle to wheel j ...) is the mirror's span n + 2 - j
+      worst_tension = std::max(worst_tension, std::abs(ra[tension(a, j)] - rb[tension(b, n + 2 - j)]));
+    worst_tension = std::max(worst_tension, std::abs(ra[tension(a, n + 2)] - rb[tension(b, n + 2)]));  // top run
   }
   EXPECT_LT(worst_x, 1e-6);
   EXPECT_LT(worst_y, 1e-6);

@@ -80,10 +80,28 @@ std::unique_ptr<Model> make_model(const Scenario& s, std::shared_ptr<const Traje
   // Landing hysteresis: a few times the wheel-centre error the tolerances
   // allow on an arm angle of order 1 rad.
   model->set_landing_depth(4.0 * s.vehicle.arm_length_m * (s.solver.rtol + s.solver.atol));
+  model->set_wheel_inertia_on_road(s.wheel_inertia_on_road && s.model == ModelKind::kReduced);
   if (s.model == ModelKind::kFull)
     model->use_penalty_contact({s.road, s.road_stiffness_N_per_m, s.road_damping_Ns_per_m});
   return model;
 }
+
+namespace {
+
+// The mode<i> column: 0 off the road, 1 on the road carrying load, 2 held on
+// the trajectory at zero load (reduced model). A penalty wheel is 1 while it
+// penetrates the road, else 0.
+double mode_code(WheelMode mode, bool touching) {
+  switch (mode) {
+    case WheelMode::kAirborne: return 0.0;
+    case WheelMode::kContact: return 1.0;
+    case WheelMode::kHeld: return 2.0;
+    case WheelMode::kPenalty: return touching ? 1.0 : 0.0;
+  }
+  return 0.0;
+}
+
+}  // namespace
 
 RunArtifacts run_scenario(const Scenario& s) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -116,7 +134,8 @@ RunArtifacts run_scenario(const Scenario& s) {
   run.columns = {"t_s", "x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
   for (int i = 1; i <= n; ++i) {
     const std::string k = std::to_string(i);
-    run.columns.insert(run.columns.end(), {"alpha" + k + "_rad", "contact" + k, "normal_force" + k + "_N"});
+    run.columns.insert(run.columns.end(),
+                       {"alpha" + k + "_rad", "contact" + k, "mode" + k, "normal_force" + k + "_N"});
   }
   for (int j = 1; j <= n + 2; ++j) run.columns.push_back("tension" + std::to_string(j) + "_N");
   run.columns.push_back("sprocket_torque_Nm");
@@ -146,7 +165,7 @@ RunArtifacts run_scenario(const Scenario& s) {
       const WheelState& w = ev.wheels[i];
       const bool touching = smp.modes[i] == WheelMode::kPenalty ? w.penetration_m > 0.0
                                                                : smp.modes[i] != WheelMode::kAirborne;
-      row.insert(row.end(), {w.alpha_rad, touching ? 1.0 : 0.0, w.load_N});
+      row.insert(row.end(), {w.alpha_rad, touching ? 1.0 : 0.0, mode_code(smp.modes[i], touching), w.load_N});
       max_penetration = std::max(max_penetration, w.penetration_m);
       min_load = std::min(min_load, w.load_N);
       max_load = std::max(max_load, w.load_N);
@@ -158,7 +177,7 @@ RunArtifacts run_scenario(const Scenario& s) {
     }
     row.push_back(ev.sprocket_torque_Nm);
     for (int i = 0; i < n && !run.rows.empty(); ++i) {
-      const std::size_t contact = kChassisStates + 3 * i + 2;  // the contact<i> column
+      const std::size_t contact = kChassisStates + 4 * i + 2;  // the contact<i> column
       contact_flips += row[contact] != run.rows.back()[contact];
     }
     run.rows.push_back(std::move(row));
@@ -202,11 +221,14 @@ RunArtifacts run_scenario(const Scenario& s) {
     j.max_penetration_m = max_penetration;
   }
   j.wheel_inertia_scale = s.vehicle.wheel_inertia_scale;
+  j.wheel_inertia_on_road = model.wheel_inertia_on_road();
   j.final_x_m = final_x;
   j.min_normal_force_N = min_load;
   j.max_normal_force_N = max_load;
   j.min_tension_N = min_tension;
   j.max_tension_N = max_tension;
+  j.slack_time_s = run.result.band.slack_time_s;
+  j.max_slack_m = run.result.band.max_slack_m;
   return run;
 }
 

@@ -53,9 +53,12 @@ struct RunSummary {
   double min_y_m = 0, max_y_m = 0, max_abs_pitch_rad = 0;
   long contact_switches = 0;       ///< full model: contact changes between output samples
   double wheel_inertia_scale = 1;
+  bool wheel_inertia_on_road = false;  ///< reduced model: reduced.wheel_inertia
   double final_x_m = 0;
   double min_normal_force_N = 0, max_normal_force_N = 0;
-  double min_tension_N = 0, max_tension_N = 0;
+  double min_tension_N = 0, max_tension_N = 0;  ///< over the output samples, >= 0
+  double slack_time_s = 0;         ///< time with a slack span (BandSlackHistory)
+  double max_slack_m = 0;          ///< most band a slack span held
   /// Full model only (absent from summary.json otherwise).
   double road_stiffness_N_per_m = 0, road_damping_Ns_per_m = 0, max_penetration_m = 0;
 };

@@ -260,6 +260,11 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
     if (fs::path(s.trajectory_file).is_relative())
       s.trajectory_file = (fs::path(base_dir) / s.trajectory_file).string();
   }
+  if (r.has("reduced")) {
+    auto reduced = r.object("reduced");
+    s.wheel_inertia_on_road = reduced.boolean_or("wheel_inertia", s.wheel_inertia_on_road);
+    reduced.finish();
+  }
   if (r.has("sweep")) r.raw("sweep");  // read by `trackride sweep` (sweep.hpp); a run takes the base values
   if (r.has("solver")) {
     auto sol = r.object("solver");

@@ -38,6 +38,12 @@ struct Scenario {
   double trajectory_step_m = 0.001;
   std::string trajectory_file;   ///< optional precomputed trajectory (trackride trajectory)
   ModelKind model = ModelKind::kReduced;
+  /// reduced.wheel_inertia: the reduced model keeps J_w of the wheels on the
+  /// road (Model::set_wheel_inertia_on_road; docs/MODEL.md s7b). Off by
+  /// default, as in the paper: on, it agrees with the full model at k = 1e9
+  /// N/m within about 1 % where J_w = 0 is 2-10 % off, but a wheel landing on
+  /// a cliff's face still stops the solver (docs/MODEL.md s7b).
+  bool wheel_inertia_on_road = false;
   double road_stiffness_N_per_m = 1e7;  ///< full model: k of eq 8, > 0
   double road_damping_Ns_per_m = 5e4;   ///< full model: c of eq 8, >= 0
   SolverOptions solver;

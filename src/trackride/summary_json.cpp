@@ -44,11 +44,14 @@ nlohmann::json summary_to_json(const RunSummary& r) {
     j["max_penetration_m"] = r.max_penetration_m;
   }
   j["wheel_inertia_scale"] = r.wheel_inertia_scale;
+  if (r.model == ModelKind::kReduced) j["reduced_wheel_inertia"] = r.wheel_inertia_on_road;
   j["final_x_m"] = r.final_x_m;
   j["min_normal_force_N"] = r.min_normal_force_N;
   j["max_normal_force_N"] = r.max_normal_force_N;
   j["min_tension_N"] = r.min_tension_N;
   j["max_tension_N"] = r.max_tension_N;
+  j["slack_time_s"] = r.slack_time_s;
+  j["max_slack_m"] = r.max_slack_m;
   return j;
 }
 

@@ -1,7 +1,10 @@
 #include "trackride/switching.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+
+#include "trackride/impact.hpp"
 
 namespace trackride {
 namespace {
@@ -17,15 +20,23 @@ void set_free(std::vector<double>& y, int i, const WheelState& w) {
 constexpr double kLoadBand_N = 1e-3;
 constexpr double kSeparationBand = 1e-9;  // rad/s^2
 
-WheelMode next_mode(WheelMode mode, const WheelState& w, double landing_depth_m) {
+// With the wheel inertia kept, a wheel whose load would turn negative leaves
+// the road at once: at zero load its free arm has the trajectory's
+// acceleration exactly, and beyond it the free arm separates, so there is no
+// held mode (it stands in for the inertia the paper drops).
+WheelMode unloaded_mode(bool inertia_on_road) {
+  return inertia_on_road ? WheelMode::kAirborne : WheelMode::kHeld;
+}
+
+WheelMode next_mode(WheelMode mode, const WheelState& w, const Model& model) {
   switch (mode) {
     case WheelMode::kContact:
-      return w.load_N < -kLoadBand_N ? WheelMode::kHeld : mode;
+      return w.load_N < -kLoadBand_N ? unloaded_mode(model.wheel_inertia_on_road()) : mode;
     case WheelMode::kHeld:
       if (w.contact_load_N > kLoadBand_N) return WheelMode::kContact;
       return w.separation() > kSeparationBand ? WheelMode::kAirborne : mode;
     case WheelMode::kAirborne:
-      return w.gap_m < -landing_depth_m ? WheelMode::kContact : mode;
+      return w.gap_m < -model.landing_depth_m() ? WheelMode::kContact : mode;
     case WheelMode::kPenalty:
       return mode;
   }
@@ -33,10 +44,10 @@ WheelMode next_mode(WheelMode mode, const WheelState& w, double landing_depth_m)
 }
 
 // The switch a fired root function asks for (Model::roots lists them).
-WheelMode fired_mode(WheelMode mode, const int* r) {
+WheelMode fired_mode(WheelMode mode, const int* r, const Model& model) {
   switch (mode) {
     case WheelMode::kContact:
-      return r[1] ? WheelMode::kAirborne : r[0] ? WheelMode::kHeld : mode;
+      return r[1] ? WheelMode::kAirborne : r[0] ? unloaded_mode(model.wheel_inertia_on_road()) : mode;
     case WheelMode::kHeld:
       return r[1] || r[2] ? WheelMode::kAirborne : r[0] ? WheelMode::kContact : mode;
     case WheelMode::kAirborne:
@@ -55,6 +66,14 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
   const bool trace = std::getenv("TRACKRIDE_TRACE_SWITCHES") != nullptr;
   long changes = 0;
   if (!model.evaluate(y.data(), modes, ev)) throw std::runtime_error("state at the switch is infeasible");
+  // Wheels landing in this pass: their impact is applied once the pass has
+  // set every mode, so that simultaneous landings share one impulse solve.
+  std::vector<bool> landing(n, false);
+  auto land = [&] {
+    if (std::find(landing.begin(), landing.end(), true) == landing.end()) return;
+    apply_landing_impulse(model, landing, modes, y, ev);
+    std::fill(landing.begin(), landing.end(), false);
+  };
   if (fired) {
     for (int i = 0; i < n; ++i) {
       if (modes[i] == WheelMode::kAirborne && fired[kRootsPerWheel * i + 1])
@@ -63,15 +82,17 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
             " swings past vertical (theta = " + std::to_string(ev.wheels[i].theta_rad) +
             " rad): outside the trailing-arm model, which has no bump stops and no hull "
             "contact; the vehicle has probably fallen into the road");
-      const WheelMode next = fired_mode(modes[i], fired + kRootsPerWheel * i);
+      const WheelMode next = fired_mode(modes[i], fired + kRootsPerWheel * i, model);
       if (next == modes[i]) continue;
       if (trace)
         std::fprintf(stderr, "root switch wheel %d: %s -> %s\n", i + 1, mode_name(modes[i]),
                      mode_name(next));
       if (next == WheelMode::kAirborne) set_free(y, i, ev.wheels[i]);
+      landing[i] = modes[i] == WheelMode::kAirborne && next == WheelMode::kContact;
       modes[i] = next;
       ++changes;
     }
+    land();
   }
   // Each round moves a wheel one step along airborne -> contact -> held ->
   // airborne at most; a consistent set settles within a few rounds. A wheel
@@ -96,17 +117,19 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
     bool changed = false;
     for (int i = 0; i < n; ++i) {
       const WheelState& w = ev.wheels[i];
-      const WheelMode next = next_mode(modes[i], w, model.landing_depth_m());
+      const WheelMode next = next_mode(modes[i], w, model);
       if (next == modes[i] || (landing_refused[i] && next == WheelMode::kContact)) continue;
       if (trace)
         std::fprintf(stderr, "switch wheel %d: %s -> %s (load %.6g N, contact load %.6g N, "
                      "separation %.6g rad/s^2, gap %.3g m)\n", i + 1, mode_name(modes[i]),
                      mode_name(next), w.load_N, w.contact_load_N, w.separation(), w.gap_m);
       if (next == WheelMode::kAirborne) set_free(y, i, w);
+      landing[i] = modes[i] == WheelMode::kAirborne && next == WheelMode::kContact;
       modes[i] = next;
       changed = true;
       ++changes;
     }
+    land();
     if (!changed) {
       for (int i = 0; i < n; ++i)  // arms on the road keep their kinematic angle in y
         if (modes[i] == WheelMode::kContact || modes[i] == WheelMode::kHeld) set_free(y, i, ev.wheels[i]);

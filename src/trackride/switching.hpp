@@ -19,11 +19,13 @@ using RootFlags = const int*;
 
 /// Applies the switch each fired root asks for (its crossing is located, so
 /// it is taken whatever the sign left by round-off), then settles the set:
-///   contact,  F_N < 0                 -> held
+///   contact,  F_N < 0                 -> held (airborne with the wheel
+///             inertia kept, Model::wheel_inertia_on_road: no held mode then)
 ///   held,     contact F_N > 0         -> contact
 ///   held,     separation > 0          -> airborne
 ///   airborne, centre below the curve  -> contact (plastic landing: the arm
-///             takes the trajectory's rate), then the rules above
+///             takes the trajectory's rate and the chassis the impulse's
+///             reaction, impact.hpp), then the rules above
 ///   contact or held, min(reach, cos theta) below kReachMargin -> airborne
 ///   (from the root), or the arm cannot be placed on the curve -> airborne
 /// with dead bands of 1 mN and 1e-9 rad/s^2, and the model's landing depth.

@@ -60,12 +60,13 @@ TEST(Switching, AWheelBelowTheCurveLandsPlasticallyOnIt) {
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(modes[i], WheelMode::kContact);
     EXPECT_GT(ev.wheels[i].load_N, 0.0);
-    // On the curve, with the trajectory's rate: the chassis is at rest, so the
-    // arm's rate normal to the curve is gone.
+    // On the curve, with the trajectory's rate: the centre's velocity normal
+    // to the (flat) road is gone; the chassis took the impulse (impact_test).
     EXPECT_NEAR(ev.wheels[i].gap_m, 0.0, 1e-12);
     EXPECT_DOUBLE_EQ(y[alpha(i)], ev.wheels[i].alpha_rad);
-    EXPECT_NEAR(y[alpha(i) + 1], 0.0, 1e-12);
+    EXPECT_NEAR(ev.wheels[i].v_W.y(), 0.0, 1e-12);
   }
+  EXPECT_GT(y[4], 0.0);  // the road stops the wheels swinging into it by pushing: the chassis rises
 }
 
 TEST(Switching, AFiredReachRootFreesTheWheelWhateverItsSign) {

@@ -1,5 +1,6 @@
 #include "trackride/tension.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace trackride {
@@ -9,9 +10,7 @@ void TensionWorkspace::resize(int wheels) {
   v.assign(wheels, 0.0);
 }
 
-bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
-                             const TensionInputs& in, TensionWorkspace& ws,
-                             std::vector<double>& tension_N, std::vector<double>& load_N) {
+bool forward_loads(const std::vector<WheelLoadTerms>& wheels, TensionWorkspace& ws) {
   const int n = static_cast<int>(wheels.size());
   // Unknowns T_1 and N_1..N_N. Every span tension is T_1 minus the road
   // friction taken out by the wheels behind it:
@@ -35,6 +34,33 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
     taken_u += w.loaded ? w.phi * ws.u[i] : w.given_friction_N;
     taken_v += w.phi * ws.v[i];
   }
+  return true;
+}
+
+void load_response(const std::vector<WheelLoadTerms>& wheels, const std::vector<double>& moment_Nm,
+                   std::vector<double>& response_N) {
+  // forward_loads' u recursion for M_known = moment_Nm, with no given friction
+  // and T_1 = 0: the loads are linear in the moments.
+  double taken = 0.0;
+  for (std::size_t i = 0; i < wheels.size(); ++i) {
+    const WheelLoadTerms& w = wheels[i];
+    response_N[i] = w.loaded ? (-moment_Nm[i] + (w.b + w.c) * taken) / (w.a - w.c * w.phi) : 0.0;
+    taken += w.loaded ? w.phi * response_N[i] : 0.0;
+  }
+}
+
+bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
+                             const TensionInputs& in, TensionWorkspace& ws,
+                             std::vector<double>& tension_N, std::vector<double>& load_N,
+                             BandSlack& result) {
+  return forward_loads(wheels, ws) && close_band_loop(wheels, band, in, ws, tension_N, load_N, result);
+}
+
+bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
+                     const TensionInputs& in, const TensionWorkspace& ws,
+                     std::vector<double>& tension_N, std::vector<double>& load_N, BandSlack& result) {
+  result = BandSlack{};
+  const int n = static_cast<int>(wheels.size());
   double t1;
   if (in.prescribed_rear_tension_N) {
     t1 = *in.prescribed_rear_tension_N;
@@ -61,6 +87,37 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
     }
     if (!(std::abs(a00) > 0.0)) return false;
     t1 = r0 / a00;
+    // Unilateral band (docs/MODEL.md s8a): every span tension is affine in
+    // T_1, T_k = p_k + q_k T_1. A span cannot push: where eq 13's T_1 would
+    // leave one in compression, the band is longer than its path, eq 13
+    // becomes the inequality sum T_k S_k / K_es >= S - S_0, and the span
+    // that would be most compressed goes slack at T = 0 (T_1 = -p_k / q_k,
+    // the largest such bound) with the excess length sagging in it.
+    double p = 0.0, q = 1.0, lowest = t1;
+    int slack = -1;
+    auto bound = [&](int span) {
+      if (q > 0.0 && -p / q > lowest) {
+        lowest = -p / q;
+        slack = span;
+      }
+    };
+    for (int i = 0; i < n; ++i) {
+      bound(i);
+      p -= wheels[i].loaded ? wheels[i].phi * ws.u[i] : wheels[i].given_friction_N;
+      q += wheels[i].loaded ? wheels[i].phi * ws.v[i] : 0.0;
+    }
+    bound(n);
+    if (in.drive_at_front) {
+      p = in.idler_jump_N;
+      q = 1.0;
+    } else {
+      p -= in.idler_jump_N;
+    }
+    bound(n + 1);
+    if (slack >= 0) {
+      t1 = lowest;
+      result.span = slack;
+    }
   }
   double t = t1;
   for (int i = 0; i < n; ++i) {
@@ -71,6 +128,20 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
   }
   tension_N[n] = t;
   tension_N[n + 1] = in.drive_at_front ? t1 + in.idler_jump_N : t - in.idler_jump_N;
+  if (result.span >= 0) {
+    // The material the slack span holds beyond its straight path: the
+    // stretch eq 13 needs minus the stretch the band has.
+    double stretch_m = 0.0;
+    for (int k = 0; k < n + 2; ++k) stretch_m += tension_N[k] * band.segment_m[k];
+    result.length_m =
+        std::max(0.0, stretch_m / in.axial_stiffness_N - (band.total_m - in.unstretched_length_m));
+    // The slack span reads 0 exactly; a span equal to it (across an airborne
+    // wheel, which takes out no friction) is slack too, and reads 0 rather
+    // than the round-off of the chain.
+    const double round_off_N = 1e-9 * *std::max_element(tension_N.begin(), tension_N.begin() + n + 2);
+    for (int k = 0; k < n + 2; ++k)
+      if (k == result.span || std::abs(tension_N[k]) <= round_off_N) tension_N[k] = 0.0;
+  }
   return std::isfinite(t);
 }
 

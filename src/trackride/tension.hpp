@@ -34,8 +34,17 @@ struct TensionInputs {
 
 /// Preallocated storage so that the per-step solve does not allocate.
 struct TensionWorkspace {
-  std::vector<double> u, v;  ///< loads for T_1 = 0, and their sensitivity to T_1
+  /// The loads as affine functions of the rear tension, N_i = u_i - v_i T_1
+  /// (N); v_i per newton of T_1.
+  std::vector<double> u, v;
   void resize(int wheels);
+};
+
+/// Which span of the unilateral band is slack after a solve, and the length
+/// of band it holds beyond its straight path (its sag).
+struct BandSlack {
+  int span = -1;         ///< BandPath span index, -1 when every span is taut
+  double length_m = 0;   ///< sum T_k S_k / K_es - (S - S_0) >= 0
 };
 
 /// Band tension balance, with spans numbered as in BandPath (span 0 = paper's
@@ -44,7 +53,11 @@ struct TensionWorkspace {
 /// T_{N+2} = T_{N+1} - idler_jump (eq 12 corrected, front idler) or
 /// T_{N+2} = T_1 + idler_jump (rear idler, front drive); eq 13 closes the loop.
 /// A wheel that is not loaded takes out its given_friction_N instead.
-/// Writes tension_N (N + 2 spans) and load_N (N wheels, 0 where not loaded).
+/// The band is unilateral: where eq 13 would leave a span in compression,
+/// T_1 rises until the most compressed span carries T = 0 and is slack
+/// (`slack`); with a prescribed T_1 it is taken as given.
+/// Writes tension_N (N + 2 spans, every one >= 0 unless T_1 is prescribed)
+/// and load_N (N wheels, 0 where not loaded).
 /// The wheel rows form a lower-triangular block (a wheel's tensions depend only
 /// on the loads behind it) whose rows below the diagonal are rank one,
 /// L_ij = -(b_i + c_i) phi_j, bordered by the T_1 column and the eq 13 row: the
@@ -52,6 +65,23 @@ struct TensionWorkspace {
 /// Returns false when the system is singular.
 bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
                              const TensionInputs& inputs, TensionWorkspace& ws,
-                             std::vector<double>& tension_N, std::vector<double>& load_N);
+                             std::vector<double>& tension_N, std::vector<double>& load_N,
+                             BandSlack& slack);
+
+/// solve_tension_and_loads in its two steps, for callers that change the
+/// loads' dependence on T_1 in between (the wheel inertia on the road,
+/// dynamics.cpp). First the wheel rows: ws.u and ws.v (N_i = u_i - v_i T_1)
+/// by forward substitution; false when a row is singular.
+bool forward_loads(const std::vector<WheelLoadTerms>& wheels, TensionWorkspace& ws);
+/// Then the loop: T_1 from eq 13 or the slack rule, and every tension and
+/// load from ws.u and ws.v as they stand.
+bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
+                     const TensionInputs& inputs, const TensionWorkspace& ws,
+                     std::vector<double>& tension_N, std::vector<double>& load_N, BandSlack& slack);
+/// How the loads of the loaded wheels (at T_1 = 0) change with extra moments
+/// `moment_Nm` (N m, per wheel, on top of M_known): linear, response_N per
+/// wheel (0 for unloaded ones). Call after forward_loads has checked the rows.
+void load_response(const std::vector<WheelLoadTerms>& wheels, const std::vector<double>& moment_Nm,
+                   std::vector<double>& response_N);
 
 }  // namespace trackride

@@ -1,6 +1,6 @@
 // trackride's public API in one header, in pipeline order: road ->
 // trajectory (or contact, the traditional model) -> geometry -> band ->
-// tension -> dynamics -> switching -> integrator -> run/output, with the
+// tension -> dynamics -> switching (impact) -> integrator -> run/output, with the
 // start-up (calibration, equilibrium), scenarios, studies (validation, sweep)
 // and the scene for drawing. SI units throughout; see docs/MODEL.md.
 #pragma once
@@ -14,6 +14,7 @@
 #include "trackride/band.hpp"
 #include "trackride/tension.hpp"
 #include "trackride/dynamics.hpp"
+#include "trackride/impact.hpp"
 #include "trackride/switching.hpp"
 #include "trackride/integrator.hpp"
 #include "trackride/equilibrium.hpp"

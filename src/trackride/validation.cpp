@@ -30,6 +30,7 @@ ModelRun run_model(const Scenario& s, int repeats) {
     out.integration_s = wall;
     out.trajectory_build_s = run.summary.trajectory_build_s;
     out.vertical_amplitude_m = run.summary.vertical_amplitude_m;
+    out.pitch_amplitude_rad = run.summary.pitch_amplitude_rad;
     out.steps = run.summary.stats.steps;
     out.rhs_evaluations = run.summary.stats.rhs_evaluations;
     out.contact_switches = run.summary.contact_switches;
@@ -75,6 +76,10 @@ std::vector<ConvergenceRow> convergence_study(const Scenario& base,
     reduced.vehicle.wheel_inertia_scale = setting.inertia_scale;
     Scenario full = reduced;
     full.model = ModelKind::kFull;
+    // Each model on its own default method at the base's tolerances (CVODE's
+    // BDF on the reduced model fails on the pit's lead-in at rtol 1e-7..1e-8:
+    // docs/MODEL.md s13).
+    reduced.solver.method = SolverMethod::kDopri;
     full.road_stiffness_N_per_m = setting.stiffness_N_per_m;
     // Same damping ratio at every step: c ~ sqrt(k m_eff), m_eff ~ s.
     row.damping_Ns_per_m = base.road_damping_Ns_per_m *

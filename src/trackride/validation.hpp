@@ -23,6 +23,7 @@ Scenario as_full_model(Scenario s);
 /// One run reduced to what the studies compare.
 struct ModelRun {
   double vertical_amplitude_m = 0;
+  double pitch_amplitude_rad = 0;
   double integration_s = 0;       ///< best of the repeats: integration only
   double trajectory_build_s = 0;  ///< the reduced model's precomputation
   long steps = 0, rhs_evaluations = 0, contact_switches = 0;

@@ -1,0 +1,64 @@
+#include "trackride/impact.hpp"
+
+#include <Eigen/LU>
+
+namespace trackride {
+
+std::vector<double> apply_landing_impulse(const Model& model, const std::vector<bool>& landing,
+                                          const std::vector<WheelMode>& modes, std::vector<double>& y,
+                                          Evaluation& ev) {
+  const VehicleParams& p = model.vehicle();
+  const int n = model.wheel_count();
+  if (!model.evaluate(y.data(), modes, ev)) return {};
+  // The wheels the impact acts on: the landing ones, and with the inertia
+  // kept the others on the road too (their arms' momenta must follow the
+  // chassis's jump).
+  std::vector<int> hit;
+  for (int i = 0; i < n; ++i) {
+    const bool on_road = modes[i] == WheelMode::kContact || modes[i] == WheelMode::kHeld;
+    if (landing[i] || (on_road && model.wheel_inertia_on_road())) hit.push_back(i);
+  }
+  std::vector<double> impulse_Ns(n, 0.0);
+  if (hit.empty()) return impulse_Ns;
+  const int k_count = static_cast<int>(hit.size());
+  const double j_w = p.arm_inertia_kgm2();
+  const Vec2 r_c{y[0], y[1]};
+  const ChassisAcc u{y[3], y[4], y[5]};  // chassis velocities before
+  // Per unit normal impulse P_k on wheel k (eqs 1, 2 and 5 integrated over
+  // the impact): the chassis velocities jump by du_k = (n / m, r_CG x n / J)
+  // and the arm's rate by sense (r_BG x n) / J_w. After the impact the arm
+  // turns at the trajectory's rate, theta_dot = e_k . u (eq 18 once
+  // differentiated, s5), so
+  //   J_w (e_k . (u + sum_j P_j du_j) - theta_dot_k^-) = sense (r_BG x n) P_k.
+  std::vector<ChassisAcc> du(k_count), e(k_count);
+  Eigen::VectorXd rhs(k_count);
+  for (int k = 0; k < k_count; ++k) {
+    const int i = hit[k];
+    const WheelState& w = ev.wheels[i];
+    const Vec2 g = arm_rate_gain(w.arm, p.arm_length_m);
+    e[k] = ChassisAcc{g.x(), g.y(), g.dot(perp(w.p_B - r_c))};
+    du[k] = ChassisAcc{w.normal.x() / p.total_mass_kg(), w.normal.y() / p.total_mass_kg(),
+                       cross(w.p_G - r_c, w.normal) / p.chassis_pitch_inertia_kgm2};
+    const double rate_before = landing[i] ? y[kChassisStates + 2 * i + 1] + p.sense(i) * y[5] : e[k].dot(u);
+    rhs(k) = j_w * (rate_before - e[k].dot(u));
+  }
+  Eigen::MatrixXd a(k_count, k_count);
+  for (int k = 0; k < k_count; ++k) {
+    const WheelState& w = ev.wheels[hit[k]];
+    for (int j = 0; j < k_count; ++j) a(k, j) = j_w * e[k].dot(du[j]);
+    a(k, k) -= p.sense(hit[k]) * cross(w.p_G - w.p_B, w.normal);
+  }
+  const Eigen::VectorXd impulse = a.partialPivLu().solve(rhs);
+  if (!impulse.allFinite()) return {};
+  ChassisAcc jump = ChassisAcc::Zero();
+  for (int k = 0; k < k_count; ++k) {
+    jump += impulse(k) * du[k];
+    impulse_Ns[hit[k]] = impulse(k);
+  }
+  y[3] += jump.x();
+  y[4] += jump.y();
+  y[5] += jump.z();
+  return impulse_Ns;
+}
+
+}  // namespace trackride
