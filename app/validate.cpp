@@ -118,7 +118,7 @@ int validate_command(const ValidateOptions& o) {
                  "reduced_paper_integration_s,reduced_inertia_integration_s\n";
   md << "\n### The wheel inertia on the road (`reduced.wheel_inertia`)\n\n"
      << "The full model at k = 1e9 N/m (c = 5e5 N s/m) with the printed wheel inertia, against the "
-        "reduced model without (the paper's eq 19, `false`) and with it (`true`, the default). "
+        "reduced model without (the paper's eq 19, `false`, the default) and with it (`true`). "
         "rtol 1e-8 (reduced: dopri; full: BDF). A: peak-to-peak of y_c, and of the pitch.\n\n"
      << "| scenario | full A (m) | reduced, J_w = 0 | reduced, with J_w | full pitch (rad) | J_w = 0 | with J_w "
         "| time J_w = 0 (s) | time with J_w (s) |\n|---|---|---|---|---|---|---|---|---|\n";

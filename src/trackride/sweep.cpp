@@ -86,7 +86,7 @@ const std::vector<std::string>& sweep_summary_fields() {
   static const std::vector<std::string> fields = {
       "vertical_amplitude_m", "pitch_amplitude_rad", "min_y_m", "max_y_m", "max_abs_pitch_rad",
       "contact_switches", "min_normal_force_N", "max_normal_force_N", "max_tension_N",
-      "final_x_m", "steps", "rhs_evaluations", "wall_time_s", "start_equilibrium"};
+      "slack_time_s", "final_x_m", "steps", "rhs_evaluations", "wall_time_s", "start_equilibrium"};
   return fields;
 }
 
