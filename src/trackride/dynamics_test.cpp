@@ -171,17 +171,32 @@ TEST(Dynamics, TranslatingTheRoadTranslatesTheResponse) {
   }
 }
 
-TEST(Dynamics, SprocketPowerEqualsDissipationAtConstantSpeed) {
-  const Scenario s = scenario({{"type", "flat"}}, 30.0, 5.0);
-  const Built b = build(s);
-  const InitialState start = static_equilibrium(*b.model, 0.0, s.speed_mps());
-  SolverOptions tight;  // the start-up slip transient decays below the noise floor
+// 5 s on a flat road at 30 km/h, tight enough that the start-up slip
+// transient decays below the noise floor, and the pipeline at the end.
+struct SteadyRun {
+  Scenario scenario;
+  RunResult result;
+  Evaluation end;
+};
+SteadyRun steady_flat_run(std::vector<std::string> overrides = {}) {
+  SteadyRun run{scenario({{"type", "flat"}}, 30.0, 5.0, std::move(overrides)), {}, {}};
+  const Built b = build(run.scenario);
+  const InitialState start = static_equilibrium(*b.model, 0.0, run.scenario.speed_mps());
+  SolverOptions tight;
   tight.rtol = 1e-10;
   tight.atol = 1e-12;
-  const RunResult r = simulate(*b.model, start, 5.0, 0.5, tight);
-  Evaluation ev = b.model->make_evaluation();
-  const Sample& end = r.samples.back();
-  ASSERT_TRUE(b.model->evaluate(end.y.data(), end.modes, ev));
+  run.result = simulate(*b.model, start, 5.0, 0.5, tight);
+  run.end = b.model->make_evaluation();
+  const Sample& end = run.result.samples.back();
+  EXPECT_TRUE(b.model->evaluate(end.y.data(), end.modes, run.end));
+  return run;
+}
+
+TEST(Dynamics, SprocketPowerEqualsDissipationAtConstantSpeed) {
+  const SteadyRun run = steady_flat_run();
+  const Scenario& s = run.scenario;
+  const Evaluation& ev = run.end;
+  const double vx = run.result.samples.back().y[3];
   ASSERT_NEAR(ev.chassis_acc.x(), 0.0, 1e-7);  // steady
   EXPECT_GT(ev.sprocket_power_W, 0.0);
   EXPECT_NEAR(ev.sprocket_power_W, ev.dissipated_W, 1e-6 * ev.sprocket_power_W);
@@ -189,29 +204,22 @@ TEST(Dynamics, SprocketPowerEqualsDissipationAtConstantSpeed) {
   // (traction + idler loss) R_spr, the band tightest next to the sprocket.
   double traction = 0;
   for (const WheelState& w : ev.wheels) traction += w.friction_N;
-  EXPECT_NEAR(traction, s.vehicle.damping_x_Ns_per_m * end.y[3], 1e-6 * traction);
+  EXPECT_NEAR(traction, s.vehicle.damping_x_Ns_per_m * vx, 1e-6 * traction);
   const double idler = s.vehicle.idler_friction_moment_Nm / s.vehicle.idler_radius_m;
   EXPECT_NEAR(ev.sprocket_torque_Nm, (traction + idler) * s.vehicle.sprocket_radius_m, 1e-9);
   for (std::size_t j = 1; j < ev.tension_N.size(); ++j)
     EXPECT_LT(ev.tension_N[j], ev.tension_N[0]);
   // The band slips backwards under the wheels by a little.
-  EXPECT_LT(end.y[3], s.speed_mps());
-  EXPECT_GT(end.y[3], 0.99 * s.speed_mps());
+  EXPECT_LT(vx, s.speed_mps());
+  EXPECT_GT(vx, 0.99 * s.speed_mps());
 }
 
 TEST(Dynamics, SprocketPowerEqualsDissipationWithASlackSpan) {
   // 100 N of pretension against about 870 N of traction and idler loss: the
   // steady band must go slack somewhere ahead of the sprocket.
-  const Scenario s = scenario({{"type", "flat"}}, 30.0, 5.0, {"vehicle.track.pretension_N=100"});
-  const Built b = build(s);
-  const InitialState start = static_equilibrium(*b.model, 0.0, s.speed_mps());
-  SolverOptions tight;
-  tight.rtol = 1e-10;
-  tight.atol = 1e-12;
-  const RunResult r = simulate(*b.model, start, 5.0, 0.5, tight);
-  Evaluation ev = b.model->make_evaluation();
-  const Sample& end = r.samples.back();
-  ASSERT_TRUE(b.model->evaluate(end.y.data(), end.modes, ev));
+  const SteadyRun run = steady_flat_run({"vehicle.track.pretension_N=100"});
+  const Scenario& s = run.scenario;
+  const Evaluation& ev = run.end;
   ASSERT_NEAR(ev.chassis_acc.x(), 0.0, 1e-7);
   ASSERT_GE(ev.slack.span, 0);
   EXPECT_EQ(ev.tension_N[ev.slack.span], 0.0);
@@ -224,7 +232,7 @@ TEST(Dynamics, SprocketPowerEqualsDissipationWithASlackSpan) {
   for (const WheelState& w : ev.wheels) traction += w.friction_N;
   const double idler = s.vehicle.idler_friction_moment_Nm / s.vehicle.idler_radius_m;
   EXPECT_NEAR(ev.sprocket_torque_Nm, (traction + idler) * s.vehicle.sprocket_radius_m, 1e-9);
-  EXPECT_NEAR(r.band.slack_time_s, 5.0, 0.05);  // slack from the start on
+  EXPECT_NEAR(run.result.band.slack_time_s, 5.0, 0.05);  // slack from the start on
 }
 
 TEST(Dynamics, SlackBandOnAPit) {

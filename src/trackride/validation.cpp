@@ -77,8 +77,8 @@ std::vector<ConvergenceRow> convergence_study(const Scenario& base,
     Scenario full = reduced;
     full.model = ModelKind::kFull;
     // Each model on its own default method at the base's tolerances (CVODE's
-    // BDF on the reduced model fails on the pit's lead-in at rtol 1e-7..1e-8:
-    // docs/MODEL.md s13).
+    // BDF of order 4-5 fails on the reduced model with the wheel inertia on the
+    // road: docs/MODEL.md s13).
     reduced.solver.method = SolverMethod::kDopri;
     full.road_stiffness_N_per_m = setting.stiffness_N_per_m;
     // Same damping ratio at every step: c ~ sqrt(k m_eff), m_eff ~ s.
