@@ -63,6 +63,16 @@ void BM_Fig4Method(benchmark::State& state) {
 }
 BENCHMARK(BM_Fig4Method)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
+// The cost of reduced.wheel_inertia (docs/MODEL.md s7b): range(0) = 0 off
+// (the default, the paper's eq 19), 1 on; Fig 4 and the 0.5 1/m road.
+void BM_WheelInertia(benchmark::State& state) {
+  const bool on = state.range(1) != 0;
+  integrate_scenario(state, state.range(0) == 0 ? "fig4_sine015_60kmh.json" : "table2_sine05_30kmh.json",
+                     {std::string("reduced.wheel_inertia=") + (on ? "true" : "false")});
+  state.SetLabel(std::string(state.range(0) == 0 ? "fig4" : "omega 0.5") + (on ? ", inertia" : ", J_w = 0"));
+}
+BENCHMARK(BM_WheelInertia)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+
 void BM_Table2Omega02(benchmark::State& state) {
   integrate_scenario(state, "table2_sine02_30kmh.json", {});
 }

@@ -430,7 +430,7 @@ void Model::roots(const std::vector<WheelMode>& modes, const Evaluation& ev, dou
   for (int i = 0; i < wheel_count(); ++i) {
     const WheelState& w = ev.wheels[i];
     double* gi = g + kRootsPerWheel * i;
-    const double reach_margin = std::min(w.arm.reach, w.arm.cos_theta) - kReachMargin;
+    const double reach_margin = std::min(std::min(w.arm.reach, w.arm.cos_theta) - kReachMargin, w.wall_margin());
     switch (modes[i]) {
       case WheelMode::kContact:
         gi[0] = w.load_N;

@@ -30,6 +30,10 @@ constexpr int kRootsPerWheel = 3;
 /// arm is nearly tangent to the curve (the kinematic solution is about to
 /// vanish and its rate grows as 1/reach) or nearly vertical.
 constexpr double kReachMargin = 0.05;
+/// The steepest trajectory a wheel stays on or lands on (dy/dx): beyond it the
+/// centre is on a wall or a cliff's face, which the reduced model has no
+/// contact for (run.cpp refuses rising walls; on a drop the wheel flies).
+constexpr double kSteepestContact = 50.0;
 
 enum class WheelMode : std::uint8_t {
   kContact,   ///< centre on the trajectory, load from eq 19 (>= 0)
@@ -82,6 +86,9 @@ struct WheelState {
 
   /// > 0: a free arm would rise off the curve (its centre accelerates away).
   double separation() const { return held_theta_acc - free_theta_acc; }
+  /// > 0 while the trajectory under the centre is no steeper than
+  /// kSteepestContact (from the normal: |dy/dx| = |n_x / n_y|), as a fraction.
+  double wall_margin() const { return 1.0 - std::abs(normal.x()) / (kSteepestContact * normal.y()); }
 };
 
 /// Workspace and results of one evaluation; preallocated, reused every call.
@@ -187,8 +194,8 @@ class Model {
   /// (penalty wheels: all 1, they never switch):
   /// contact: [F_N, reach margin, 1]; held: [-contact F_N, reach margin,
   /// -separation]; airborne: [gap + landing depth, cos theta - kReachMargin,
-  /// 1] (the second stops the run); reach margin = min(reach, cos theta) -
-  /// kReachMargin.
+  /// 1] (the second stops the run); reach margin = min(min(reach, cos theta)
+  /// - kReachMargin, wall margin).
   void roots(const std::vector<WheelMode>& modes, const Evaluation& ev, double* g) const;
 
  private:

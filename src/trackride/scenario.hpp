@@ -41,8 +41,8 @@ struct Scenario {
   /// reduced.wheel_inertia: the reduced model keeps J_w of the wheels on the
   /// road (Model::set_wheel_inertia_on_road; docs/MODEL.md s7b). Off by
   /// default, as in the paper: on, it agrees with the full model at k = 1e9
-  /// N/m within about 1 % where J_w = 0 is 2-10 % off, but a wheel landing on
-  /// a cliff's face still stops the solver (docs/MODEL.md s7b).
+  /// N/m within about 1 % where J_w = 0 is 2-10 % off, but CVODE's BDF fails
+  /// with it and results move with the trajectory's grid (docs/MODEL.md s7b).
   bool wheel_inertia_on_road = false;
   double road_stiffness_N_per_m = 1e7;  ///< full model: k of eq 8, > 0
   double road_damping_Ns_per_m = 5e4;   ///< full model: c of eq 8, >= 0

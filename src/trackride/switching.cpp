@@ -35,8 +35,8 @@ WheelMode next_mode(WheelMode mode, const WheelState& w, const Model& model) {
     case WheelMode::kHeld:
       if (w.contact_load_N > kLoadBand_N) return WheelMode::kContact;
       return w.separation() > kSeparationBand ? WheelMode::kAirborne : mode;
-    case WheelMode::kAirborne:
-      return w.gap_m < -model.landing_depth_m() ? WheelMode::kContact : mode;
+    case WheelMode::kAirborne:  // never onto a wall or a cliff's face
+      return w.gap_m < -model.landing_depth_m() && w.wall_margin() > 0.0 ? WheelMode::kContact : mode;
     case WheelMode::kPenalty:
       return mode;
   }
@@ -44,14 +44,14 @@ WheelMode next_mode(WheelMode mode, const WheelState& w, const Model& model) {
 }
 
 // The switch a fired root function asks for (Model::roots lists them).
-WheelMode fired_mode(WheelMode mode, const int* r, const Model& model) {
+WheelMode fired_mode(WheelMode mode, const int* r, const WheelState& w, const Model& model) {
   switch (mode) {
     case WheelMode::kContact:
       return r[1] ? WheelMode::kAirborne : r[0] ? unloaded_mode(model.wheel_inertia_on_road()) : mode;
     case WheelMode::kHeld:
       return r[1] || r[2] ? WheelMode::kAirborne : r[0] ? WheelMode::kContact : mode;
     case WheelMode::kAirborne:
-      return r[0] ? WheelMode::kContact : mode;
+      return r[0] && w.wall_margin() > 0.0 ? WheelMode::kContact : mode;
     case WheelMode::kPenalty:
       return mode;
   }
@@ -82,7 +82,7 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
             " swings past vertical (theta = " + std::to_string(ev.wheels[i].theta_rad) +
             " rad): outside the trailing-arm model, which has no bump stops and no hull "
             "contact; the vehicle has probably fallen into the road");
-      const WheelMode next = fired_mode(modes[i], fired + kRootsPerWheel * i, model);
+      const WheelMode next = fired_mode(modes[i], fired + kRootsPerWheel * i, ev.wheels[i], model);
       if (next == modes[i]) continue;
       if (trace)
         std::fprintf(stderr, "root switch wheel %d: %s -> %s\n", i + 1, mode_name(modes[i]),

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "trackride/equilibrium.hpp"
+#include "trackride/road.hpp"
 #include "trackride/test_vehicles.hpp"
 
 namespace trackride {
@@ -67,6 +68,40 @@ TEST(Switching, AWheelBelowTheCurveLandsPlasticallyOnIt) {
     EXPECT_NEAR(ev.wheels[i].v_W.y(), 0.0, 1e-12);
   }
   EXPECT_GT(y[4], 0.0);  // the road stops the wheels swinging into it by pushing: the chassis rises
+}
+
+TEST(Switching, NoWheelLandsOnACliffFace) {
+  // A 3 m drop between x = 1 and 1.001 m: the trajectory falls along the
+  // face's offset, about x = 1.0005 + R. A free wheel whose centre is below
+  // the curve there is on the face, which the reduced model has no contact for.
+  const VehicleParams v = symmetric_two_wheel_vehicle();
+  const ProfileRoad cliff({-10.0, 1.0, 1.001, 10.0}, {0.0, 0.0, -3.0, -3.0}, ProfileRoad::Interpolation::kLinear);
+  testing::TestModel m = model_on(v, cliff);
+  const InitialState rest = static_equilibrium(*m.model, -3.0, 0.0);
+  std::vector<double> y = rest.y;
+  std::vector<WheelMode> modes(2, WheelMode::kAirborne);
+  Evaluation ev = m.model->make_evaluation();
+  // Wheel 2's centre on the face's offset, 2 m below the upper level.
+  for (int pass = 0; pass < 2; ++pass) {
+    ASSERT_TRUE(m.model->evaluate(y.data(), modes, ev));
+    y[0] += 1.0005 + v.wheel_radius_m - ev.wheels[1].p_W.x();
+    y[1] += -2.0 - ev.wheels[1].p_W.y();
+  }
+  ASSERT_TRUE(m.model->evaluate(y.data(), modes, ev));
+  ASSERT_LT(ev.wheels[1].gap_m, -0.1);          // below the curve
+  ASSERT_LT(ev.wheels[1].wall_margin(), 0.0);   // where the curve is a wall
+  settle_contact_modes(*m.model, nullptr, y, modes, ev);
+  EXPECT_EQ(modes[1], WheelMode::kAirborne);
+  // The same wheel 3 mm further on, over the lower level, lands.
+  std::vector<double> past = y;
+  past[0] += 0.003;
+  past[1] += -3.0 + v.wheel_radius_m - 0.01 - (-2.0);  // 1 cm below the lower level's curve
+  std::vector<WheelMode> flying(2, WheelMode::kAirborne);
+  ASSERT_TRUE(m.model->evaluate(past.data(), flying, ev));
+  ASSERT_GT(ev.wheels[1].wall_margin(), 0.0);
+  ASSERT_LT(ev.wheels[1].gap_m, 0.0);
+  settle_contact_modes(*m.model, nullptr, past, flying, ev);
+  EXPECT_NE(flying[1], WheelMode::kAirborne);
 }
 
 TEST(Switching, AFiredReachRootFreesTheWheelWhateverItsSign) {
