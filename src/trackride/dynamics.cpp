@@ -82,6 +82,7 @@ Evaluation Model::make_evaluation() const {
   ev.terms.resize(n);
   ev.tension_ws.resize(n);
   ev.tension_N.assign(n + 2, 0.0);
+  ev.trial_tension_N.assign(n + 2, 0.0);
   ev.load_N.assign(n, 0.0);
   ev.contact_load_N.assign(n, 0.0);
   ev.free_m_known.assign(n, 0.0);
@@ -227,20 +228,21 @@ bool Model::tension_stage(const ChassisMotion& chassis, const std::vector<WheelM
   const int n = wheel_count();
   TensionInputs inputs = tension_inputs_;
   inputs.prescribed_rear_tension_N = prescribed_tension_N_;
-  if (inertia_on_road_ && !inertial_loads(chassis, modes, inputs, ev)) return false;
+  bool solved = false;  // the inertia's solve leaves the final tensions and loads
+  if (inertia_on_road_ && !inertial_loads(chassis, modes, inputs, ev, solved)) return false;
   for (int i = 0; i < n; ++i) {
     ev.wheels[i].contact_load_N = 0.0;
     if (modes[i] != WheelMode::kHeld) continue;
     ev.terms[i].loaded = true;
     BandSlack trial_slack;
-    if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N,
+    if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.trial_tension_N,
                                  ev.contact_load_N, trial_slack))
       return false;
     ev.wheels[i].contact_load_N = ev.contact_load_N[i];
     ev.terms[i].loaded = false;
   }
-  if (!solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N, ev.load_N,
-                               ev.slack))
+  if (!solved && !solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N,
+                                          ev.load_N, ev.slack))
     return false;
   // The sprocket winds the band from its incoming span into its outgoing one.
   ev.sprocket_torque_Nm = (p.sprocket_at_front ? ev.tension_N[n + 1] - ev.tension_N[n]
@@ -255,10 +257,11 @@ bool Model::tension_stage(const ChassisMotion& chassis, const std::vector<WheelM
 // while q is affine in the loads (eqs 1-2). The loads are linear in the
 // moments, N = u - v T_1 + U q, so q = q_a + q_b T_1 from a 3x3 solve, the
 // loads are again affine in T_1 alone, and the band's loop (eq 13 or the slack
-// rule) closes exactly as without inertia. Leaves terms[i].m_known of the
-// wheels on the road at the resulting q, for tension_stage's solves.
+// rule) closes exactly as without inertia: tension_N, load_N and slack are
+// final (`solved`) when a wheel is on the road. Leaves terms[i].m_known of the
+// wheels on the road at the resulting q, for the held wheels' trial solves.
 bool Model::inertial_loads(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
-                           const TensionInputs& inputs, Evaluation& ev) const {
+                           const TensionInputs& inputs, Evaluation& ev, bool& solved) const {
   const VehicleParams& p = vehicle_;
   const int n = wheel_count();
   const double j_w = p.arm_inertia_kgm2();
@@ -311,9 +314,9 @@ bool Model::inertial_loads(const ChassisMotion& chassis, const std::vector<Wheel
     ws.u[i] += u_row.dot(q_a);
     ws.v[i] -= u_row.dot(q_b);
   }
-  BandSlack slack;
-  if (!close_band_loop(ev.terms, ev.band, inputs, ws, ev.tension_N, ev.load_N, slack)) return false;
+  if (!close_band_loop(ev.terms, ev.band, inputs, ws, ev.tension_N, ev.load_N, ev.slack)) return false;
   set_inertia_at(q_a + q_b * ev.tension_N[0]);
+  solved = true;
   return true;
 }
 

@@ -103,6 +103,7 @@ struct Evaluation {
   BandSlack slack;                ///< the slack span, if any, and the length it holds
   std::vector<double> load_N;
   std::vector<double> contact_load_N;  ///< scratch: loads with one held wheel put back in contact
+  std::vector<double> trial_tension_N;  ///< scratch: the tensions of that trial
   /// Wheel inertia on the road (Model::set_wheel_inertia_on_road): per wheel on
   /// the road, M_tb + M_G without the inertia term, and theta''_c = offset +
   /// gain . (a_x, a_y, psi'') (eq 18 twice differentiated).
@@ -211,7 +212,7 @@ class Model {
   bool tension_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
                      Evaluation& ev) const;
   bool inertial_loads(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
-                      const TensionInputs& inputs, Evaluation& ev) const;
+                      const TensionInputs& inputs, Evaluation& ev, bool& solved) const;
   ChassisAcc unloaded_chassis_acc(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
                                   const Evaluation& ev) const;
   ChassisAcc load_gain(const ChassisMotion& chassis, const WheelState& w, const WheelLoadTerms& t) const;
