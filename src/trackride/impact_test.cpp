@@ -27,8 +27,10 @@ struct Landing {
 
 // Wheel 2 (the front one) swings down onto the flat road at 3 rad/s while
 // wheel 1 stands on it; the chassis moves forward, sinks and pitches.
-Landing front_wheel_landing(bool inertia_on_road) {
-  Landing l{model_on(symmetric_two_wheel_vehicle(), FlatRoad(0.0)), {}, {}, {false, true}};
+Landing front_wheel_landing(bool inertia_on_road, double pretension_N = 5e3) {
+  VehicleParams v = symmetric_two_wheel_vehicle();
+  v.track_pretension_N = pretension_N;
+  Landing l{model_on(v, FlatRoad(0.0)), {}, {}, {false, true}};
   l.m.model->set_wheel_inertia_on_road(inertia_on_road);
   const InitialState rest = static_equilibrium(*l.m.model, 0.0, 0.0);
   l.y = rest.y;
@@ -80,30 +82,35 @@ TEST(Impact, WithTheWheelInertiaEveryWheelOnTheRoadShares) {
   // With J_w kept on the road the standing wheel's arm must follow the
   // chassis's jump too: it takes an impulse of its own. The model's momenta
   // change by the road's impulses alone: m dv = sum P n, J dpsi_dot = sum
-  // (G - C) x n P, J_w dtheta_dot_i = (G_i - B_i) x n P_i (trailing arms).
-  Landing l = front_wheel_landing(true);
-  const Model& model = *l.m.model;
-  const VehicleParams& v = model.vehicle();
-  std::vector<WheelMode> flying = {WheelMode::kContact, WheelMode::kAirborne};
-  Evaluation before = model.make_evaluation();
-  ASSERT_TRUE(model.evaluate(l.y.data(), flying, before));
-  std::vector<double> y = l.y;
-  Evaluation ev = model.make_evaluation();
-  const std::vector<double> impulse = apply_landing_impulse(model, l.landing, l.modes, y, ev);
-  ASSERT_EQ(impulse.size(), 2u);
-  EXPECT_NE(impulse[0], 0.0);
-  EXPECT_GT(impulse[1], 0.0);
-  ASSERT_TRUE(model.evaluate(y.data(), l.modes, ev));
-  EXPECT_NEAR(v.total_mass_kg() * (y[4] - l.y[4]), impulse[0] + impulse[1], 1e-9 * impulse[1]);
-  double moment = 0;
-  for (int i = 0; i < 2; ++i) {
-    const WheelState& w = ev.wheels[i];
-    moment += (w.p_G.x() - y[0]) * impulse[i];
-    EXPECT_NEAR(v.arm_inertia_kgm2() * (w.theta_rate_radps - before.wheels[i].theta_rate_radps),
-                v.sense(i) * (w.p_G.x() - w.p_B.x()) * impulse[i], 1e-9 * impulse[1]) << "wheel " << i + 1;
-    EXPECT_NEAR(w.v_W.y(), 0.0, 1e-12) << "wheel " << i + 1;  // both on the road after
+  // (G - C) x n P, J_w dtheta_dot_i = (G_i - B_i) x n P_i (trailing arms),
+  // with the band taut (100 kN) and with a slack span (10 N of pretension against the
+  // friction of the wheel sliding at 2 m/s).
+  for (const double pretension_N : {1e5, 10.0}) {
+    Landing l = front_wheel_landing(true, pretension_N);
+    const Model& model = *l.m.model;
+    const VehicleParams& v = model.vehicle();
+    std::vector<WheelMode> flying = {WheelMode::kContact, WheelMode::kAirborne};
+    Evaluation before = model.make_evaluation();
+    ASSERT_TRUE(model.evaluate(l.y.data(), flying, before));
+    std::vector<double> y = l.y;
+    Evaluation ev = model.make_evaluation();
+    const std::vector<double> impulse = apply_landing_impulse(model, l.landing, l.modes, y, ev);
+    ASSERT_EQ(impulse.size(), 2u);
+    EXPECT_NE(impulse[0], 0.0);
+    EXPECT_GT(impulse[1], 0.0);
+    ASSERT_TRUE(model.evaluate(y.data(), l.modes, ev));
+    EXPECT_NEAR(v.total_mass_kg() * (y[4] - l.y[4]), impulse[0] + impulse[1], 1e-9 * impulse[1]);
+    double moment = 0;
+    for (int i = 0; i < 2; ++i) {
+      const WheelState& w = ev.wheels[i];
+      moment += (w.p_G.x() - y[0]) * impulse[i];
+      EXPECT_NEAR(v.arm_inertia_kgm2() * (w.theta_rate_radps - before.wheels[i].theta_rate_radps),
+                  v.sense(i) * (w.p_G.x() - w.p_B.x()) * impulse[i], 1e-9 * impulse[1]) << "wheel " << i + 1;
+      EXPECT_NEAR(w.v_W.y(), 0.0, 1e-12) << "wheel " << i + 1;  // both on the road after
+    }
+    EXPECT_NEAR(v.chassis_pitch_inertia_kgm2 * (y[5] - l.y[5]), moment, 1e-9 * std::abs(moment));
+    EXPECT_EQ(ev.slack.span >= 0, pretension_N < 100.0) << pretension_N;  // the slack case is one
   }
-  EXPECT_NEAR(v.chassis_pitch_inertia_kgm2 * (y[5] - l.y[5]), moment, 1e-9 * std::abs(moment));
 }
 
 }  // namespace
