@@ -57,6 +57,13 @@ std::vector<SweepAxis> read_sweep_axes(const nlohmann::json& root, const std::st
     r.finish();
     axes.push_back(std::move(axis));
   }
+  // Every combination is a case held in memory with its overrides: a million
+  // is far beyond a day of runs on one machine, and refused before it is built.
+  double cases = 1.0;
+  for (const SweepAxis& a : axes) cases *= static_cast<double>(a.values.size());
+  if (cases > kMaxSweepCases)
+    throw InputError(file, "sweep", "gives " + std::to_string(static_cast<long long>(std::min(cases, 9e18))) +
+                                        " cases, more than the limit of 1000000: sweep fewer values or split it");
   return axes;
 }
 

@@ -17,11 +17,15 @@ struct SweepAxis {
   std::vector<std::string> values;  ///< JSON text of each value, as --set takes it
 };
 
+/// The most cases a sweep may expand to (the product of its axes' sizes).
+constexpr double kMaxSweepCases = 1e6;
+
 /// Reads the "sweep" list of the scenario file at `path`: [{"key": K,
 /// "values": [...]} or {"key": K, "from": a, "to": b, "step": h}, ...]; the
 /// first axis varies slowest. Ranges include both ends (to within step /
 /// 1000) and are rounded to 12 significant digits. Empty when the file has
-/// no "sweep". Throws InputError naming the entry.
+/// no "sweep", or more than kMaxSweepCases cases. Throws InputError naming
+/// the entry.
 std::vector<SweepAxis> read_sweep_axes(const std::string& path);
 
 struct SweepCase {

@@ -55,6 +55,11 @@ TEST(Sweep, BadEntriesNameTheEntryAndTheProblem) {
   EXPECT_EQ(sweep_error({{{"key", "a"}, {"values", {1}}}, {{"key", "a"}, {"values", {2}}}}),
             "s.json: sweep[1].key: \"a\" is swept twice");
   EXPECT_EQ(sweep_error({{{"key", "a"}, {"values", {1}}, {"value", 2}}}), "s.json: sweep[0].value: unknown key");
+  // Three axes of 1000 values each: 10^9 cases, refused before any is built.
+  EXPECT_EQ(sweep_error({{{"key", "a"}, {"from", 1}, {"to", 1000}, {"step", 1}},
+                         {{"key", "b"}, {"from", 1}, {"to", 1000}, {"step", 1}},
+                         {{"key", "c"}, {"from", 1}, {"to", 1000}, {"step", 1}}}),
+            "s.json: sweep: gives 1000000000 cases, more than the limit of 1000000: sweep fewer values or split it");
 }
 
 // Summaries without the timing fields, which differ from run to run.
