@@ -271,12 +271,11 @@ bool Model::inertial_loads(const ChassisMotion& chassis, const std::vector<Wheel
     if (!on_road(i)) continue;
     any = true;
     const WheelState& w = ev.wheels[i];
-    const Vec2 r_B = w.p_B - chassis.r_c;
-    const Vec2 g = arm_rate_gain(w.arm, p.arm_length_m);
     // theta''_c at q = 0: the centripetal pivot acceleration alone (s5).
     ev.theta_acc_offset[i] = arm_acceleration_on_trajectory(
-        w.arm, -chassis.psi_dot * chassis.psi_dot * r_B, w.theta_rate_radps, w.v_W.x(), p.arm_length_m, p.sense(i));
-    ev.theta_acc_gain[i] = ChassisAcc{g.x(), g.y(), g.dot(perp(r_B))};
+        w.arm, -chassis.psi_dot * chassis.psi_dot * (w.p_B - chassis.r_c), w.theta_rate_radps, w.v_W.x(),
+        p.arm_length_m, p.sense(i));
+    ev.theta_acc_gain[i] = arm_chassis_gain(w, chassis.r_c, p.arm_length_m);
     ev.free_m_known[i] = ev.terms[i].m_known;
   }
   if (!any) return true;
@@ -295,13 +294,15 @@ bool Model::inertial_loads(const ChassisMotion& chassis, const std::vector<Wheel
     load_response(ev.terms, ev.response_moment_Nm, ev.load_response_N[j]);
   }
   // q = unloaded + sum_i gain_i N_i with N = u - v T_1 + U q.
+  auto u_row = [&](int i) {
+    return ChassisAcc{ev.load_response_N[0][i], ev.load_response_N[1][i], ev.load_response_N[2][i]};
+  };
   Eigen::Matrix3d a = Eigen::Matrix3d::Identity();
   ChassisAcc rhs_a = unloaded_chassis_acc(chassis, modes, ev), rhs_b = ChassisAcc::Zero();
   for (int i = 0; i < n; ++i) {
     if (!ev.terms[i].loaded) continue;
     const ChassisAcc gain = load_gain(chassis, ev.wheels[i], ev.terms[i]);
-    const ChassisAcc u_row{ev.load_response_N[0][i], ev.load_response_N[1][i], ev.load_response_N[2][i]};
-    a -= gain * u_row.transpose();
+    a -= gain * u_row(i).transpose();
     rhs_a += gain * ws.u[i];
     rhs_b -= gain * ws.v[i];
   }
@@ -310,9 +311,8 @@ bool Model::inertial_loads(const ChassisMotion& chassis, const std::vector<Wheel
   if (!q_a.allFinite() || !q_b.allFinite()) return false;
   for (int i = 0; i < n; ++i) {
     if (!ev.terms[i].loaded) continue;
-    const ChassisAcc u_row{ev.load_response_N[0][i], ev.load_response_N[1][i], ev.load_response_N[2][i]};
-    ws.u[i] += u_row.dot(q_a);
-    ws.v[i] -= u_row.dot(q_b);
+    ws.u[i] += u_row(i).dot(q_a);
+    ws.v[i] -= u_row(i).dot(q_b);
   }
   if (!close_band_loop(ev.terms, ev.band, inputs, ws, ev.tension_N, ev.load_N, ev.slack)) return false;
   set_inertia_at(q_a + q_b * ev.tension_N[0]);
@@ -350,9 +350,7 @@ ChassisAcc Model::unloaded_chassis_acc(const ChassisMotion& chassis, const std::
 // The chassis accelerations per newton of a loaded wheel's load: its road
 // force n + phi t (eqs 9, 11) in eq 1 and that force's moment about C in eq 2.
 ChassisAcc Model::load_gain(const ChassisMotion& chassis, const WheelState& w, const WheelLoadTerms& t) const {
-  const Vec2 f = w.normal + t.phi * w.tangent;
-  return ChassisAcc{f.x() / vehicle_.total_mass_kg(), f.y() / vehicle_.total_mass_kg(),
-                    cross(w.p_G - chassis.r_c, f) / vehicle_.chassis_pitch_inertia_kgm2};
+  return chassis_response(vehicle_, chassis.r_c, w.p_G, w.normal + t.phi * w.tangent);
 }
 
 // Loads, tensions, road forces => wheels[i].{load, friction, road_force,

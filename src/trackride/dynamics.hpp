@@ -134,6 +134,22 @@ struct ChassisMotion {
   }
 };
 
+/// How the chassis responds to a force `force_N` at `at_m` (ground frame):
+/// (F / m, (at - C) x F / J), eqs 1-2 per unit of that force (or impulse).
+inline ChassisAcc chassis_response(const VehicleParams& p, const Vec2& r_c, const Vec2& at_m,
+                                   const Vec2& force_N) {
+  return ChassisAcc{force_N.x() / p.total_mass_kg(), force_N.y() / p.total_mass_kg(),
+                    cross(at_m - r_c, force_N) / p.chassis_pitch_inertia_kgm2};
+}
+
+/// How a wheel held on the trajectory turns with the chassis: theta' = e .
+/// (vx, vy, psi') and theta''_c = e . (ax, ay, psi'') + the rest, with e =
+/// (g, g . (k x r_CB)) and g = arm_rate_gain (eq 18 differentiated, s5).
+inline ChassisAcc arm_chassis_gain(const WheelState& w, const Vec2& r_c, double arm_length_m) {
+  const Vec2 g = arm_rate_gain(w.arm, arm_length_m);
+  return ChassisAcc{g.x(), g.y(), g.dot(perp(w.p_B - r_c))};
+}
+
 /// The traditional model's road: penalty force F_N = k delta + c delta_dot
 /// along the normal while delta > 0, never pulling (eq 8, sign as derived in
 /// docs/MODEL.md).

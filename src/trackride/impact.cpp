@@ -35,10 +35,8 @@ std::vector<double> apply_landing_impulse(const Model& model, const std::vector<
   for (int k = 0; k < k_count; ++k) {
     const int i = hit[k];
     const WheelState& w = ev.wheels[i];
-    const Vec2 g = arm_rate_gain(w.arm, p.arm_length_m);
-    e[k] = ChassisAcc{g.x(), g.y(), g.dot(perp(w.p_B - r_c))};
-    du[k] = ChassisAcc{w.normal.x() / p.total_mass_kg(), w.normal.y() / p.total_mass_kg(),
-                       cross(w.p_G - r_c, w.normal) / p.chassis_pitch_inertia_kgm2};
+    e[k] = arm_chassis_gain(w, r_c, p.arm_length_m);
+    du[k] = chassis_response(p, r_c, w.p_G, w.normal);
     const double rate_before = landing[i] ? y[kChassisStates + 2 * i + 1] + p.sense(i) * y[5] : e[k].dot(u);
     rhs(k) = j_w * (rate_before - e[k].dot(u));
   }
