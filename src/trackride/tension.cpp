@@ -130,7 +130,7 @@ bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& 
   tension_N[n + 1] = in.drive_at_front ? t1 + in.idler_jump_N : t - in.idler_jump_N;
   if (result.span >= 0) {
     // The material the slack span holds beyond its straight path: the
-    // stretch eq 13 needs minus the stretch the band has.
+    // band's elastic stretch minus the stretch its path needs (eq 13's S - S_0).
     double stretch_m = 0.0;
     for (int k = 0; k < n + 2; ++k) stretch_m += tension_N[k] * band.segment_m[k];
     result.length_m =
