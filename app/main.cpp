@@ -35,7 +35,7 @@ int run_command(const std::string& scenario_path, const std::vector<std::string>
                                std::filesystem::path(scenario_path).stem().string() + " (" +
                                    trackride::model_name(s.model) + " model, " +
                                    std::to_string(static_cast<int>(s.speed_kmh)) + " km/h)"});
-  const trackride::RunArtifacts run = trackride::run_scenario(s);
+  const trackride::RunArtifacts run = trackride::run_scenario(s, &writer);  // streams the time series
   writer.write(run);
   const auto& j = run.summary;
   if (!run.failure.empty()) {
@@ -62,17 +62,21 @@ int trajectory_command(const std::string& scenario_path, const std::vector<std::
   if (!std::isfinite(begin)) throw trackride::InputError("command line", "--from-m", "must be a finite number");
   if (!std::isfinite(end)) throw trackride::InputError("command line", "--to-m", "must be a finite number");
   if (!(end > begin)) throw trackride::InputError("command line", "--to-m", "must exceed --from-m");
-  const auto t = [&] {
-    try {
-      return trackride::Trajectory::build(*s.road, s.vehicle.wheel_radius_m, begin, end, step_m);
-    } catch (const std::logic_error& e) {  // too many nodes, or a road it cannot resolve
-      throw trackride::InputError(scenario_path, "--from-m/--to-m/--step-m", e.what());
-    }
-  }();
-  trackride::write_trajectory_csv(t, out_file);
-  std::printf("%s: %zu points, x in [%g, %g] m, step %g m, wheel radius %g m -> %s\n",
-              scenario_path.c_str(), t.size(), t.x_begin_m(), t.x_end_m(), step_m,
-              s.vehicle.wheel_radius_m, out_file.c_str());
+  // Built and written a window at a time: memory stays flat however long the range.
+  constexpr std::size_t kChunkNodes = std::size_t{1} << 18;
+  try {
+    auto t = trackride::Trajectory::windowed(s.road, s.vehicle.wheel_radius_m, begin, end, step_m,
+                                             kChunkNodes, begin, begin, {}, &g_stop_signal);
+    trackride::write_trajectory_csv(t, out_file);
+    std::printf("%s: %zu points, x in [%g, %g] m, step %g m, wheel radius %g m -> %s\n",
+                scenario_path.c_str(), t.size(), t.x_begin_m(), t.x_end_m(), step_m,
+                s.vehicle.wheel_radius_m, out_file.c_str());
+  } catch (const trackride::TrajectoryInterrupted& e) {
+    std::fprintf(stderr, "trackride: trajectory interrupted; %s not written\n", out_file.c_str());
+    return 128 + e.signal();
+  } catch (const std::logic_error& e) {  // too many nodes, or a road it cannot resolve
+    throw trackride::InputError(scenario_path, "--from-m/--to-m/--step-m", e.what());
+  }
   return 0;
 }
 
@@ -139,13 +143,15 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_stop_signal);
   try {
     if (*run) return run_command(scenario, sets, out, animate_html, scene_file);
+    vo.stop = &g_stop_signal;
     if (*val) return validate_command(vo);
     if (*sweep) return sweep_command(so, g_stop_signal);
     return trajectory_command(scenario, sets, out, step_m, *from_opt ? &from_m : nullptr,
                               *to_opt ? &to_m : nullptr);
   } catch (const trackride::SolverError& e) {
     std::fprintf(stderr, "trackride: %s\n", e.what());
-    return 3;
+    const int sig = g_stop_signal.load();
+    return sig ? 128 + sig : 3;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "trackride: out of memory: the run, the trajectory or the sweep is larger than this machine "
                          "can hold; shorten it or coarsen trajectory_step_m / output_interval_s\n");

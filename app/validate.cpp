@@ -30,6 +30,13 @@ void write_text(const fs::path& path, const std::string& text) {
   f.commit();
 }
 
+// A scenario of the study, stopped by the command's stop flag like a run.
+Scenario load(const ValidateOptions& o, const std::string& path) {
+  Scenario s = trackride::load_scenario(path, o.sets);
+  s.solver.stop_signal = o.stop;
+  return s;
+}
+
 std::string table2_scenario(const std::string& dir, double frequency) {
   const char* name = frequency < 0.1 ? "table2_sine005_30kmh.json"
                      : frequency < 0.3 ? "table2_sine02_30kmh.json" : "table2_sine05_30kmh.json";
@@ -61,7 +68,7 @@ int validate_command(const ValidateOptions& o) {
      << "| omega (1/m) | reduced (m) | full (m) | paper reduced | paper traditional | "
         "reduced time (s) | full time (s) | full / reduced |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& paper : trackride::paper_table2()) {
-    const Scenario s = trackride::load_scenario(table2_scenario(o.scenario_dir, paper.frequency_per_m), o.sets);
+    const Scenario s = load(o, table2_scenario(o.scenario_dir, paper.frequency_per_m));
     const Scenario full = trackride::as_full_model(s);
     const auto r = trackride::run_model(s, o.repeats);
     const auto f = trackride::run_model(full, o.repeats);
@@ -89,7 +96,7 @@ int validate_command(const ValidateOptions& o) {
      << "| scenario | k (N/m) | s | reduced A (m) | full A (m) | |dA|/A | max dy (mm) | rms dy (mm) |\n"
         "|---|---|---|---|---|---|---|---|\n";
   for (const char* name : {"table2_sine02_30kmh.json", "table2_sine05_30kmh.json", "pit_30kmh.json"}) {
-    Scenario base = trackride::load_scenario((fs::path(o.scenario_dir) / name).string(), o.sets);
+    Scenario base = load(o, (fs::path(o.scenario_dir) / name).string());
     base.solver.rtol = 1e-8;
     base.solver.atol = 1e-10;
     Scenario full_base = base;
@@ -124,7 +131,7 @@ int validate_command(const ValidateOptions& o) {
         "| time J_w = 0 (s) | time with J_w (s) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const char* name : {"table2_sine005_30kmh.json", "table2_sine02_30kmh.json", "table2_sine05_30kmh.json",
                            "fig4_sine015_60kmh.json", "pit_30kmh.json"}) {
-    Scenario with = trackride::load_scenario((fs::path(o.scenario_dir) / name).string(), o.sets);
+    Scenario with = load(o, (fs::path(o.scenario_dir) / name).string());
     with.solver.method = trackride::SolverMethod::kDopri;
     with.solver.rtol = 1e-8;
     with.solver.atol = 1e-10;
@@ -164,7 +171,7 @@ int validate_command(const ValidateOptions& o) {
      << "| omega (1/m) | reduced method, rtol | reduced time (s) | full method, rtol | full time (s) | "
         "full / reduced |\n|---|---|---|---|---|---|\n";
   for (const auto& paper : trackride::paper_table2()) {
-    const Scenario s = trackride::load_scenario(table2_scenario(o.scenario_dir, paper.frequency_per_m), o.sets);
+    const Scenario s = load(o, table2_scenario(o.scenario_dir, paper.frequency_per_m));
     const Scenario full = trackride::as_full_model(s);
     const auto r = trackride::matched_accuracy_run(s, methods, ladder, 1e-9, 0.01, o.repeats);
     const auto f = trackride::matched_accuracy_run(full, methods, ladder, 1e-9, 0.01, o.repeats);

@@ -35,6 +35,35 @@ sleep 0.5; kill -INT $pid; wait $pid; rc=$?
 [ $rc -eq 130 ] && grep -q 'interrupted by SIGINT' "$tmp/err" || { echo "FAIL SIGINT between outputs: rc $rc $(cat "$tmp/err")"; fail=1; }
 "$exe" run "$tmp/flat.json" --max-wall-s 1e-9 --out "$tmp/flat" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 3 ] && grep -q 'wall-clock limit of 1e-09 s' "$tmp/err" || { echo "FAIL --max-wall-s 1e-9: rc $rc $(cat "$tmp/err")"; fail=1; }
+# Every long command stops within half a second of SIGINT: the trajectory
+# command over 20 km (its build and its writing), validate, and a run while it
+# settles at start-up or builds its trajectory. Nothing is left half-written.
+stops_quickly() {  # name, then the command
+  local name=$1; shift
+  "$@" >/dev/null 2>"$tmp/err" & local pid=$!
+  sleep 0.7; local t0; t0=$(date +%s%N); kill -INT $pid; wait $pid; local rc=$?
+  local ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+  [ $rc -eq 130 ] || { echo "FAIL $name: SIGINT exit $rc $(cat "$tmp/err")"; fail=1; }
+  [ $ms -lt 500 ] || { echo "FAIL $name: took $ms ms to stop"; fail=1; }
+}
+stops_quickly trajectory "$exe" trajectory "$tmp/flat.json" --from-m 0 --to-m 20000 --out "$tmp/traj.csv"
+[ -e "$tmp/traj.csv" ] && { echo "FAIL an interrupted trajectory was written"; fail=1; }
+ls "$tmp" | grep -q 'traj.csv.tmp' && { echo "FAIL the trajectory's temporary file was left"; fail=1; }
+stops_quickly validate "$exe" validate --scenarios "$src/scenarios/paper" --out "$tmp/val" --repeats 1
+# One hour-long run's worth of memory: a 600 s run at 60 km/h (10 km, a
+# windowed trajectory, the time series streamed) peaks within 40 MB of a 60 s
+# run's (held whole, its trajectory would add 160 MB). The sanitizers'
+# quarantine of freed memory is kept small so that it does not count.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=4"
+peak() { grep -o '"peak_memory_MB": [0-9.e+]*' "$1/summary.json" | awk '{print $2}'; }
+"$exe" run "$tmp/flat.json" --set duration_s=60 --set output_interval_s=1 --set trajectory_step_m=0.001 \
+  --out "$tmp/short" >/dev/null 2>"$tmp/err" || { echo "FAIL 60 s run: $(cat "$tmp/err")"; fail=1; }
+"$exe" run "$tmp/flat.json" --set duration_s=600 --set output_interval_s=1 --set trajectory_step_m=0.001 \
+  --out "$tmp/long" >/dev/null 2>"$tmp/err" || { echo "FAIL 600 s run: $(cat "$tmp/err")"; fail=1; }
+[ "$(tail -n +2 "$tmp/long/timeseries.csv" | wc -l)" -eq 601 ] || { echo "FAIL 600 s run rows"; fail=1; }
+grep -q '"complete": true' "$tmp/long/summary.json" || { echo "FAIL 600 s run incomplete"; fail=1; }
+awk -v a="$(peak "$tmp/short")" -v b="$(peak "$tmp/long")" 'BEGIN { exit !(a > 0 && b < a + 40) }' \
+  || { echo "FAIL memory grows with simulated time: $(peak "$tmp/short") MB for 60 s, $(peak "$tmp/long") MB for 600 s"; fail=1; }
 # A SUNDIALS failure names its flag (under the sanitizer build this also
 # checks that the flag's name, which SUNDIALS mallocs, is freed).
 "$exe" run "$slow" --set solver.method=adams --set solver.max_steps=10 --out "$tmp/steps" >/dev/null 2>"$tmp/err"; rc=$?

@@ -245,7 +245,7 @@ def result_tables(r, t_start):
             _, sm = r.load(name, model)
             other_rows.append([name, model, f"{sm['vertical_amplitude_m']:.4f}",
                                f"{math.degrees(sm['pitch_amplitude_rad']):.2f}", f"{sm['min_y_m']:.4f}",
-                               str(sm["contact_switches"]), f"{1e3 * sm['wall_time_s']:.1f}"])
+                               str(sm["contact_switches"]), f"{1e3 * sm['timing']['wall_time_s']:.1f}"])
     conv = read_csv(r.out / "validation" / "convergence.csv")
     conv_head = ["scenario", "k (N/m)", "inertia scale", "reduced A (m)", "traditional A (m)", "|dA|/A", "max dy (mm)"]
     conv_rows = [[row["scenario"], f"{float(row['road_stiffness_N_per_m']):.0e}", row["wheel_inertia_scale"],

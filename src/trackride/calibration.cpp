@@ -49,8 +49,11 @@ VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle) {
         return out;
       }
   } catch (const std::exception& e) {
-    out.problem_key = "track.pretension_N";
-    out.problem = e.what();
+    // No one key is to blame: the standing vehicle is the balance of them all.
+    out.problem_key = "";
+    out.problem = std::string(e.what()) +
+                  " (it is decided by road_wheels.torsion_stiffness_Nm_per_rad and arm_free_angle_rad, "
+                  "chassis.mass_kg, gravity_mps2 and track.pretension_N together)";
   }
   return out;
 }

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <limits>
 #include <set>
@@ -59,9 +60,19 @@ class Residual {
   std::vector<int> airborne_;
 };
 
+std::string format_g(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
+}
+
 struct NewtonOutcome {
   double residual_norm;
   int blocked_wheel;  ///< a wheel that could not reach the road on the way, or -1
+  /// The residual that round-off in the unknowns alone leaves, about
+  /// 100 eps |J| |u|: very stiff torsion bars (1e12 N m/rad) or a very light
+  /// vehicle put it above any fixed tolerance.
+  double round_off_floor = 0;
 };
 
 // Damped Newton with a forward-difference Jacobian. Stops early when every
@@ -69,7 +80,8 @@ struct NewtonOutcome {
 NewtonOutcome newton_solve(Residual& res) {
   Eigen::VectorXd u = res.unknowns(), r, r_trial, u_trial;
   if (!res.eval(u, r)) return {std::numeric_limits<double>::infinity(), res.evaluation().unreachable_wheel};
-  for (int it = 0; it < 60 && r.norm() > 1e-10; ++it) {
+  double floor = 0.0;
+  for (int it = 0; it < 60 && r.norm() > std::max(1e-10, floor); ++it) {
     Eigen::MatrixXd jac(res.size(), res.size());
     for (int k = 0; k < res.size(); ++k) {
       Eigen::VectorXd up = u;
@@ -79,10 +91,12 @@ NewtonOutcome newton_solve(Residual& res) {
       if (!res.eval(up, rp)) {
         const int blocked = res.evaluation().unreachable_wheel;
         res.eval(u, r);  // leave the state at u, not at the failed probe
-        return {r.norm(), blocked};
+        return {r.norm(), blocked, floor};
       }
       jac.col(k) = (rp - r) / h;
     }
+    floor = 100.0 * std::numeric_limits<double>::epsilon() * jac.lpNorm<Eigen::Infinity>() *
+            std::max(1.0, u.lpNorm<Eigen::Infinity>());
     const Eigen::VectorXd step = jac.fullPivLu().solve(-r);
     double lambda = 1.0;
     bool accepted = false;
@@ -95,13 +109,13 @@ NewtonOutcome newton_solve(Residual& res) {
     }
     if (!accepted) {
       res.eval(u, r);
-      return {r.norm(), blocked};
+      return {r.norm(), blocked, floor};
     }
     u = u_trial;
     r = r_trial;
   }
   res.eval(u, r);
-  return {r.norm(), -1};
+  return {r.norm(), -1, floor};
 }
 
 // A level chassis where the arm at its free angle just touches the road for
@@ -175,9 +189,9 @@ InitialState solve_from(const Model& model, InitialState s) {
       s.modes[i] = next;
     }
     if (!changed) {
-      if (norm > 1e-8)
+      if (norm > std::max(1e-8, outcome.round_off_floor))
         throw std::runtime_error("static equilibrium not found: residual acceleration " +
-                                 std::to_string(norm));
+                                 format_g(norm) + " (round-off alone leaves " + format_g(outcome.round_off_floor) + ")");
       // Arms on the road carry their kinematic angle and rate in y too.
       for (int i = 0; i < n; ++i) {
         s.y[kChassisStates + 2 * i] = ev.wheels[i].alpha_rad;
@@ -192,7 +206,7 @@ InitialState solve_from(const Model& model, InitialState s) {
 // Lets the vehicle settle at rest with the chassis damping raised twentyfold:
 // the dynamics find a rest state and its contact set where Newton from a
 // level chassis does not.
-InitialState relaxed_at_rest(const Model& model, double x_m) {
+InitialState relaxed_at_rest(const Model& model, double x_m, const std::atomic<int>* stop) {
   VehicleParams damped = model.vehicle();
   damped.damping_y_Ns_per_m = 20.0 * damped.damping_y_Ns_per_m + 1e5;
   damped.damping_pitch_Nms_per_rad = 20.0 * damped.damping_pitch_Nms_per_rad + 1e5;
@@ -201,7 +215,9 @@ InitialState relaxed_at_rest(const Model& model, double x_m) {
   InitialState start = level_guess(settling, x_m, 0.0, false);
   start.y[1] += 0.02;  // set down from just above the road: the wheels hang, then land
   for (int i = 0; i < model.wheel_count(); ++i) start.modes[i] = WheelMode::kAirborne;
-  const RunResult r = simulate(settling, start, 3.0, 3.0, SolverOptions{});
+  SolverOptions settle;
+  settle.stop_signal = stop;  // a stop signal ends the settling as it ends a run
+  const RunResult r = simulate(settling, start, 3.0, 3.0, settle);
   InitialState s{r.samples.back().y, r.samples.back().modes, ""};
   for (int k = 3; k < kChassisStates; ++k) s.y[k] = 0.0;
   for (int i = 0; i < model.wheel_count(); ++i) s.y[kChassisStates + 2 * i + 1] = 0.0;
@@ -242,14 +258,14 @@ InitialState settle_penalty_contact(const Model& model, InitialState s) {
   return s;
 }
 
-InitialState reduced_equilibrium(const Model& model, double x_m, double vx_mps) {
+InitialState reduced_equilibrium(const Model& model, double x_m, double vx_mps, const std::atomic<int>* stop) {
   try {
     InitialState s = solve_from(model, level_guess(model, x_m, vx_mps, true));
     s.method = "at speed";
     return s;
   } catch (const std::runtime_error&) {
   }
-  InitialState relaxed = relaxed_at_rest(model, x_m);
+  InitialState relaxed = relaxed_at_rest(model, x_m, stop);
   relaxed.y[3] = vx_mps;
   try {
     InitialState s = solve_from(model, relaxed);
@@ -266,8 +282,8 @@ InitialState reduced_equilibrium(const Model& model, double x_m, double vx_mps) 
 
 }  // namespace
 
-InitialState static_equilibrium(const Model& model, double x_m, double vx_mps) {
-  InitialState s = reduced_equilibrium(model, x_m, vx_mps);
+InitialState static_equilibrium(const Model& model, double x_m, double vx_mps, const std::atomic<int>* stop) {
+  InitialState s = reduced_equilibrium(model, x_m, vx_mps, stop);
   return model.full() ? settle_penalty_contact(model, std::move(s)) : s;
 }
 

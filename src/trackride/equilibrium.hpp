@@ -13,7 +13,9 @@ namespace trackride {
 /// which hang free (alpha'' = 0). When Newton cannot find it from a level
 /// chassis (a road much rougher than the suspension), the vehicle is first
 /// let settle at rest with twenty times the chassis damping. Throws
-/// std::runtime_error when no equilibrium is found.
-InitialState static_equilibrium(const Model& model, double x_m, double vx_mps);
+/// std::runtime_error when no equilibrium is found, SolverError when `stop`
+/// is set during the settling.
+InitialState static_equilibrium(const Model& model, double x_m, double vx_mps,
+                                const std::atomic<int>* stop = nullptr);
 
 }  // namespace trackride

@@ -400,7 +400,8 @@ void ChassisExtremes::add(double t_s, double y_m, double pitch_rad) {
 }
 
 RunResult simulate(const Model& model, const InitialState& start, double duration_s,
-                   double output_interval_s, const SolverOptions& options, double extremes_after_s) {
+                   double output_interval_s, const SolverOptions& options, double extremes_after_s,
+                   const RunHooks& hooks) {
   const int n_state = model.state_size();
   Callbacks cb{.model = &model, .modes = start.modes, .ev = model.make_evaluation(),
                .evaluated_y = {}, .last_error = {}, .last_slack = {}};
@@ -413,8 +414,13 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   } catch (const std::runtime_error& e) {
     throw SolverError(0.0, e.what());
   }
-  result.samples.reserve(static_cast<std::size_t>(duration_s / output_interval_s) + 2);
-  result.samples.push_back({0.0, y, cb.modes});
+  auto emit = [&](Sample&& sample) {
+    if (hooks.sample)
+      hooks.sample(sample);
+    else
+      result.samples.push_back(std::move(sample));
+  };
+  if (!hooks.sample) result.samples.reserve(static_cast<std::size_t>(duration_s / output_interval_s) + 2);
   result.extremes.window_start_s = extremes_after_s;
   result.extremes.add(0.0, y[1], y[2]);
 
@@ -457,6 +463,8 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   };
   try {
+    if (hooks.advanced) hooks.advanced(0.0, y.data());
+    emit({0.0, y, cb.modes});
     while (t < duration_s) {
       if (options.stop_signal && options.stop_signal->load() != 0)
         throw SolverError(t, std::string("interrupted by ") + signal_name(options.stop_signal->load()));
@@ -504,8 +512,9 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         stepper->reinit(t, c.y);
         ++result.stats.reinitialisations;
       }
+      if (hooks.advanced) hooks.advanced(t, yv);
       if (t < t_out) continue;  // a switch or a check point between output instants
-      result.samples.push_back({t, std::vector<double>(yv, yv + n_state), cb.modes});
+      emit({t, std::vector<double>(yv, yv + n_state), cb.modes});
       ++output_index;
       if (std::abs(yv[2]) > kMaxPitchRad)
         throw SolverError(t, "the chassis pitches past 1 rad (57 deg): its hull would strike the road, "

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -119,12 +120,26 @@ class SolverError : public std::runtime_error {
   std::shared_ptr<const RunResult> partial_;
 };
 
+/// What the driver hands on as it goes, so that a long run need not hold it.
+/// A hook may throw SolverError to stop the run there.
+struct RunHooks {
+  /// Each output sample in time order; when set, RunResult::samples stays
+  /// empty (the run streams instead of holding the series).
+  std::function<void(const Sample&)> sample;
+  /// At t = 0 and after every advance of the driver (at most
+  /// kExtremesInterval_s of simulated time apart, and at every switch), the
+  /// state there, before the stepper goes on. The run moves its trajectory
+  /// window here.
+  std::function<void(double t_s, const double* y)> advanced;
+};
+
 /// Integrates from `start` at t = 0 to `duration_s`, sampling every
 /// `output_interval_s` (both s, > 0). On failure (the solver's, a wall-clock
 /// limit, a stop signal) throws SolverError naming the time, the cause and
 /// every wheel's mode, with the samples so far.
 /// `extremes_after_s`: where RunResult::extremes' window begins.
 RunResult simulate(const Model& model, const InitialState& start, double duration_s,
-                   double output_interval_s, const SolverOptions& options, double extremes_after_s = 0.0);
+                   double output_interval_s, const SolverOptions& options, double extremes_after_s = 0.0,
+                   const RunHooks& hooks = {});
 
 }  // namespace trackride

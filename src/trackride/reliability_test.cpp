@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "trackride/equilibrium.hpp"
 #include "trackride/json_input.hpp"
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
@@ -167,6 +168,56 @@ TEST(Reliability, RunsAreBitIdenticalAloneTwiceAndInASweep) {
   const std::string a((std::istreambuf_iterator<char>(ts)), {}), b((std::istreambuf_iterator<char>(alone_ts)), {});
   EXPECT_FALSE(a.empty());
   EXPECT_EQ(a, b);  // the same bytes in the sweep (3 threads) as alone
+}
+
+// A run on a windowed trajectory (here chunks of the vehicle's span with its
+// margins, about 13 m, so that the window moves thrice) is the run on the
+// whole trajectory, bit for bit.
+TEST(Reliability, AWindowedTrajectoryGivesTheWholeRunBitForBit) {
+  const Scenario s = load_scenario(kSource + "/scenarios/paper/fig4_sine015_60kmh.json", {"duration_s=3"});
+  const XRange range = trajectory_range(s);
+  auto whole = std::make_shared<Trajectory>(Trajectory::build(*s.road, s.vehicle.wheel_radius_m, range.begin_m,
+                                                              range.end_m, s.trajectory_step_m));
+  const double reach = s.vehicle.half_length_m() + 3.0;
+  auto windowed = std::make_shared<Trajectory>(Trajectory::windowed(
+      s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m,
+      static_cast<std::size_t>(2 * reach / s.trajectory_step_m) + 2,
+      s.start_x_m - reach, s.start_x_m + reach));
+  RunHooks hooks;
+  hooks.advanced = follow_vehicle(*windowed, reach);
+  const auto a = make_model(s, whole), b = make_model(s, windowed);
+  const RunResult ra = simulate(*a, static_equilibrium(*a, s.start_x_m, s.speed_mps()), s.duration_s,
+                                s.output_interval_s, s.solver, s.amplitude_after_s);
+  const RunResult rb = simulate(*b, static_equilibrium(*b, s.start_x_m, s.speed_mps()), s.duration_s,
+                                s.output_interval_s, s.solver, s.amplitude_after_s, hooks);
+  ASSERT_EQ(ra.samples.size(), rb.samples.size());
+  for (std::size_t k = 0; k < ra.samples.size(); ++k) ASSERT_EQ(ra.samples[k].y, rb.samples[k].y) << k;
+  EXPECT_EQ(ra.stats.steps, rb.stats.steps);
+  EXPECT_EQ(windowed->misses(), 0u);
+  EXPECT_GT(windowed->window_begin(), 26000u);  // it moved: 50 m travelled
+}
+
+// A run streamed to its writer holds no rows, writes the same files as one
+// written from memory, and a sample hook sees every sample in order.
+TEST(Reliability, AStreamedRunWritesWhatARunInMemoryWrites) {
+  const Scenario s = load_scenario(kSource + "/scenarios/paper/pit_30kmh.json", {"duration_s=1"});
+  const std::string dir = testing::TempDir() + "/streamed";
+  RunWriter writer({dir + "/stream", "", "", ""});
+  const RunArtifacts streamed = run_scenario(s, &writer);
+  writer.write(streamed);
+  EXPECT_TRUE(streamed.rows.empty());
+  EXPECT_TRUE(streamed.result.samples.empty());
+  const RunArtifacts held = run_scenario(s);
+  write_run(held, dir + "/memory");
+  std::ifstream x(dir + "/stream/timeseries.csv"), y(dir + "/memory/timeseries.csv");
+  const std::string a((std::istreambuf_iterator<char>(x)), {}), b((std::istreambuf_iterator<char>(y)), {});
+  EXPECT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+  nlohmann::json js = parse_json_file(dir + "/stream/summary.json"), jm = parse_json_file(dir + "/memory/summary.json");
+  js.erase("timing");
+  jm.erase("timing");
+  EXPECT_EQ(js, jm);
+  EXPECT_EQ(held.rows.size(), 201u);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 
 #include "trackride/equilibrium.hpp"
 #include "trackride/errors.hpp"
@@ -21,56 +22,87 @@ XRange trajectory_range(const Scenario& s) {
           s.start_x_m + half + (s.speed_mps() > 0 ? travel : 0.0)};
 }
 
+namespace {
+
 // The reduced model rides the trajectory; where it rises steeper than 50:1
 // between two nodes the road has a wall about as tall as the wheel radius or
 // taller, which a wheel cannot roll onto and which the model (no wall or hull
-// contact) cannot stop at.
-void refuse_walls(const Scenario& s, const Trajectory& t) {
-  if (s.model != ModelKind::kReduced) return;
-  constexpr double kSteepest = 50.0;
-  const double ahead = s.speed_kmh < 0 ? -1.0 : 1.0;  // rises in the direction of travel
-  for (std::size_t k = 0; k + 1 < t.size(); ++k)
-    if (ahead * (t.node_y_m(k + 1) - t.node_y_m(k)) > kSteepest * t.step_m())
-      throw InputError(s.file, "road",
-                       "rises almost vertically by about the wheel radius or more at x = " +
-                           std::to_string(t.x_begin_m() + static_cast<double>(k) * t.step_m()) +
-                           " m: a wall the wheels cannot roll onto, and the reduced model has no wall "
-                           "contact (model: \"full\" runs, and stops at it)");
+// contact) cannot stop at. Checks nodes k_first.. of heights y.
+TrajectoryCheck wall_check(const Scenario& s, double x_begin_m, double step) {
+  if (s.model != ModelKind::kReduced) return {};
+  return [file = s.file, ahead = s.speed_kmh < 0 ? -1.0 : 1.0, step, x_begin_m](
+             std::size_t k_first, const double* y, std::size_t count) {
+    constexpr double kSteepest = 50.0;
+    for (std::size_t k = 0; k + 1 < count; ++k)
+      if (ahead * (y[k + 1] - y[k]) > kSteepest * step)  // rises in the direction of travel
+        throw InputError(file, "road",
+                         "rises almost vertically by about the wheel radius or more at x = " +
+                             std::to_string(x_begin_m + static_cast<double>(k_first + k) * step) +
+                             " m: a wall the wheels cannot roll onto, and the reduced model has no wall "
+                             "contact (model: \"full\" runs, and stops at it)");
+  };
 }
 
-std::shared_ptr<const Trajectory> make_trajectory(const Scenario& s) {
+// A run's trajectory is held whole up to this many nodes (64 MB: 4 km at the
+// 1 mm step), so that its road is checked before the run; a longer one is
+// held three chunks at a time, built ahead of the vehicle as it goes.
+constexpr std::size_t kWholeTrajectoryNodes = std::size_t{1} << 22;
+constexpr std::size_t kTrajectoryChunkNodes = std::size_t{1} << 18;
+
+// How far beyond the vehicle's ends the trajectory must reach at a check
+// point: what one longest step covers, twice, with the slip's 10 %, and 2 m.
+double reach_margin_m(const Scenario& s) {
+  return 2.0 + 2.2 * std::abs(s.speed_mps()) * s.solver.max_step_s;
+}
+
+}  // namespace
+
+std::shared_ptr<Trajectory> make_trajectory(const Scenario& s) {
   const XRange range = trajectory_range(s);
   if (s.trajectory_file.empty()) {
-    std::shared_ptr<Trajectory> t;
+    const double reach = s.vehicle.half_length_m() + reach_margin_m(s);
     try {
-      t = std::make_shared<Trajectory>(Trajectory::build(
-          *s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m));
+      // Chunks of at least the vehicle's span with its margins (a window
+      // holds three), which must fit the whole trajectory's limit; a grid
+      // beyond the windowed limit is refused by windowed().
+      const double nodes = std::ceil((range.end_m - range.begin_m) / s.trajectory_step_m) + 1.0;
+      const double span_nodes = std::ceil(2.0 * reach / s.trajectory_step_m) + 2.0;
+      if (!(span_nodes <= kMaxTrajectoryNodes / 3))
+        throw InputError(s.file, "solver.max_step_s",
+                         "the trajectory must reach " + std::to_string(reach) + " m around the vehicle, more than " +
+                             "a window of the trajectory can hold at trajectory_step_m; give a shorter step");
+      const std::size_t chunk =
+          !(nodes <= kMaxWindowedTrajectoryNodes) || nodes <= static_cast<double>(kWholeTrajectoryNodes)
+              ? kWholeTrajectoryNodes
+              : static_cast<std::size_t>(std::max<double>(kTrajectoryChunkNodes, span_nodes));
+      return std::make_shared<Trajectory>(Trajectory::windowed(
+          s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m, chunk,
+          s.start_x_m - reach, s.start_x_m + reach, wall_check(s, range.begin_m, s.trajectory_step_m),
+          s.solver.stop_signal));
     } catch (const std::domain_error& e) {  // a road it cannot resolve
       throw InputError(s.file, "road", e.what());
     } catch (const std::invalid_argument& e) {  // more nodes than the limit
       throw InputError(s.file, "trajectory_step_m", std::string(e.what()) + " (the range follows duration_s and speed_kmh)");
     }
-    refuse_walls(s, *t);
-    return t;
   }
-  Trajectory t = [&] {
+  auto t = [&] {
     try {
-      return read_trajectory_csv(s.trajectory_file);
+      return std::make_shared<Trajectory>(read_trajectory_csv(s.trajectory_file));
     } catch (const std::runtime_error& e) {
       throw InputError(s.file, "trajectory_file", e.what());
     }
   }();
-  if (std::abs(t.wheel_radius_m() - s.vehicle.wheel_radius_m) > 1e-9)
+  if (std::abs(t->wheel_radius_m() - s.vehicle.wheel_radius_m) > 1e-9)
     throw InputError(s.file, "trajectory_file",
-                     "made for wheel radius " + std::to_string(t.wheel_radius_m()) +
+                     "made for wheel radius " + std::to_string(t->wheel_radius_m()) +
                          " m, the vehicle has " + std::to_string(s.vehicle.wheel_radius_m) + " m");
-  if (t.x_begin_m() > range.begin_m || t.x_end_m() < range.end_m)
+  if (t->x_begin_m() > range.begin_m || t->x_end_m() < range.end_m)
     throw InputError(s.file, "trajectory_file",
-                     "covers x in [" + std::to_string(t.x_begin_m()) + ", " +
-                         std::to_string(t.x_end_m()) + "] m, the run needs [" +
+                     "covers x in [" + std::to_string(t->x_begin_m()) + ", " +
+                         std::to_string(t->x_end_m()) + "] m, the run needs [" +
                          std::to_string(range.begin_m) + ", " + std::to_string(range.end_m) + "]");
-  refuse_walls(s, t);
-  return std::make_shared<Trajectory>(std::move(t));
+  if (const TrajectoryCheck check = wall_check(s, t->x_begin_m(), t->step_m())) check(0, t->window_heights_m(), t->size());
+  return t;
 }
 
 std::unique_ptr<Model> make_model(const Scenario& s, std::shared_ptr<const Trajectory> trajectory) {
@@ -101,90 +133,156 @@ double mode_code(WheelMode mode, bool touching) {
   return 0.0;
 }
 
-}  // namespace
+// Turns output samples into time-series rows as they come, keeping the
+// summary's figures over them (so that no sample need be held).
+class RowBuilder {
+ public:
+  RowBuilder(const Scenario& s, const Model& model, const Trajectory& trajectory)
+      : model_(model), trajectory_(trajectory), half_length_m_(s.vehicle.half_length_m()),
+        ev_(model.make_evaluation()) {}
 
-RunArtifacts run_scenario(const Scenario& s) {
-  const auto t0 = std::chrono::steady_clock::now();
-  auto trajectory = make_trajectory(s);
-  const double trajectory_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::shared_ptr<const Model> model_ptr = make_model(s, trajectory);
-  const Model& model = *model_ptr;
-  const double s0 = model.unstretched_band_length_m();
-  RunArtifacts run;
-  run.model = model_ptr;
-  run.road = s.road;
-  // From here on every failure is the run's: it keeps what it has (perhaps
-  // nothing) and says "complete": false, so no earlier result looks current.
-  InitialState start;
-  try {
-    start = static_equilibrium(model, s.start_x_m, s.speed_mps());
-    run.result = simulate(model, start, s.duration_s, s.output_interval_s, s.solver, s.amplitude_after_s);
-  } catch (const SolverError& e) {
-    if (e.partial()) run.result = *e.partial();
-    run.failure = e.what();
-    run.failure_t_s = e.t_s();
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::runtime_error& e) {
-    run.failure = std::string("start-up failed: ") + e.what();
-  }
-  const int n = model.wheel_count();
-
-  run.columns = {"t_s", "x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
-  for (int i = 1; i <= n; ++i) {
-    const std::string k = std::to_string(i);
-    run.columns.insert(run.columns.end(),
-                       {"alpha" + k + "_rad", "contact" + k, "mode" + k, "normal_force" + k + "_N"});
-  }
-  for (int j = 1; j <= n + 2; ++j) run.columns.push_back("tension" + std::to_string(j) + "_N");
-  run.columns.push_back("sprocket_torque_Nm");
-
-  Evaluation ev = model.make_evaluation();
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  double min_load = kInf, max_load = 0.0, min_tension = kInf, max_tension = 0.0;
-  double max_penetration = 0.0;
-  long contact_flips = 0;  // full model: contact changes seen between output samples
-  const double half_length = s.vehicle.half_length_m();
-  for (const Sample& smp : run.result.samples) {
+  // Checks the sample and returns its row; throws SolverError where the run
+  // must stop.
+  const std::vector<double>& add(const Sample& smp) {
     // The trajectory was built for the x range of the whole run; a vehicle
     // that went further (slipping back, or a trajectory file too short) stops.
-    if (smp.y[0] + half_length > trajectory->x_end_m() || smp.y[0] - half_length < trajectory->x_begin_m()) {
-      run.failure = SolverError(smp.t_s, "the vehicle left the precomputed trajectory").what();
-      run.failure_t_s = smp.t_s;
-      break;
-    }
-    if (!model.evaluate(smp.y.data(), smp.modes, ev)) {
-      run.failure = SolverError(smp.t_s, "output state is infeasible").what();
-      run.failure_t_s = smp.t_s;
-      break;
-    }
-    std::vector<double> row(smp.y.begin(), smp.y.begin() + kChassisStates);
-    row.insert(row.begin(), smp.t_s);
+    if (smp.y[0] + half_length_m_ > trajectory_.x_end_m() || smp.y[0] - half_length_m_ < trajectory_.x_begin_m())
+      throw SolverError(smp.t_s, "the vehicle left the precomputed trajectory");
+    if (!model_.evaluate(smp.y.data(), smp.modes, ev_)) throw SolverError(smp.t_s, "output state is infeasible");
+    const int n = model_.wheel_count();
+    row_.assign(1, smp.t_s);
+    row_.insert(row_.end(), smp.y.begin(), smp.y.begin() + kChassisStates);
     for (int i = 0; i < n; ++i) {
-      const WheelState& w = ev.wheels[i];
+      const WheelState& w = ev_.wheels[i];
       const bool touching = smp.modes[i] == WheelMode::kPenalty ? w.penetration_m > 0.0
                                                                : smp.modes[i] != WheelMode::kAirborne;
-      row.insert(row.end(), {w.alpha_rad, touching ? 1.0 : 0.0, mode_code(smp.modes[i], touching), w.load_N});
-      max_penetration = std::max(max_penetration, w.penetration_m);
-      min_load = std::min(min_load, w.load_N);
-      max_load = std::max(max_load, w.load_N);
+      row_.insert(row_.end(), {w.alpha_rad, touching ? 1.0 : 0.0, mode_code(smp.modes[i], touching), w.load_N});
+      max_penetration_m = std::max(max_penetration_m, w.penetration_m);
+      min_load_N = std::min(min_load_N, w.load_N);
+      max_load_N = std::max(max_load_N, w.load_N);
     }
-    for (double t : ev.tension_N) {
-      row.push_back(t);
-      min_tension = std::min(min_tension, t);
-      max_tension = std::max(max_tension, t);
+    for (double t : ev_.tension_N) {
+      row_.push_back(t);
+      min_tension_N = std::min(min_tension_N, t);
+      max_tension_N = std::max(max_tension_N, t);
     }
-    row.push_back(ev.sprocket_torque_Nm);
-    for (int i = 0; i < n && !run.rows.empty(); ++i) {
-      const std::size_t contact = kChassisStates + 4 * i + 2;  // the contact<i> column
-      contact_flips += row[contact] != run.rows.back()[contact];
-    }
-    run.rows.push_back(std::move(row));
+    row_.push_back(ev_.sprocket_torque_Nm);
+    if (!contact_.empty())
+      for (int i = 0; i < n; ++i) contact_flips += row_[kChassisStates + 4 * i + 2] != contact_[i];
+    contact_.resize(n);
+    for (int i = 0; i < n; ++i) contact_[i] = row_[kChassisStates + 4 * i + 2];  // the contact<i> column
+    final_x_m = smp.y[0];
+    ++count;
+    return row_;
   }
-  run.result.samples.resize(run.rows.size());  // the scene shows what the rows show
-  if (run.rows.empty()) min_load = max_load = min_tension = max_tension = 0.0;
-  const double final_x = run.rows.empty() ? s.start_x_m : run.rows.back()[1];
+
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  double min_load_N = kInf, max_load_N = 0.0, min_tension_N = kInf, max_tension_N = 0.0;
+  double max_penetration_m = 0.0, final_x_m = 0.0;
+  long contact_flips = 0;  // full model: contact changes seen between output samples
+  long count = 0;
+
+ private:
+  const Model& model_;
+  const Trajectory& trajectory_;
+  double half_length_m_;
+  Evaluation ev_;
+  std::vector<double> row_, contact_;
+};
+
+// VmHWM of /proc/self/status, MB; 0 where there is none.
+double peak_memory_MB() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return 0.0;
+  char line[256];
+  double kb = 0.0;
+  while (std::fgets(line, sizeof line, f))
+    if (std::sscanf(line, "VmHWM: %lf kB", &kb) == 1) break;
+  std::fclose(f);
+  return kb / 1024.0;
+}
+
+std::vector<std::string> timeseries_columns(int wheels) {
+  std::vector<std::string> columns = {"t_s", "x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
+  for (int i = 1; i <= wheels; ++i) {
+    const std::string k = std::to_string(i);
+    columns.insert(columns.end(), {"alpha" + k + "_rad", "contact" + k, "mode" + k, "normal_force" + k + "_N"});
+  }
+  for (int j = 1; j <= wheels + 2; ++j) columns.push_back("tension" + std::to_string(j) + "_N");
+  columns.push_back("sprocket_torque_Nm");
+  return columns;
+}
+
+}  // namespace
+
+std::function<void(double, const double*)> follow_vehicle(Trajectory& trajectory, double reach_m) {
+  return [&trajectory, reach_m](double t, const double* y) {
+    try {
+      trajectory.cover(y[0] - reach_m, y[0] + reach_m);
+    } catch (const TrajectoryInterrupted&) {
+      throw SolverError(t, "interrupted while building the trajectory ahead");
+    } catch (const std::exception& e) {  // a wall, a road it cannot resolve
+      throw SolverError(t, std::string("the trajectory ahead: ") + e.what());
+    }
+    // A lookup outside the window would have read a flat continuation.
+    if (trajectory.misses() != 0)
+      throw SolverError(t, "a wheel reached beyond the trajectory window within one step "
+                           "(solver.max_step_s longer than the window's margin)");
+  };
+}
+
+RunArtifacts run_scenario(const Scenario& s, RunWriter* stream) {
+  RunArtifacts run;
+  run.road = s.road;
+  run.columns = timeseries_columns(s.vehicle.wheel_count());
+  if (stream) stream->begin(run.columns);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::shared_ptr<Trajectory> trajectory;
+  try {
+    trajectory = make_trajectory(s);
+  } catch (const TrajectoryInterrupted&) {
+    // From here on every failure is the run's: it keeps what it has (here
+    // nothing) and says "complete": false, so no earlier result looks current.
+    run.failure = SolverError(0.0, "interrupted while building the trajectory").what();
+  }
+  const double trajectory_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  InitialState start;
+  std::optional<RowBuilder> rows;
+  if (trajectory) {
+    run.model = make_model(s, trajectory);
+    const Model& model = *run.model;
+    rows.emplace(s, model, *trajectory);
+    RunHooks hooks;
+    if (trajectory->is_windowed())
+      hooks.advanced = follow_vehicle(*trajectory, s.vehicle.half_length_m() + reach_margin_m(s));
+    const bool keep_samples = !stream || stream->needs_samples();
+    hooks.sample = [&](const Sample& smp) {
+      const std::vector<double>& row = rows->add(smp);
+      if (stream) stream->row(row, run.columns);
+      if (!stream) run.rows.push_back(row);
+      if (keep_samples) run.result.samples.push_back(smp);
+    };
+    try {
+      start = static_equilibrium(model, s.start_x_m, s.speed_mps(), s.solver.stop_signal);
+      RunResult result = simulate(model, start, s.duration_s, s.output_interval_s, s.solver,
+                                  s.amplitude_after_s, hooks);
+      result.samples = std::move(run.result.samples);
+      run.result = std::move(result);
+    } catch (const SolverError& e) {
+      if (e.partial()) {
+        std::vector<Sample> kept = std::move(run.result.samples);
+        run.result = *e.partial();
+        run.result.samples = std::move(kept);
+      }
+      run.failure = e.what();
+      run.failure_t_s = e.t_s();
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      run.failure = std::string("start-up failed: ") + e.what();
+    }
+  }
   RunSummary& j = run.summary;
   j.complete = run.failure.empty();
   j.failure = run.failure;
@@ -202,8 +300,9 @@ RunArtifacts run_scenario(const Scenario& s) {
   j.max_step_s = s.solver.max_step_s;
   j.stats = run.result.stats;
   j.trajectory_build_s = trajectory_s;
+  j.peak_memory_MB = peak_memory_MB();
   j.total_mass_kg = s.vehicle.total_mass_kg();
-  j.band_unstretched_length_m = s0;
+  j.band_unstretched_length_m = s.band_unstretched_length_m;
   j.amplitude_after_s = s.amplitude_after_s;
   j.wheels_held_at_start = std::count(start.modes.begin(), start.modes.end(), WheelMode::kHeld);
   j.start_equilibrium = start.method;
@@ -214,19 +313,21 @@ RunArtifacts run_scenario(const Scenario& s) {
   j.min_y_m = x.any ? x.min_y_m : 0.0;
   j.max_y_m = x.any ? x.max_y_m : 0.0;
   j.max_abs_pitch_rad = x.max_abs_pitch_rad;
-  j.contact_switches = model.full() ? contact_flips : run.result.stats.contact_switches;
-  if (model.full()) {
+  const bool full = s.model == ModelKind::kFull;
+  const bool any_row = rows && rows->count > 0;
+  j.contact_switches = full ? (rows ? rows->contact_flips : 0) : run.result.stats.contact_switches;
+  if (full) {
     j.road_stiffness_N_per_m = s.road_stiffness_N_per_m;
     j.road_damping_Ns_per_m = s.road_damping_Ns_per_m;
-    j.max_penetration_m = max_penetration;
+    j.max_penetration_m = rows ? rows->max_penetration_m : 0.0;
   }
   j.wheel_inertia_scale = s.vehicle.wheel_inertia_scale;
-  j.wheel_inertia_on_road = model.wheel_inertia_on_road();
-  j.final_x_m = final_x;
-  j.min_normal_force_N = min_load;
-  j.max_normal_force_N = max_load;
-  j.min_tension_N = min_tension;
-  j.max_tension_N = max_tension;
+  j.wheel_inertia_on_road = run.model && run.model->wheel_inertia_on_road();
+  j.final_x_m = any_row ? rows->final_x_m : s.start_x_m;
+  j.min_normal_force_N = any_row ? rows->min_load_N : 0.0;
+  j.max_normal_force_N = any_row ? rows->max_load_N : 0.0;
+  j.min_tension_N = any_row ? rows->min_tension_N : 0.0;
+  j.max_tension_N = any_row ? rows->max_tension_N : 0.0;
   j.slack_time_s = run.result.band.slack_time_s;
   j.max_slack_m = run.result.band.max_slack_m;
   return run;
@@ -241,18 +342,25 @@ RunWriter::RunWriter(RunOutputPaths paths) : paths_(std::move(paths)), lock_(pat
   if (!paths_.animation_file.empty()) animation_ = files_.open(paths_.animation_file);
 }
 
-void RunWriter::write(const RunArtifacts& run) {
-  for (const auto& row : run.rows)
-    for (std::size_t c = 0; c < row.size(); ++c)
-      if (!std::isfinite(row[c]))
-        throw std::runtime_error("non-finite " + run.columns[c] + " at t = " + std::to_string(row[0]) +
-                                 " s; nothing written");
-  for (std::size_t c = 0; c < run.columns.size(); ++c)
-    std::fprintf(timeseries_, "%s%s", c ? "," : "", run.columns[c].c_str());
+void RunWriter::begin(const std::vector<std::string>& columns) {
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    std::fprintf(timeseries_, "%s%s", c ? "," : "", columns[c].c_str());
   std::fputc('\n', timeseries_);
-  for (const auto& row : run.rows) {
-    for (std::size_t c = 0; c < row.size(); ++c) std::fprintf(timeseries_, c ? ",%.10g" : "%.10g", row[c]);
-    std::fputc('\n', timeseries_);
+  begun_ = true;
+}
+
+void RunWriter::row(const std::vector<double>& row, const std::vector<std::string>& columns) {
+  // A non-finite value stops the run there: the rows before it are kept.
+  for (std::size_t c = 0; c < row.size(); ++c)
+    if (!std::isfinite(row[c])) throw SolverError(row[0], "non-finite " + columns[c] + " in the output");
+  for (std::size_t c = 0; c < row.size(); ++c) std::fprintf(timeseries_, c ? ",%.10g" : "%.10g", row[c]);
+  std::fputc('\n', timeseries_);
+}
+
+void RunWriter::write(const RunArtifacts& run) {
+  if (!begun_) {
+    begin(run.columns);
+    for (const auto& r : run.rows) row(r, run.columns);
   }
   std::fputs(summary_json_text(run.summary).c_str(), summary_);
   if (scene_ || animation_) {

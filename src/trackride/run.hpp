@@ -21,8 +21,11 @@ struct XRange {
 XRange trajectory_range(const Scenario& scenario);
 
 /// The scenario's trajectory: loaded from scenario.trajectory_file (checked
-/// against radius and range) or built. Throws InputError.
-std::shared_ptr<const Trajectory> make_trajectory(const Scenario& scenario);
+/// against radius and range) or built, whole when short (4 M nodes), else
+/// windowed around the start (the run moves the window with the vehicle).
+/// The reduced model refuses walls (50:1) in it; a windowed trajectory checks
+/// each chunk as it is built. Throws InputError, TrajectoryInterrupted.
+std::shared_ptr<Trajectory> make_trajectory(const Scenario& scenario);
 
 /// The scenario's model: S_0 calibrated from the pretension, the sprocket
 /// speed from speed_kmh, the landing depth from the solver tolerances.
@@ -42,7 +45,10 @@ struct RunSummary {
   SolverMethod method = SolverMethod::kAdams;
   double rtol = 0, atol = 0, max_step_s = 0;
   RunStats stats;                  ///< steps, evaluations, failures, wall time
-  double trajectory_build_s = 0;   ///< building (or loading) the trajectory, s
+  double trajectory_build_s = 0;   ///< building (or loading) the trajectory before the run, s
+  /// The process's peak resident memory when the run ended, MB (Linux
+  /// VmHWM; in a sweep, the sweep's so far; 0 where unknown).
+  double peak_memory_MB = 0;
   double total_mass_kg = 0;
   double band_unstretched_length_m = 0;
   double amplitude_after_s = 0;
@@ -71,7 +77,7 @@ struct RunArtifacts {
   std::vector<std::vector<double>> rows;
   RunSummary summary;                 ///< summary.json
   RunResult result;
-  std::shared_ptr<const Model> model;  ///< the model that ran (for scene_json)
+  std::shared_ptr<const Model> model;  ///< the model that ran (for scene_json); null if none was made
   std::shared_ptr<const Road> road;    ///< the road it ran on (for scene_json)
   /// Empty when the run reached duration_s; else why and when it stopped (the
   /// rows then end there, and the summary says "complete": false).
@@ -79,10 +85,21 @@ struct RunArtifacts {
   double failure_t_s = 0;
 };
 
+/// The RunHooks::advanced that moves a windowed trajectory with the vehicle:
+/// at each check point it covers `reach_m` (m) either side of the chassis
+/// centre, and stops the run (SolverError, at that time) on a road it cannot
+/// build ahead or if any lookup fell outside the window.
+std::function<void(double t_s, const double* y)> follow_vehicle(Trajectory& trajectory, double reach_m);
+
+class RunWriter;
+
 /// Runs the scenario. A run the solver cannot finish returns what it has, with
-/// `failure` set; throws InputError, or SolverError / std::runtime_error when
-/// not even the start could be computed.
-RunArtifacts run_scenario(const Scenario& scenario);
+/// `failure` set (a stop signal while the trajectory is built included);
+/// throws InputError. With `stream`, the time series goes to it row by row as
+/// the run produces it (RunArtifacts::rows stays empty, and the samples are
+/// kept only if it draws a scene), so that memory does not grow with
+/// simulated time; then call stream->write(run) to finish.
+RunArtifacts run_scenario(const Scenario& scenario, RunWriter* stream = nullptr);
 
 /// Where a run's files go; empty scene and animation paths are not written.
 struct RunOutputPaths {
@@ -95,13 +112,20 @@ struct RunOutputPaths {
 /// A run's files, written as one set. Constructed before the run: it locks
 /// the directory (a second run on it is refused, DirectoryLock) and opens
 /// every file under a private temporary name, so an unwritable path is found
-/// at once. write() refuses non-finite values, writes everything, and only
+/// at once. The time series is written as it comes (begin(), row(), from
+/// run_scenario) or from the rows at write(); write() adds the rest and only
 /// then renames the whole set into place: the files always come from one run,
 /// and a failed write leaves the previous set as it was. Throws
 /// std::runtime_error naming the path.
 class RunWriter {
  public:
   explicit RunWriter(RunOutputPaths paths);
+  /// The time series' header.
+  void begin(const std::vector<std::string>& columns);
+  /// One row; a non-finite value throws SolverError (the run stops there).
+  void row(const std::vector<double>& row, const std::vector<std::string>& columns);
+  /// Whether the scene or the animation, which need every sample, is written.
+  bool needs_samples() const { return scene_ || animation_; }
   void write(const RunArtifacts& run);
 
  private:
@@ -109,6 +133,7 @@ class RunWriter {
   DirectoryLock lock_;
   OutputSet files_;
   std::FILE *timeseries_ = nullptr, *summary_ = nullptr, *scene_ = nullptr, *animation_ = nullptr;
+  bool begun_ = false;
 };
 
 /// RunWriter of DIR/timeseries.csv and DIR/summary.json alone.

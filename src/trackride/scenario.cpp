@@ -226,7 +226,10 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
   s.vehicle.wheel_inertia_scale = r.number_or("wheel_inertia_scale", Range::kPositive, 1.0);
   const VehicleCalibration calibration = calibrate_vehicle(s.vehicle);
   if (!calibration.problem.empty())
-    throw InputError(vehicle_file, (vehicle_prefix.empty() ? "" : vehicle_prefix + ".") + calibration.problem_key,
+    throw InputError(vehicle_file,
+                     calibration.problem_key.empty() || vehicle_prefix.empty()
+                         ? vehicle_prefix + calibration.problem_key
+                         : vehicle_prefix + "." + calibration.problem_key,
                      "the vehicle cannot stand on flat ground: " + calibration.problem);
   s.band_unstretched_length_m = calibration.unstretched_band_length_m;
   s.road = read_road(r.raw("road"), path, base_dir);

@@ -25,8 +25,11 @@ nlohmann::json summary_to_json(const RunSummary& r) {
   j["error_test_failures"] = r.stats.error_test_failures;
   j["convergence_failures"] = r.stats.convergence_failures;
   j["solver_warnings"] = r.stats.solver_warnings;
-  j["wall_time_s"] = r.stats.wall_time_s;
-  j["trajectory_build_s"] = r.trajectory_build_s;
+  // Everything that differs between identical runs, in one place, so that
+  // the rest compares bit for bit.
+  j["timing"] = {{"wall_time_s", r.stats.wall_time_s},
+                 {"trajectory_build_s", r.trajectory_build_s},
+                 {"peak_memory_MB", r.peak_memory_MB}};
   j["total_mass_kg"] = r.total_mass_kg;
   j["band_unstretched_length_m"] = r.band_unstretched_length_m;
   j["amplitude_after_s"] = r.amplitude_after_s;

@@ -65,7 +65,7 @@ TEST(Sweep, BadEntriesNameTheEntryAndTheProblem) {
 // Summaries without the timing fields, which differ from run to run.
 std::string physics(const RunSummary& run) {
   nlohmann::json summary = summary_to_json(run);
-  for (const char* k : {"wall_time_s", "trajectory_build_s"}) summary.erase(k);
+  summary.erase("timing");
   return summary.dump();
 }
 

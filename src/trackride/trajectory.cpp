@@ -45,9 +45,11 @@ Centre offset_centre(double s, const RoadSample& r, double radius) {
 // maximising branch is within about 1e-12 m of the envelope at ds = 1 mm.
 class Rasteriser {
  public:
-  Rasteriser(double radius, double x_begin, double step, std::size_t n)
-      : radius_(radius), x_begin_(x_begin), step_(step), inv_step_(1.0 / step),
-        y_(n, -std::numeric_limits<double>::infinity()), slope_(n, 0.0) {}
+  // Nodes k0 .. k0 + n - 1 of the grid x_begin + k step of `total` nodes.
+  Rasteriser(double radius, double x_begin, double step, std::size_t total, std::size_t k0,
+             std::size_t n)
+      : radius_(radius), x_begin_(x_begin), step_(step), inv_step_(1.0 / step), total_(total),
+        k0_(k0), y_(n, -std::numeric_limits<double>::infinity()), slope_(n, 0.0) {}
 
   // Chord of a smooth piece of the road between offset points a and b.
   void chord(const Centre& a, const Centre& b) {
@@ -83,25 +85,27 @@ class Rasteriser {
   std::vector<double>& slope() { return slope_; }
 
  private:
+  // j is a global node index.
   double node_x(std::size_t j) const { return x_begin_ + static_cast<double>(j) * step_; }
 
-  // Grid nodes j0..j1 with x in [min(xa, xb), max(xa, xb)]; false if none.
-  // Integer rounding instead of ceil/floor (library calls on baseline x86-64).
+  // Grid nodes j0..j1 (global) with x in [min(xa, xb), max(xa, xb)], among
+  // those held; false if none. The same nodes whatever part of the grid is
+  // held. Integer rounding instead of ceil/floor (library calls on baseline
+  // x86-64).
   bool cover(double xa, double xb, std::size_t& j0, std::size_t& j1) const {
     const double u_lo = (std::min(xa, xb) - x_begin_) * inv_step_;
     const double u_hi = (std::max(xa, xb) - x_begin_) * inv_step_;
-    const double last = static_cast<double>(y_.size() - 1);
+    const double last = static_cast<double>(total_ - 1);
     if (u_hi < 0.0 || u_lo > last) return false;
     std::size_t lo = 0;
     if (u_lo > 0.0) {
       lo = static_cast<std::size_t>(u_lo);
       if (static_cast<double>(lo) < u_lo) ++lo;  // ceil
     }
-    const std::size_t hi = u_hi >= last ? y_.size() - 1 : static_cast<std::size_t>(u_hi);  // floor
-    if (lo > hi) return false;
-    j0 = lo;
-    j1 = hi;
-    return true;
+    const std::size_t hi = u_hi >= last ? total_ - 1 : static_cast<std::size_t>(u_hi);  // floor
+    j0 = std::max(lo, k0_);
+    j1 = std::min(hi, k0_ + y_.size() - 1);
+    return j0 <= j1;
   }
 
   // Candidate: circle about road point (s, road_y) at node x, with the
@@ -109,13 +113,14 @@ class Rasteriser {
   void offer(std::size_t j, double x, double s, double road_y, double slope) {
     const double d = x - s;
     const double y = road_y + std::sqrt(std::max(radius_ * radius_ - d * d, 0.0));
-    if (y > y_[j]) {
-      y_[j] = y;
-      slope_[j] = slope;
+    if (y > y_[j - k0_]) {
+      y_[j - k0_] = y;
+      slope_[j - k0_] = slope;
     }
   }
 
   double radius_, x_begin_, step_, inv_step_;
+  std::size_t total_, k0_;
   std::vector<double> y_, slope_;
 };
 
@@ -123,41 +128,66 @@ class Rasteriser {
 // steps is bisected (where the road bends sharply, e.g. a fitted step, the
 // offset point sweeps an arc of radius R between samples). Both factors are
 // the largest for which the brute-force tests still hold to 1e-9 m.
+// Bisection is bounded twice: in depth (48, where a chord stays long however
+// short in s, across a jump of the offset curve) and in the chords one sample
+// interval may split into (2^14: a fitted step of some 60 m within one
+// sample). A road that needs more rises too steeply for the grid, and is
+// refused naming x (found by a hostile user: 1e8 m of rise within 5 m used
+// to be bisected without end).
 constexpr double kSampleSteps = 2.0;
 constexpr double kLongChord = 4.0;
+constexpr int kDeepestBisection = 48;
+constexpr long kChordsPerSample = 1 << 14;
 
 // The chord from `from` to `to`, bisected in s until consecutive centres are
 // at most kLongChord grid steps apart; chords on a dominated fold (both ends,
-// and the midpoint of a long one, moving backwards) are skipped.
+// and the midpoint of a long one, moving backwards) are skipped. `budget`
+// counts down the chords this sample interval may still split into.
 void refine_chord(const Road& road, const Centre& from, const Centre& to, double radius,
-                  double step, int depth, std::size_t& hint, Rasteriser& raster) {
+                  double step, int depth, long& budget, std::size_t& hint, Rasteriser& raster) {
   const bool long_chord = distance2(from, to) > kLongChord * kLongChord * step * step;
   if (!long_chord && from.backward() && to.backward()) return;
-  if (depth < 48 && long_chord) {
+  if (depth < kDeepestBisection && long_chord) {
+    if (--budget < 0) {
+      char what[256];
+      std::snprintf(what, sizeof what,
+                    "the road rises or turns too sharply at x = %.9g m for a trajectory grid step of %g m "
+                    "(its wheel-centre curve moves %.3g m within %.3g m of road)",
+                    from.s, step, std::sqrt(distance2(from, to)), to.s - from.s);
+      throw std::domain_error(what);
+    }
     const double mid = 0.5 * (from.s + to.s);
     const Centre cm = offset_centre(mid, road.at(mid, hint), radius);
     if (from.backward() && cm.backward() && to.backward()) return;
-    refine_chord(road, from, cm, radius, step, depth + 1, hint, raster);
-    refine_chord(road, cm, to, radius, step, depth + 1, hint, raster);
+    refine_chord(road, from, cm, radius, step, depth + 1, budget, hint, raster);
+    refine_chord(road, cm, to, radius, step, depth + 1, budget, hint, raster);
     return;
   }
   raster.chord(from, to);
 }
 
-// Offset curve of one smooth piece [a, b] of the road.
-void rasterise_piece(const Road& road, double a, double b, double radius, double step,
-                     Rasteriser& raster) {
+// Offset curve of one smooth piece [a, b] of the road, sampled at a + k ds,
+// k = 0..pieces; only the samples with abscissa in [s_lo, s_hi] (and their
+// neighbours), so that a window's nodes see the same chords as the whole grid's.
+void rasterise_piece(const Road& road, double a, double b, double s_lo, double s_hi,
+                     double radius, double step, Rasteriser& raster) {
   const auto pieces =
       static_cast<std::size_t>(std::max(1.0, std::ceil((b - a) / (kSampleSteps * step))));
   const double ds = (b - a) / static_cast<double>(pieces);
+  const std::size_t k_first =
+      s_lo <= a ? 1 : std::min(pieces, static_cast<std::size_t>(std::max(1.0, std::floor((s_lo - a) / ds))));
+  const std::size_t k_last =
+      s_hi >= b ? pieces : std::min(pieces, static_cast<std::size_t>(std::ceil((s_hi - a) / ds)) + 1);
   std::size_t hint = 0;
-  Centre prev = offset_centre(a, road.at(a, hint), radius);
-  for (std::size_t k = 1; k <= pieces; ++k) {
-    const double s1 = k == pieces ? b : a + static_cast<double>(k) * ds;
+  auto sample_s = [&](std::size_t k) { return k == pieces ? b : a + static_cast<double>(k) * ds; };
+  Centre prev = offset_centre(sample_s(k_first - 1), road.at(sample_s(k_first - 1), hint), radius);
+  for (std::size_t k = k_first; k <= k_last; ++k) {
+    const double s1 = sample_s(k);
     RoadSample r1 = road.at(s1, hint);
     if (k == pieces) r1.slope = road.slope_left(b);
     const Centre next = offset_centre(s1, r1, radius);
-    refine_chord(road, prev, next, radius, step, 0, hint, raster);
+    long budget = kChordsPerSample;
+    refine_chord(road, prev, next, radius, step, 0, budget, hint, raster);
     prev = next;
   }
 }
@@ -190,51 +220,165 @@ double normal_angle_rad(double slope) { return std::atan2(1.0, -slope); }
 Trajectory::Trajectory(double wheel_radius_m, double x_begin_m, double step_m,
                        std::vector<double> y_m, std::vector<double> slope)
     : wheel_radius_m_(wheel_radius_m), x_begin_m_(x_begin_m), step_m_(step_m),
-      inv_step_(1.0 / step_m), last_(static_cast<double>(y_m.size()) - 1.0), y_(std::move(y_m)),
-      slope_(std::move(slope)) {
+      inv_step_(1.0 / step_m), last_(static_cast<double>(y_m.size()) - 1.0), nodes_(y_m.size()),
+      y_(std::move(y_m)), slope_(std::move(slope)) {
   if (!(wheel_radius_m > 0.0) || !(step_m > 0.0) || y_.size() < 2 || y_.size() != slope_.size())
     throw std::invalid_argument("trajectory needs a positive radius and step and >= 2 nodes");
 }
 
-Trajectory Trajectory::build(const Road& road, double wheel_radius_m, double x_begin_m,
-                             double x_end_m, double step_m) {
-  if (!(wheel_radius_m > 0.0)) throw std::invalid_argument("wheel radius must be positive");
-  if (!(step_m > 0.0)) throw std::invalid_argument("trajectory step must be positive");
-  if (!std::isfinite(x_begin_m) || !std::isfinite(x_end_m)) throw std::invalid_argument("trajectory range is not finite");
-  if (!(x_end_m > x_begin_m)) throw std::invalid_argument("trajectory range is empty");
-  const double nodes = std::ceil((x_end_m - x_begin_m) / step_m) + 1.0;
-  if (!(nodes <= kMaxTrajectoryNodes)) {
-    char what[256];
-    std::snprintf(what, sizeof what,
-                  "the trajectory over [%g, %g] m at a step of %g m would need %.3g nodes, more than the "
-                  "limit of %.3g: give a coarser step or a shorter range", x_begin_m, x_end_m, step_m, nodes,
-                  kMaxTrajectoryNodes);
-    throw std::invalid_argument(what);
+// The grid, the road and its smooth pieces: what every chunk is built from.
+struct Trajectory::Source {
+  const Road* road = nullptr;
+  std::shared_ptr<const Road> owned;  // a windowed trajectory keeps its road
+  double radius = 0, x_begin = 0, step = 0;
+  std::size_t nodes = 0, chunk = 0;
+  std::vector<double> cuts;  // the pieces' ends: the range's ends and the kinks between
+  TrajectoryCheck check;
+  const std::atomic<int>* stop = nullptr;
+
+  // `max_nodes`: kMaxTrajectoryNodes for a whole build; a windowed one holds
+  // a few chunks, and its limit only keeps node indices exact in a double.
+  Source(const Road& r, double radius_m, double x_begin_m, double x_end_m, double step_m, double max_nodes)
+      : road(&r), radius(radius_m), x_begin(x_begin_m), step(step_m) {
+    if (!(radius_m > 0.0)) throw std::invalid_argument("wheel radius must be positive");
+    if (!(step_m > 0.0)) throw std::invalid_argument("trajectory step must be positive");
+    if (!std::isfinite(x_begin_m) || !std::isfinite(x_end_m)) throw std::invalid_argument("trajectory range is not finite");
+    if (!(x_end_m > x_begin_m)) throw std::invalid_argument("trajectory range is empty");
+    const double n = std::ceil((x_end_m - x_begin_m) / step_m) + 1.0;
+    if (!(n <= max_nodes)) {
+      char what[256];
+      std::snprintf(what, sizeof what,
+                    "the trajectory over [%g, %g] m at a step of %g m would need %.3g nodes, more than the "
+                    "limit of %.3g: give a coarser step or a shorter range", x_begin_m, x_end_m, step_m, n,
+                    max_nodes);
+      throw std::invalid_argument(what);
+    }
+    nodes = static_cast<std::size_t>(n);
+    // Road points up to 2R beyond the grid can carry a grid node's highest centre.
+    const double a = x_begin - 2.0 * radius;
+    const double b = x_begin + static_cast<double>(nodes - 1) * step + 2.0 * radius;
+    cuts.push_back(a);
+    for (double k : road->kinks_m())
+      if (k > a && k < b) cuts.push_back(k);
+    cuts.push_back(b);
   }
-  const auto n = static_cast<std::size_t>(nodes);
-  Rasteriser raster(wheel_radius_m, x_begin_m, step_m, n);
-  // Road points up to 2R beyond the grid can carry a grid node's highest centre.
-  const double a = x_begin_m - 2.0 * wheel_radius_m;
-  const double b = x_begin_m + static_cast<double>(n - 1) * step_m + 2.0 * wheel_radius_m;
-  std::vector<double> cuts{a};
-  for (double k : road.kinks_m())
-    if (k > a && k < b) cuts.push_back(k);
-  cuts.push_back(b);
-  for (std::size_t p = 0; p + 1 < cuts.size(); ++p)
-    rasterise_piece(road, cuts[p], cuts[p + 1], wheel_radius_m, step_m, raster);
-  for (std::size_t p = 1; p + 1 < cuts.size(); ++p)
-    rasterise_kink(road, cuts[p], wheel_radius_m, step_m, raster);
-  for (std::size_t k = 0; k < raster.y().size(); ++k)
-    if (!std::isfinite(raster.y()[k]))
-      throw std::domain_error("no wheel-centre height found at x = " +
-                              std::to_string(x_begin_m + static_cast<double>(k) * step_m) +
-                              " m: the road rises or turns there too sharply for a grid step of " +
-                              std::to_string(step_m) + " m");
-  return Trajectory(wheel_radius_m, x_begin_m, step_m, std::move(raster.y()),
-                    std::move(raster.slope()));
+
+  // Nodes [k0, k1) appended to y and slope, a few ms of work at a time
+  // between looks at the stop flag.
+  void build(std::size_t k0, std::size_t k1, std::vector<double>& y, std::vector<double>& slope) const {
+    constexpr std::size_t kPart = 1 << 16;
+    for (std::size_t k = k0; k < k1; k += kPart) {
+      if (stop && stop->load() != 0) throw TrajectoryInterrupted(stop->load());
+      build_part(k, std::min(k1, k + kPart), y, slope);
+    }
+  }
+
+  // The pieces and kinks within 2R of nodes [k0, k1), in the whole build's
+  // order, so that the values are the whole build's.
+  void build_part(std::size_t k0, std::size_t k1, std::vector<double>& y, std::vector<double>& slope) const {
+    Rasteriser raster(radius, x_begin, step, nodes, k0, k1 - k0);
+    const double s_lo = x_begin + static_cast<double>(k0) * step - 2.0 * radius;
+    const double s_hi = x_begin + static_cast<double>(k1 - 1) * step + 2.0 * radius;
+    // The pieces [cuts[p], cuts[p + 1]] that reach [s_lo, s_hi].
+    const std::size_t p0 = static_cast<std::size_t>(
+        std::max<std::ptrdiff_t>(0, std::upper_bound(cuts.begin(), cuts.end(), s_lo) - cuts.begin() - 1));
+    const std::size_t p1 = static_cast<std::size_t>(
+        std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(cuts.size()) - 1,
+                                 std::lower_bound(cuts.begin(), cuts.end(), s_hi) - cuts.begin()));
+    for (std::size_t p = p0; p < p1; ++p)
+      rasterise_piece(*road, cuts[p], cuts[p + 1], s_lo, s_hi, radius, step, raster);
+    for (std::size_t p = std::max<std::size_t>(p0, 1); p <= p1 && p + 1 < cuts.size(); ++p)
+      rasterise_kink(*road, cuts[p], radius, step, raster);
+    for (std::size_t k = 0; k < raster.y().size(); ++k)
+      if (!std::isfinite(raster.y()[k]))
+        throw std::domain_error("no wheel-centre height found at x = " +
+                                std::to_string(x_begin + static_cast<double>(k0 + k) * step) +
+                                " m: the road rises or turns there too sharply for a grid step of " +
+                                std::to_string(step) + " m");
+    y.insert(y.end(), raster.y().begin(), raster.y().end());
+    slope.insert(slope.end(), raster.slope().begin(), raster.slope().end());
+  }
+};
+
+Trajectory Trajectory::build(const Road& road, double wheel_radius_m, double x_begin_m,
+                             double x_end_m, double step_m, const std::atomic<int>* stop) {
+  Source src(road, wheel_radius_m, x_begin_m, x_end_m, step_m, kMaxTrajectoryNodes);
+  src.stop = stop;
+  std::vector<double> y, slope;
+  y.reserve(src.nodes);
+  slope.reserve(src.nodes);
+  src.build(0, src.nodes, y, slope);
+  return Trajectory(wheel_radius_m, x_begin_m, step_m, std::move(y), std::move(slope));
 }
 
-void write_trajectory_csv(const Trajectory& trajectory, const std::string& path) {
+Trajectory Trajectory::windowed(std::shared_ptr<const Road> road, double wheel_radius_m,
+                                double x_begin_m, double x_end_m, double step_m,
+                                std::size_t chunk_nodes, double x_from_m, double x_to_m, TrajectoryCheck check,
+                                const std::atomic<int>* stop) {
+  if (!road) throw std::invalid_argument("windowed trajectory needs a road");
+  if (chunk_nodes < 2) throw std::invalid_argument("trajectory chunks need at least 2 nodes");
+  auto src = std::make_shared<Source>(*road, wheel_radius_m, x_begin_m, x_end_m, step_m, kMaxWindowedTrajectoryNodes);
+  src->owned = std::move(road);
+  src->chunk = chunk_nodes;
+  src->check = std::move(check);
+  src->stop = stop;
+  Trajectory t;
+  t.wheel_radius_m_ = wheel_radius_m;
+  t.x_begin_m_ = x_begin_m;
+  t.step_m_ = step_m;
+  t.inv_step_ = 1.0 / step_m;
+  t.nodes_ = src->nodes;
+  t.last_ = static_cast<double>(src->nodes) - 1.0;
+  t.source_ = std::move(src);
+  t.cover(x_from_m, x_to_m);
+  return t;
+}
+
+void Trajectory::cover(double x_lo_m, double x_hi_m) {
+  if (!source_) return;
+  const Source& src = *source_;
+  auto index = [&](double x) {
+    const double u = (x - x_begin_m_) * inv_step_;
+    return u <= 0.0 ? std::size_t{0} : u >= last_ ? nodes_ - 1 : static_cast<std::size_t>(u);
+  };
+  const std::size_t k_lo = index(x_lo_m), k_hi = std::min(nodes_ - 1, index(x_hi_m) + 1);
+  if (!y_.empty() && k_lo >= first_ && k_hi < first_ + y_.size()) return;
+  constexpr std::size_t kChunksHeld = 3;
+  const std::size_t c = src.chunk;
+  const std::size_t begin = k_lo / c * c;
+  const std::size_t end = std::min(nodes_, begin + kChunksHeld * c);
+  if (k_hi >= end)
+    throw std::logic_error("trajectory window of " + std::to_string(kChunksHeld * c) +
+                           " nodes is shorter than the span asked for");
+  std::vector<double> y, slope;
+  y.reserve(end - begin);
+  slope.reserve(end - begin);
+  std::vector<std::size_t> built;
+  for (std::size_t k0 = begin; k0 < end; k0 += c) {
+    const std::size_t k1 = std::min(end, k0 + c);
+    if (!y_.empty() && k0 >= first_ && k1 <= first_ + y_.size()) {  // held already
+      y.insert(y.end(), y_.begin() + static_cast<std::ptrdiff_t>(k0 - first_),
+               y_.begin() + static_cast<std::ptrdiff_t>(k1 - first_));
+      slope.insert(slope.end(), slope_.begin() + static_cast<std::ptrdiff_t>(k0 - first_),
+                   slope_.begin() + static_cast<std::ptrdiff_t>(k1 - first_));
+      continue;
+    }
+    src.build(k0, k1, y, slope);
+    built.push_back(k0);
+  }
+  // Each new chunk is checked with its neighbours' nodes, where held, so that
+  // no pair of consecutive nodes escapes the check.
+  if (src.check)
+    for (std::size_t k0 : built) {
+      const std::size_t from = k0 > begin ? k0 - 1 : k0, to = std::min(end, k0 + c + 1);
+      src.check(from, y.data() + (from - begin), to - from);
+    }
+  y_ = std::move(y);
+  slope_ = std::move(slope);
+  first_ = begin;
+}
+
+void write_trajectory_csv(Trajectory& trajectory, const std::string& path) {
   AtomicFile file(path);
   std::FILE* f = file.handle();
   std::fprintf(f, "# trackride nominal wheel-centre trajectory\n# wheel_radius_m=%.17g\n",
@@ -242,6 +386,7 @@ void write_trajectory_csv(const Trajectory& trajectory, const std::string& path)
   std::fputs("x_m,y_m,normal_angle_rad\n", f);
   for (std::size_t k = 0; k < trajectory.size(); ++k) {
     const double x = trajectory.x_begin_m() + static_cast<double>(k) * trajectory.step_m();
+    if (k >= trajectory.window_end()) trajectory.cover(x, x);
     std::fprintf(f, "%.17g,%.12g,%.12g\n", x, trajectory.node_y_m(k),
                  normal_angle_rad(trajectory.node_slope(k)));
   }

@@ -3,7 +3,11 @@
 // the upper boundary of the road dilated by a disk of radius R.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
+#include <functional>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,33 +24,68 @@ struct TrajectorySample {
 
 /// The most nodes a trajectory may have (16 bytes each: 800 MB), so that a
 /// long run or a fine grid is refused with a message rather than exhausting
-/// memory.
+/// memory. A windowed trajectory holds only a few chunks of them at a time.
 constexpr double kMaxTrajectoryNodes = 5e7;
+/// The most nodes of a windowed trajectory's grid (it holds a few chunks).
+constexpr double kMaxWindowedTrajectoryNodes = 1e12;
 
-/// Tabulated on a uniform grid (heights and slopes at nodes), looked up in
-/// O(1) by a C1 cubic Hermite interpolant. Beyond the grid it continues flat
-/// at the end heights, like the roads.
+/// Thrown when the stop flag given to a trajectory build is set.
+class TrajectoryInterrupted : public std::runtime_error {
+ public:
+  explicit TrajectoryInterrupted(int signal) : std::runtime_error("interrupted"), signal_(signal) {}
+  int signal() const { return signal_; }
+ private:
+  int signal_;
+};
+
+/// Checks the heights of newly built nodes k_first .. k_first + count - 1
+/// (global indices; with a node of each neighbouring chunk where held); throws
+/// to refuse them (run.cpp refuses walls this way).
+using TrajectoryCheck = std::function<void(std::size_t k_first, const double* y_m, std::size_t count)>;
+
+/// Tabulated on a uniform grid x_begin + k step (heights and slopes at nodes),
+/// looked up in O(1) by a C1 cubic Hermite interpolant. Beyond the grid it
+/// continues flat at the end heights, like the roads.
+///
+/// A windowed trajectory holds three chunks of the grid at a time and builds
+/// the next ones as cover() is asked for them, dropping those behind, so that
+/// a long run needs memory for the chunks alone. Every node is bit-identical
+/// to the whole-grid build's (the road is sampled at the same abscissae), and
+/// so is every lookup within the window; a lookup outside it is counted
+/// (misses()) for the driver to stop on.
 class Trajectory {
  public:
   /// Exact dilation of `road` by a disk of `wheel_radius_m` on the grid
   /// x_begin_m + k step_m, k = 0.. up to x_end_m. All lengths in m, step_m > 0.
   /// Throws std::domain_error naming x where no centre height is found (a
   /// road far steeper and sharper than any a vehicle rides, found by fuzzing:
-  /// 310 m of rise within 0.1 m).
+  /// 310 m of rise within 0.1 m), std::invalid_argument for a bad grid or one
+  /// of more than kMaxTrajectoryNodes, TrajectoryInterrupted when `stop` is
+  /// set (checked every chunk, a few ms).
   static Trajectory build(const Road& road, double wheel_radius_m, double x_begin_m,
-                          double x_end_m, double step_m);
+                          double x_end_m, double step_m, const std::atomic<int>* stop = nullptr);
+  /// The same grid, held in windows of 3 chunks of `chunk_nodes` nodes (at
+  /// least 2), first built to cover [x_from_m, x_to_m]. `check` sees every
+  /// chunk as it is built. Throws as build().
+  static Trajectory windowed(std::shared_ptr<const Road> road, double wheel_radius_m,
+                             double x_begin_m, double x_end_m, double step_m,
+                             std::size_t chunk_nodes, double x_from_m, double x_to_m,
+                             TrajectoryCheck check = {},
+                             const std::atomic<int>* stop = nullptr);
   /// From tabulated nodes; slopes are d f_wc/dx at the nodes.
   Trajectory(double wheel_radius_m, double x_begin_m, double step_m, std::vector<double> y_m,
              std::vector<double> slope);
 
   TrajectorySample at(double x_m) const {
     const double u = (x_m - x_begin_m_) * inv_step_;
-    if (u <= 0.0) return {y_.front(), 0.0, 0.0};
-    if (u >= last_) return {y_.back(), 0.0, 0.0};
+    if (u <= 0.0) return first_ == 0 ? TrajectorySample{y_.front(), 0.0, 0.0} : miss(0);
+    if (u >= last_) return first_ + y_.size() == nodes_ ? TrajectorySample{y_.back(), 0.0, 0.0} : miss(y_.size() - 1);
     const auto k = static_cast<std::size_t>(u);
+    const std::size_t j = k - first_;  // wraps below the window
+    if (j + 1 >= y_.size()) return miss(k < first_ ? 0 : y_.size() - 1);
     const double t = u - static_cast<double>(k);
-    const double y0 = y_[k], y1 = y_[k + 1];
-    const double m0 = slope_[k] * step_m_, m1 = slope_[k + 1] * step_m_;
+    const double y0 = y_[j], y1 = y_[j + 1];
+    const double m0 = slope_[j] * step_m_, m1 = slope_[j + 1] * step_m_;
     const double t2 = t * t, t3 = t2 * t;
     TrajectorySample s;
     s.y_m = (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * m0 + (-2 * t3 + 3 * t2) * y1 +
@@ -58,25 +97,53 @@ class Trajectory {
     return s;
   }
 
+  /// Windowed: makes the nodes over [x_lo_m, x_hi_m] (clamped to the grid)
+  /// present, building chunks ahead and dropping those behind. Throws as
+  /// build(), or what the check throws; std::logic_error if the span is
+  /// wider than the window. A whole trajectory already has every node.
+  void cover(double x_lo_m, double x_hi_m);
+  /// Lookups that fell outside the window (always 0 for a whole trajectory).
+  std::size_t misses() const { return misses_; }
+  bool is_windowed() const { return source_ != nullptr; }
+
   double wheel_radius_m() const { return wheel_radius_m_; }
   double x_begin_m() const { return x_begin_m_; }
   double x_end_m() const { return x_begin_m_ + last_ * step_m_; }
   double step_m() const { return step_m_; }
-  std::size_t size() const { return y_.size(); }
-  double node_y_m(std::size_t k) const { return y_[k]; }
-  double node_slope(std::size_t k) const { return slope_[k]; }
+  /// Nodes of the whole grid.
+  std::size_t size() const { return nodes_; }
+  /// Global indices of the nodes held now: [window_begin(), window_end()).
+  std::size_t window_begin() const { return first_; }
+  std::size_t window_end() const { return first_ + y_.size(); }
+  /// Node k (global index, within the window).
+  double node_y_m(std::size_t k) const { return y_[k - first_]; }
+  double node_slope(std::size_t k) const { return slope_[k - first_]; }
+  /// The heights of the nodes held, from window_begin().
+  const double* window_heights_m() const { return y_.data(); }
+
+  struct Source;  // what a windowed trajectory builds its chunks from
 
  private:
-  double wheel_radius_m_, x_begin_m_, step_m_, inv_step_, last_;
+  Trajectory() = default;
+  TrajectorySample miss(std::size_t j) const {
+    ++misses_;
+    return {y_[j], 0.0, 0.0};
+  }
+
+  double wheel_radius_m_ = 0, x_begin_m_ = 0, step_m_ = 0, inv_step_ = 0, last_ = 0;
+  std::size_t nodes_ = 0, first_ = 0;
   std::vector<double> y_, slope_;
+  std::shared_ptr<const Source> source_;
+  mutable std::size_t misses_ = 0;
 };
 
 /// Contact-normal angle (rad, from +x, counter-clockwise) for a centre slope.
 double normal_angle_rad(double slope);
 
 /// CSV `x_m,y_m,normal_angle_rad` after a `# wheel_radius_m=R` comment line.
-/// Writes to `path` via a temporary file; throws std::runtime_error on failure.
-void write_trajectory_csv(const Trajectory& trajectory, const std::string& path);
+/// Writes to `path` via a temporary file, a window at a time for a windowed
+/// trajectory (which it moves); throws std::runtime_error on failure.
+void write_trajectory_csv(Trajectory& trajectory, const std::string& path);
 /// Reads what write_trajectory_csv wrote; throws std::runtime_error naming the
 /// file and line on malformed input.
 Trajectory read_trajectory_csv(const std::string& path);

@@ -169,8 +169,67 @@ TEST(Trajectory, HermiteLookupIsC1AndAccurateBetweenNodes) {
   EXPECT_NEAR(t.at(1.25).curvature_per_m, -1.0 / (rho + kRadius), 2e-3);
 }
 
+// A windowed trajectory's nodes and lookups are the whole build's, bit for
+// bit, wherever its window has been moved; outside it, lookups are counted.
+TEST(Trajectory, WindowedIsTheWholeBuildBitForBit) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> dy(-0.05, 0.05);
+  std::vector<double> x, y;
+  for (int k = 0; k <= 400; ++k) {
+    x.push_back(0.05 * k);
+    y.push_back(dy(rng));
+  }
+  using I = ProfileRoad::Interpolation;
+  const std::vector<std::shared_ptr<const Road>> roads = {
+      std::make_shared<ProfileRoad>(x, y, I::kLinear), std::make_shared<ProfileRoad>(x, y, I::kCubic),
+      std::make_shared<SineRoad>(0.05, 0.7)};
+  for (const auto& road : roads) {
+    const Trajectory whole = Trajectory::build(*road, kRadius, -1.0, 21.0, 0.001);
+    Trajectory window = Trajectory::windowed(road, kRadius, -1.0, 21.0, 0.001, 997, -1.0, -0.5);
+    ASSERT_EQ(window.size(), whole.size());
+    std::uniform_real_distribution<double> within(-0.9, 0.9);
+    for (double c = -0.5; c < 21.0; c += 0.37) {
+      window.cover(c - 0.9, c + 0.9);
+      ASSERT_LE(window.window_end() - window.window_begin(), 3u * 997u);
+      for (std::size_t k = window.window_begin(); k < window.window_end(); ++k) {
+        ASSERT_EQ(window.node_y_m(k), whole.node_y_m(k)) << "node " << k;
+        ASSERT_EQ(window.node_slope(k), whole.node_slope(k)) << "node " << k;
+      }
+      for (int i = 0; i < 20; ++i) {
+        const double xq = c + within(rng);
+        const TrajectorySample a = window.at(xq), b = whole.at(xq);
+        ASSERT_EQ(a.y_m, b.y_m) << xq;
+        ASSERT_EQ(a.slope, b.slope) << xq;
+        ASSERT_EQ(a.curvature_per_m, b.curvature_per_m) << xq;
+      }
+    }
+    EXPECT_EQ(window.misses(), 0u);
+    window.at(0.0);  // long dropped
+    EXPECT_EQ(window.misses(), 1u);
+    EXPECT_EQ(window.at(25.0).y_m, whole.at(25.0).y_m);  // beyond the grid: flat, as the whole
+    EXPECT_EQ(window.misses(), 1u);
+  }
+}
+
+// A profile rising 1e8 m within 5 m: the bisection of its chords is bounded,
+// and the road is refused at once, naming where it rises.
+TEST(Trajectory, ASheerRiseIsRefusedNamingWhere) {
+  const ProfileRoad road({0.0, 10.0, 15.0, 30.0}, {0.0, 0.0, 1e8, 1e8}, ProfileRoad::Interpolation::kCubic);
+  try {
+    Trajectory::build(road, kRadius, 0.0, 20.0, 0.001);
+    FAIL() << "expected an error";
+  } catch (const std::domain_error& e) {
+    const std::string what = e.what();
+    const auto at = what.find("at x = ");
+    ASSERT_NE(at, std::string::npos) << what;
+    const double x = std::stod(what.substr(at + 7));
+    EXPECT_GT(x, 10.0) << what;
+    EXPECT_LT(x, 15.0) << what;
+  }
+}
+
 TEST(Trajectory, SavesAndLoads) {
-  const Trajectory t = Trajectory::build(PitRoad(0.5, 0.2, 1.0), kRadius, 0.0, 2.0, 0.002);
+  Trajectory t = Trajectory::build(PitRoad(0.5, 0.2, 1.0), kRadius, 0.0, 2.0, 0.002);
   const std::string path = testing::TempDir() + "trajectory_roundtrip.csv";
   write_trajectory_csv(t, path);
   const Trajectory u = read_trajectory_csv(path);
