@@ -64,6 +64,7 @@ add_library(trackride_lib
   src/trackride/summary_json.cpp
   src/trackride/validation.cpp
   src/trackride/sweep.cpp
+  src/trackride/sweep_table.cpp
   src/trackride/scene.cpp
   src/trackride/version.cpp)
 # The public headers (installed, reachable from trackride/trackride.hpp) use
@@ -101,7 +102,7 @@ install(TARGETS trackride RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(EXPORT trackrideTargets NAMESPACE trackride:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackride)
 install(FILES cmake/trackrideConfig.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackride)
 
-set(TRACKRIDE_FUZZ_TARGETS fuzz_scenario fuzz_vehicle fuzz_overrides fuzz_profile_csv)
+set(TRACKRIDE_FUZZ_TARGETS fuzz_scenario fuzz_vehicle fuzz_overrides fuzz_profile_csv fuzz_run fuzz_sweep_table)
 if(TRACKRIDE_FUZZ)
   foreach(target ${TRACKRIDE_FUZZ_TARGETS})
     add_executable(${target} fuzz/${target}.cpp)
@@ -129,6 +130,9 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
            ${CMAKE_SOURCE_DIR}/fuzz/regressions/fuzz_overrides)
   add_test(NAME fuzz_profile_csv_replay COMMAND fuzz_profile_csv_replay ${CMAKE_SOURCE_DIR}/scenarios/examples
            ${CMAKE_SOURCE_DIR}/fuzz/regressions/fuzz_profile_csv)
+  add_test(NAME fuzz_run_replay COMMAND fuzz_run_replay ${CMAKE_SOURCE_DIR}/fuzz/seeds/run)
+  add_test(NAME fuzz_sweep_table_replay COMMAND fuzz_sweep_table_replay ${CMAKE_SOURCE_DIR}/fuzz/seeds/sweep_table
+           ${CMAKE_SOURCE_DIR}/fuzz/regressions/fuzz_sweep_table)
   find_package(GTest REQUIRED)
   add_executable(trackride_tests
     src/trackride/road_test.cpp

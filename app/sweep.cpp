@@ -23,121 +23,24 @@
 #include "trackride/output.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/sweep.hpp"
+#include "trackride/sweep_table.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string q = "\"";
-  for (char c : text) q += (c == '"') ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
-  return q + "\"";
-}
-
-std::string csv_value(const nlohmann::json& v) {
-  if (v.is_null()) return "";
-  if (v.is_string()) return csv_field(v.get<std::string>());
-  if (v.is_number_float()) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.10g", v.get<double>());
-    return buf;
-  }
-  return csv_field(v.dump());
-}
-
-std::string row_text(const trackride::SweepCase& c, const trackride::CaseOutcome& out) {
-  std::string row = std::to_string(c.index);
-  auto field = [&row](const std::string& text) {
-    row.push_back(',');
-    row.append(text);
-  };
-  for (const auto& v : c.values) field(csv_value(nlohmann::json::parse(v)));
-  field(out.ok ? "ok" : "failed");
-  field(out.ok ? std::string() : csv_field(out.error));
-  const nlohmann::json summary = out.ok ? trackride::summary_to_json(out.summary) : nlohmann::json::object();
-  for (const std::string& f : trackride::sweep_summary_fields())
-    field(summary.contains(f) ? csv_value(summary[f]) : std::string());
-  return row;
-}
-
-// The fields of one CSV line (quotes as csv_field writes them); false when a
-// quote is left open.
-bool split_csv(const std::string& line, std::vector<std::string>& fields) {
-  fields.assign(1, std::string());
-  bool quoted = false;
-  for (std::size_t k = 0; k < line.size(); ++k) {
-    const char c = line[k];
-    if (quoted) {
-      if (c == '"' && k + 1 < line.size() && line[k + 1] == '"') {
-        fields.back() += '"';
-        ++k;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        fields.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields.emplace_back();
-    } else {
-      fields.back() += c;
-    }
-  }
-  return !quoted;
-}
-
-// Rows of an earlier run of this sweep, by case index. Every row is checked:
-// its field count, its case number, its swept values against that case's,
-// its status. A last row cut short (no final newline: the run was killed
-// while writing it) is dropped, so that case runs again; any other bad row
-// is refused with its line number.
+// The rows of DIR/sweep.csv or sweep.partial.csv from an earlier run of this
+// sweep (none if the file is missing); a last row cut short is said on stderr.
 std::map<int, std::string> done_rows(const fs::path& file, const std::string& header,
                                      const std::vector<trackride::SweepCase>& cases) {
-  std::map<int, std::string> rows;
   std::ifstream in(file, std::ios::binary);
-  if (!in) return rows;
+  if (!in) return {};
   const std::string text((std::istreambuf_iterator<char>(in)), {});
-  const std::string name = file.string();
-  std::vector<std::string> header_fields, fields;
-  split_csv(header, header_fields);
-  std::size_t begin = 0, line_no = 0;
-  while (begin < text.size()) {
-    ++line_no;
-    const std::size_t end = text.find('\n', begin);
-    if (end == std::string::npos) {
-      std::fprintf(stderr, "trackride: %s: line %zu was cut short; that case runs again\n", name.c_str(), line_no);
-      break;
-    }
-    const std::string line = text.substr(begin, end - begin);
-    begin = end + 1;
-    auto refuse = [&](const std::string& problem) {
-      throw trackride::InputError(name, "line " + std::to_string(line_no),
-                                  problem + "; remove the file or run without --resume");
-    };
-    if (line_no == 1) {
-      if (line != header) throw trackride::InputError(name, "", "made by a different sweep (its header differs); "
-                                                                 "remove it or run without --resume");
-      continue;
-    }
-    if (!split_csv(line, fields) || fields.size() != header_fields.size())
-      refuse("has " + std::to_string(fields.size()) + " fields, the header " + std::to_string(header_fields.size()));
-    const std::string& index = fields[0];
-    if (index.empty() || index.size() > 9 || index.find_first_not_of("0123456789") != std::string::npos ||
-        std::stol(index) >= static_cast<long>(cases.size()))
-      refuse("'" + index.substr(0, 20) + "' is not a case number of this sweep (0 to " +
-             std::to_string(cases.size() - 1) + ")");
-    const trackride::SweepCase& c = cases[std::stoul(index)];
-    for (std::size_t a = 0; a < c.values.size(); ++a)
-      if (fields[1 + a] != csv_value(nlohmann::json::parse(c.values[a])))
-        refuse("case " + index + " has " + header_fields[1 + a] + " = " + fields[1 + a] + ", this sweep " +
-               csv_value(nlohmann::json::parse(c.values[a])));
-    const std::string& status = fields[1 + c.values.size()];
-    if (status != "ok" && status != "failed") refuse("status '" + status.substr(0, 20) + "' is neither ok nor failed");
-    rows[c.index] = line;
-  }
-  return rows;
+  trackride::SweepTableRows t = trackride::read_sweep_table(text, file.string(), header, cases);
+  if (t.cut_line != 0)
+    std::fprintf(stderr, "trackride: %s: line %zu was cut short; that case runs again\n", file.string().c_str(),
+                 t.cut_line);
+  return std::move(t.rows);
 }
 
 // What a sweep computes, case by case: a fingerprint of each case's expanded
@@ -247,6 +150,14 @@ class Progress {
 }  // namespace
 
 int sweep_command(const SweepOptions& o, const std::atomic<int>& stop_signal) {
+  // Threads beyond a few per core only cost memory; a million would abort
+  // the process when the system refuses them.
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const int max_jobs = static_cast<int>(std::max(64u, 4 * cores));
+  if (o.jobs > max_jobs)
+    throw trackride::InputError("command line", "--jobs",
+                                std::to_string(o.jobs) + " threads: at most " + std::to_string(max_jobs) +
+                                    " (four per core, at least 64)");
   const nlohmann::json root = trackride::parse_json_file(o.scenario);
   const auto axes = trackride::read_sweep_axes(root, o.scenario);
   if (axes.empty()) throw trackride::InputError(o.scenario, "sweep", "missing: nothing to sweep");
@@ -258,13 +169,8 @@ int sweep_command(const SweepOptions& o, const std::atomic<int>& stop_signal) {
     trackride::scenario_from_json(root, o.scenario, fs::path(o.scenario).parent_path().string(), first);
   }
   std::vector<std::string> keys;
-  std::string header = "case";
-  for (const auto& a : axes) {
-    keys.push_back(a.key);
-    header.append(",").append(csv_field(a.key));
-  }
-  header.append(",status,error");
-  for (const std::string& f : trackride::sweep_summary_fields()) header.append(",").append(f);
+  for (const auto& a : axes) keys.push_back(a.key);
+  const std::string header = trackride::sweep_table_header(keys);
 
   const fs::path dir(o.out_dir), table = dir / "sweep.csv", partial = dir / "sweep.partial.csv",
                  manifest_path = dir / "sweep.manifest.json";
@@ -299,7 +205,7 @@ int sweep_command(const SweepOptions& o, const std::atomic<int>& stop_signal) {
   }
   std::FILE* log = std::fopen(partial.string().c_str(), "a");
   if (!log) throw std::runtime_error(partial.string() + ": cannot append");
-  const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+  const int jobs = static_cast<int>(std::min<std::size_t>(o.jobs > 0 ? o.jobs : cores, std::max<std::size_t>(1, todo.size())));
   std::fprintf(stderr, "sweep %s: %zu cases (%zu done before), %d threads\n", o.scenario.c_str(),
                cases.size(), cases.size() - todo.size(), jobs);
   Progress progress(cases.size(), cases.size() - todo.size());
@@ -308,7 +214,7 @@ int sweep_command(const SweepOptions& o, const std::atomic<int>& stop_signal) {
     trackride::run_sweep(o.scenario, o.sets, todo, jobs, o.keep_runs ? (dir / "cases").string() : "",
                          [&](const trackride::SweepCase& c, const trackride::CaseOutcome& out) {
                            if (!out.ok && stop_signal.load() != 0) return;  // cut short: not done
-                           rows[c.index] = row_text(c, out);
+                           rows[c.index] = trackride::sweep_table_row(c, out);
                            std::fprintf(log, "%s\n", rows[c.index].c_str());
                            std::fflush(log);
                            progress.update(c, out, keys);

@@ -46,7 +46,7 @@ std::string table2_scenario(const std::string& dir, double frequency) {
 }  // namespace
 
 int validate_command(const ValidateOptions& o) {
-  fs::create_directories(o.out_dir);
+  const trackride::DirectoryLock lock(o.out_dir);  // created if missing; one writer at a time
   std::ostringstream md, table_csv, conv_csv, speed_csv;
   md << kBegin << "\n\n_Written by `trackride validate` (" << o.repeats
      << " repeats per timing, best kept); times are integration only, measured in one run "

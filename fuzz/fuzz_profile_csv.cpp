@@ -1,7 +1,9 @@
 // libFuzzer target: a road profile CSV, then the road it makes and the wheel
 // trajectory over up to 5 m of it. Every input must end in a trajectory with
-// finite values, an InputError, or the trajectory's documented refusal of a
-// road too sharp for its grid (std::domain_error).
+// finite values, an InputError, or the trajectory's documented refusals: a
+// road too sharp for its grid (std::domain_error), a grid that cannot be
+// formed at these coordinates (std::invalid_argument); a run maps both to
+// InputError. Any coordinates a scenario accepts are tried, 1e300 included.
 #include <cmath>
 #include <stdexcept>
 #include <cstdint>
@@ -22,10 +24,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const trackride::InputError&) {
     return 0;
   }
-  // Heights and spans a road can have (the scenario reader takes any finite
-  // value; a trajectory of a 1e300 m road is not a question worth asking).
-  for (std::size_t k = 0; k < x.size(); ++k)
-    if (std::abs(x[k]) > 1e4 || std::abs(y[k]) > 1e3) return 0;
   for (auto interpolation : {trackride::ProfileRoad::Interpolation::kCubic,
                              trackride::ProfileRoad::Interpolation::kLinear}) {
     const trackride::ProfileRoad road(x, y, interpolation);
@@ -35,6 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       for (double s = from; s <= to; s += 0.013)
         if (!std::isfinite(t.at(s).y_m) || !std::isfinite(t.at(s).slope)) std::abort();
     } catch (const std::domain_error&) {
+    } catch (const std::invalid_argument&) {
     }
   }
   return 0;

@@ -43,6 +43,9 @@ check huge-duration "duration_s: must be at most 1e6 s" run "$scen" --set durati
 check huge-speed "speed_kmh: must be within +-1000 km/h" run "$scen" --set speed_kmh=1e300 --out "$tmp/run"
 check long-run "trajectory_step_m: the trajectory over" run "$scen" --set duration_s=1e6 --set trajectory_step_m=1e-5 --set output_interval_s=1 --out "$tmp/run"
 check max-order "solver.max_order: must be a whole number from 0" run "$scen" --set solver.max_order=13 --out "$tmp/run"
+check sheer-rise "road: the road rises or turns too sharply at x = 10.00" run "$scen" --set road='{"type":"profile","x_m":[0,10,15,30],"y_m":[0,0,1e8,1e8]}' --out "$tmp/run"
+check validate-dir "cannot create the output directory" validate --out /dev/null/v
+check many-jobs "--jobs: 1000000 threads: at most" sweep "$src/scenarios/sweeps/fig5.json" --jobs 1000000 --out "$tmp/run"
 check infinite-range "--from-m: must be a finite number" trajectory "$scen" --from-m -inf --to-m inf --out "$tmp/run/t.csv"
 check vast-range "would need 2e+12 nodes" trajectory "$scen" --from-m -1e9 --to-m 1e9 --out "$tmp/run/t.csv"
 [ $fail -eq 0 ] && echo "cli_bad_input: all checks passed"

@@ -70,6 +70,10 @@ awk -v a="$(peak "$tmp/short")" -v b="$(peak "$tmp/long")" 'BEGIN { exit !(a > 0
 [ $rc -eq 3 ] || { echo "FAIL max_steps exit $rc: $(cat "$tmp/err")"; fail=1; }
 grep -q 'CV_TOO_MUCH_WORK' "$tmp/err" || { echo "FAIL max_steps message: $(cat "$tmp/err")"; fail=1; }
 grep -q '"complete": false' "$tmp/steps/summary.json" || { echo "FAIL max_steps summary"; fail=1; }
+# The limit holds over the whole run for CVODE too, which counts per call
+# (3000 steps are more than any 1 ms advance takes, fewer than the run's).
+"$exe" run "$slow" --set solver.method=adams --set solver.max_steps=3000 --out "$tmp/steps3" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 3 ] && grep -q 'solver.max_steps (3000) reached' "$tmp/err" || { echo "FAIL adams max_steps per run: rc $rc $(cat "$tmp/err")"; fail=1; }
 # The same limit in trackride's own stepper, over the whole run.
 "$exe" run "$slow" --set solver.max_steps=10 --out "$tmp/steps2" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 3 ] || { echo "FAIL dopri max_steps exit $rc: $(cat "$tmp/err")"; fail=1; }

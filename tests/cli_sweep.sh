@@ -63,8 +63,8 @@ cmp -s <(cut -d, -f1-7 "$tmp/a/sweep.csv") <(cut -d, -f1-7 "$tmp/e/sweep.csv") |
 # A different sweep into the same directory is refused with --resume.
 sed -i 's/"values": \[20, "fast", 40\]/"values": [20, 40]/; s/"key": "speed_kmh"/"key": "speed_kmh", "_": 1/' "$tmp/s.json"
 sed -i 's/{"key": "road.frequency_per_m"/{"key": "duration_s", "values": [0.5]}, {"key": "road.frequency_per_m"/' "$tmp/s.json"
-"$exe" sweep "$tmp/s.json" --out "$tmp/b" --resume >/dev/null 2>"$tmp/err" && { echo "FAIL mixed sweeps"; fail=1; }
-grep -q 'sweep.csv: made by a different sweep' "$tmp/err" || { echo "FAIL mixed message: $(cat "$tmp/err")"; fail=1; }
+"$exe" sweep "$tmp/s.json" --out "$tmp/b" --resume >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q 'sweep.csv: made by a different sweep' "$tmp/err" || { echo "FAIL mixed sweeps: rc $rc $(cat "$tmp/err")"; fail=1; }
 # No sweep list: a clear error.
 "$exe" sweep "$src/scenarios/paper/pit_30kmh.json" --out "$tmp/c" 2>"$tmp/err" >/dev/null
 [ $? -eq 2 ] && grep -q 'pit_30kmh.json: sweep: missing: nothing to sweep' "$tmp/err" || { echo "FAIL no-sweep: $(cat "$tmp/err")"; fail=1; }

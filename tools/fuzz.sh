@@ -11,18 +11,23 @@ seconds=${1:-60}; build=${2:-build-fuzz}; seed=${3:-1}
 src=$(cd "$(dirname "$0")/.." && pwd)
 CC=clang CXX=clang++ cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRACKRIDE_FUZZ=ON \
   -DBUILD_TESTING=OFF >/dev/null
-cmake --build "$build" -j "${JOBS:-2}" --target fuzz_scenario fuzz_vehicle fuzz_overrides fuzz_profile_csv >/dev/null
+cmake --build "$build" -j "${JOBS:-2}" --target fuzz_scenario fuzz_vehicle fuzz_overrides fuzz_profile_csv fuzz_run fuzz_sweep_table >/dev/null
 declare -A seeds=(
   [fuzz_scenario]="$src/scenarios"
   [fuzz_vehicle]="$src/vehicles"
   [fuzz_overrides]="$src/fuzz/seeds/overrides"
   [fuzz_profile_csv]="$src/scenarios/examples"
+  [fuzz_run]="$src/fuzz/seeds/run"
+  [fuzz_sweep_table]="$src/fuzz/seeds/sweep_table"
 )
 status=0
-for target in fuzz_scenario fuzz_vehicle fuzz_overrides fuzz_profile_csv; do
+for target in fuzz_scenario fuzz_vehicle fuzz_overrides fuzz_profile_csv fuzz_run fuzz_sweep_table; do
   corpus="$build/corpus/$target"; findings="$build/findings/$target"
   mkdir -p "$corpus" "$findings"
-  find "${seeds[$target]}" "$src/fuzz/regressions/$target" -type f ! -name README -exec cp {} "$corpus/" \;
+  find "${seeds[$target]}" -type f ! -name README -exec cp {} "$corpus/" \;
+  if [ -d "$src/fuzz/regressions/$target" ]; then
+    find "$src/fuzz/regressions/$target" -type f ! -name README -exec cp {} "$corpus/" \;
+  fi
   echo "fuzz: $target for $seconds s"
   if ! "$build/$target" "$corpus" -seed="$seed" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
        -max_len=65536 -artifact_prefix="$findings/" -print_final_stats=1 >"$build/$target.log" 2>&1; then

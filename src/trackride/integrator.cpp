@@ -489,6 +489,12 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         result.band.slack_time_s += t - t_before;
         result.band.max_slack_m = std::max(result.band.max_slack_m, cb.last_slack.length_m);
       }
+      // solver.max_steps holds over the run (SUNDIALS counts per call).
+      if (options.method != SolverMethod::kDopri) {
+        const Counters now = stepper->counters();
+        if (before.steps + now.steps + before.error_test_failures + now.error_test_failures >= options.max_steps)
+          throw SolverError(t, "solver.max_steps (" + std::to_string(options.max_steps) + ") reached");
+      }
       double* yv = N_VGetArrayPointer(c.y);
       if (!std::all_of(yv, yv + n_state, [](double v) { return std::isfinite(v); }))
         throw SolverError(t, "the state became non-finite");

@@ -1,0 +1,36 @@
+// The sweep table (sweep.csv, sweep.partial.csv): one row per case, the
+// swept values, the status and the summary's figures, and how --resume reads
+// it back.
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "trackride/sweep.hpp"
+
+namespace trackride {
+
+/// "case,<swept keys>,status,error,<sweep_summary_fields()>".
+std::string sweep_table_header(const std::vector<std::string>& keys);
+
+/// Case c's row: its values as the table writes them (floats %.10g), "ok" or
+/// "failed" with the error, and the summary's fields.
+std::string sweep_table_row(const SweepCase& c, const CaseOutcome& out);
+
+struct SweepTableRows {
+  std::map<int, std::string> rows;  ///< finished rows by case index
+  std::size_t cut_line = 0;         ///< a last line without its newline (dropped), or 0
+};
+
+/// Reads the text of a table written for `cases` under `header`. Every row
+/// is checked: its field count, its case number, its swept values against
+/// that case's, its status. A last row cut short (no final newline: the run
+/// was killed while writing it) is dropped, so that case runs again; any
+/// other bad row, or another header, throws InputError naming `name` and the
+/// line.
+SweepTableRows read_sweep_table(const std::string& text, const std::string& name, const std::string& header,
+                                const std::vector<SweepCase>& cases);
+
+}  // namespace trackride
