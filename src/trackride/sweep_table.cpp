@@ -108,6 +108,12 @@ SweepTableRows read_sweep_table(const std::string& text, const std::string& name
     }
     if (!split_csv(line, fields) || fields.size() != header_fields.size())
       refuse("has " + std::to_string(fields.size()) + " fields, the header " + std::to_string(header_fields.size()));
+    // Kept verbatim in the final table, so it must be as written: each field
+    // quoted exactly when csv_field quotes it (found by fuzzing: '""0,...'
+    // read as case 0).
+    std::string canonical;
+    for (std::size_t f = 0; f < fields.size(); ++f) canonical.append(f ? "," : "").append(csv_field(fields[f]));
+    if (canonical != line) refuse("is not quoted as trackride writes its rows");
     const std::string& index = fields[0];
     // As the table writes it: decimal digits, no leading zero (found by
     // fuzzing: "00" was taken for case 0).
