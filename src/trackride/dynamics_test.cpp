@@ -79,6 +79,7 @@ struct ChassisModes {
   double fastest = 0;         ///< most negative real eigenvalue, 1/s
   double added_mass_kg = 0;   ///< sum over wheels on the road of J_w / (l cos theta)^2
   double total_mass_kg = 0;
+  double bars_stiffness_N_per_m = 0;  ///< sum over wheels of k_tb / (l cos theta)^2, the bars alone
 };
 
 // Finite-difference Jacobian of the chassis states about the flat-road
@@ -119,6 +120,10 @@ ChassisModes linearised_chassis_modes(bool wheel_inertia) {
     m.added_mass_kg += v.arm_inertia_kgm2() / (lever * lever);
   }
   m.total_mass_kg = v.total_mass_kg();
+  for (const WheelState& w : ev.wheels) {
+    const double lever = v.arm_length_m * std::cos(w.theta_rad);
+    m.bars_stiffness_N_per_m += v.torsion_stiffness_Nm_per_rad / (lever * lever);
+  }
   return m;
 }
 
@@ -129,8 +134,14 @@ TEST(Dynamics, LinearisedModesOfTable1) {
   // friction), and the regularised slip as a fast real mode.
   const ChassisModes paper = linearised_chassis_modes(false);
   ASSERT_EQ(paper.hz.size(), 2u);
+  // 2.19 and 4.14 Hz are trackride's own figures (regression values).
   EXPECT_NEAR(paper.hz[0], 2.19, 0.05);
   EXPECT_NEAR(paper.hz[1], 4.14, 0.05);
+  // An independent reference for the bounce: the torsion bars alone as
+  // vertical springs k_tb / (l cos theta)^2 under the whole mass, 4.10 Hz; the
+  // band and the bars' preload (the sin theta term of d(load)/dy) add 1 %.
+  const double bars_hz = std::sqrt(paper.bars_stiffness_N_per_m / paper.total_mass_kg) / (2 * M_PI);
+  EXPECT_NEAR(paper.hz[1], bars_hz, 0.03 * bars_hz);
   EXPECT_LT(paper.fastest, -500.0);  // the slip mode that limits explicit steps
 }
 
