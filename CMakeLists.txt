@@ -63,6 +63,7 @@ add_library(trackride_lib
   src/trackride/run.cpp
   src/trackride/summary_json.cpp
   src/trackride/validation.cpp
+  src/trackride/ride.cpp
   src/trackride/sweep.cpp
   src/trackride/sweep_table.cpp
   src/trackride/scene.cpp
@@ -83,7 +84,7 @@ trackride_warnings(trackride_lib)
 target_compile_definitions(trackride_lib PRIVATE TRACKRIDE_VERSION="${PROJECT_VERSION}")
 add_library(trackride::trackride ALIAS trackride_lib)
 
-add_executable(trackride app/main.cpp app/validate.cpp app/sweep.cpp)
+add_executable(trackride app/main.cpp app/validate.cpp app/sweep.cpp app/ride_metrics.cpp)
 target_link_libraries(trackride PRIVATE trackride::trackride nlohmann_json::nlohmann_json CLI11::CLI11)
 trackride_warnings(trackride)
 
@@ -92,7 +93,7 @@ trackride_warnings(trackride)
 include(GNUInstallDirs)
 set(TRACKRIDE_PUBLIC_HEADERS
   trackride band calibration contact dynamics equilibrium errors geometry impact integrator output road
-  run scenario scene sweep switching tension trajectory validation vehicle version)
+  ride run scenario scene sweep sweep_table switching tension trajectory validation vehicle version)
 foreach(h ${TRACKRIDE_PUBLIC_HEADERS})
   install(FILES src/trackride/${h}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackride)
 endforeach()
@@ -142,6 +143,7 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/geometry_test.cpp
     src/trackride/dynamics_test.cpp
     src/trackride/scenario_test.cpp
+    src/trackride/ride_test.cpp
     src/trackride/sweep_test.cpp
     src/trackride/reliability_test.cpp
     src/trackride/layout_test.cpp
@@ -162,6 +164,8 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_sweep.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_outputs_belong_together
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_outputs.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  add_test(NAME cli_ride_metrics
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_ride.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_signals_and_limits
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_signals.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME viewer_in_chromium

@@ -15,6 +15,7 @@
 #include "trackride/scene.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/trajectory.hpp"
+#include "ride_metrics.hpp"
 #include "sweep.hpp"
 #include "validate.hpp"
 
@@ -63,11 +64,11 @@ int trajectory_command(const std::string& scenario_path, const std::vector<std::
   if (!std::isfinite(end)) throw trackride::InputError("command line", "--to-m", "must be a finite number");
   if (!(end > begin)) throw trackride::InputError("command line", "--to-m", "must exceed --from-m");
   // Built and written a window at a time: memory stays flat however long the range.
-  constexpr std::size_t kChunkNodes = std::size_t{1} << 18;
+  constexpr std::size_t kChunkNodes = std::size_t{1} << 16;
   try {
     auto t = trackride::Trajectory::windowed(s.road, s.vehicle.wheel_radius_m, begin, end, step_m,
                                              kChunkNodes, begin, begin, {}, &g_stop_signal);
-    trackride::write_trajectory_csv(t, out_file);
+    trackride::write_trajectory_csv(t, out_file, &g_stop_signal);
     std::printf("%s: %zu points, x in [%g, %g] m, step %g m, wheel radius %g m -> %s\n",
                 scenario_path.c_str(), t.size(), t.x_begin_m(), t.x_end_m(), step_m,
                 s.vehicle.wheel_radius_m, out_file.c_str());
@@ -124,6 +125,14 @@ int main(int argc, char** argv) {
   val->add_option("--set", vo.sets, "override a key in every scenario (e.g. duration_s=2 for a quick look)");
   val->add_option("--repeats", vo.repeats, "timing repeats (best kept)")->check(CLI::PositiveNumber)->capture_default_str();
 
+  RideMetricsOptions ro;
+  auto* ride = app.add_subcommand("ride-metrics",
+                                  "ISO 2631-1 weighted RMS, VDV, MTVV, crest factor, absorbed power and the 2.5 g "
+                                  "criterion's peak of an acceleration signal; writes METRICS.json");
+  ride->add_option("signal", ro.signal_file, "CSV with t_s,az_mps2[,ax_mps2], uniformly sampled")->required();
+  ride->add_option("--point", ro.point, "read <point>_az_mps2 and <point>_ax_mps2 (a trackride timeseries.csv)");
+  ride->add_option("--out", ro.out_file, "output JSON file")->required();
+
   double max_wall_s = 0;
   for (auto* command : {run, sweep})
     command->add_option("--max-wall-s", max_wall_s, "stop a run after this much wall-clock time, s (sweeps: per case)")
@@ -146,6 +155,7 @@ int main(int argc, char** argv) {
     vo.stop = &g_stop_signal;
     if (*val) return validate_command(vo);
     if (*sweep) return sweep_command(so, g_stop_signal);
+    if (*ride) return ride_metrics_command(ro);
     return trajectory_command(scenario, sets, out, step_m, *from_opt ? &from_m : nullptr,
                               *to_opt ? &to_m : nullptr);
   } catch (const trackride::SolverError& e) {

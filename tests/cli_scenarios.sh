@@ -10,7 +10,7 @@ for f in "$src"/scenarios/paper/*.json "$src"/scenarios/examples/*.json; do
   "$exe" run "$f" --out "$tmp/$name" >/dev/null || { echo "FAIL $name: exit $?"; fail=1; continue; }
   head -1 "$tmp/$name/timeseries.csv" | grep -q '^t_s,x_m,y_m,pitch_rad,vx_mps,vy_mps,pitch_rate_radps,alpha1_rad,contact1,mode1,normal_force1_N,' \
     || { echo "FAIL $name: header"; fail=1; }
-  head -1 "$tmp/$name/timeseries.csv" | grep -q 'tension8_N,sprocket_torque_Nm$' || { echo "FAIL $name: header end"; fail=1; }
+  head -1 "$tmp/$name/timeseries.csv" | grep -q 'tension8_N,sprocket_torque_Nm,driver_az_mps2,driver_ax_mps2$' || { echo "FAIL $name: header end"; fail=1; }
   if grep -qiE 'nan|inf' "$tmp/$name/timeseries.csv"; then echo "FAIL $name: non-finite value"; fail=1; fi
   for key in model duration_s steps rhs_evaluations wall_time_s total_mass_kg vertical_amplitude_m \
              pitch_amplitude_rad min_y_m max_y_m max_abs_pitch_rad contact_switches final_x_m; do

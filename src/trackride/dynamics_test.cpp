@@ -307,6 +307,17 @@ TEST(Dynamics, AmplitudesDoNotDependOnTheOutputGrid) {
     EXPECT_NEAR(r->max_abs_pitch_rad, fine.max_abs_pitch_rad, 1e-6);
   }
   EXPECT_GT(fine.vertical_amplitude_m, 0.13);  // Fig 4: 0.149 m (0.139 m in the full model at k = 1e9)
+  // So do the ride metrics, from the same grid (the driver of Table 1's vehicle).
+  for (const RunSummary* r : {&coarse, &single}) {
+    ASSERT_EQ(r->ride.size(), 1u);
+    const AxisMetrics &a = r->ride[0].second.vertical, &b = fine.ride[0].second.vertical;
+    EXPECT_NEAR(a.aw_rms_mps2, b.aw_rms_mps2, 1e-4 * b.aw_rms_mps2);
+    EXPECT_NEAR(a.vdv_mps175, b.vdv_mps175, 1e-4 * b.vdv_mps175);
+    EXPECT_NEAR(a.absorbed_power_W, b.absorbed_power_W, 2e-4 * b.absorbed_power_W);
+    EXPECT_NEAR(a.peak_accel_g, b.peak_accel_g, 1e-4 * b.peak_accel_g);
+    EXPECT_NEAR(r->ride[0].second.duration_s, 3.0, 1e-3);  // 1 to 4 s, to within a sample
+  }
+  EXPECT_GT(fine.ride[0].second.vertical.aw_rms_mps2, 0.5);
 }
 
 TEST(Dynamics, FrictionRegularisationHasConverged) {
@@ -417,9 +428,9 @@ TEST(Dynamics, AnyNumberOfRoadWheels) {
 
     const RunArtifacts flat = run_scenario(scenario({{"type", "flat"}}, 30.0, 5.0, set));
     const auto& last = flat.rows.back();
-    const double torque = last.back();
+    const double torque = last[7 + 4 * n + n + 2];  // sprocket_torque_Nm, before the driver's two columns
     EXPECT_GT(torque, 0.0) << n << " wheels";
-    EXPECT_EQ(flat.columns.size(), 7u + 4u * n + (n + 2u) + 1u);  // alpha, contact, mode, load
+    EXPECT_EQ(flat.columns.size(), 7u + 4u * n + (n + 2u) + 1u + 2u);  // alpha, contact, mode, load; the driver
 
     const RunArtifacts sine = run_scenario(scenario(
         {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}}, 60.0, 4.0, set));

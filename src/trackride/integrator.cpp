@@ -130,6 +130,8 @@ class Stepper {
   /// Model evaluations spent locating switches that rhs() did not count
   /// under the root function (dopri: they run through its right-hand side).
   virtual long root_location_evaluations() { return 0; }
+  /// dy/dt of the dense output at t, within the last step taken.
+  virtual void derivative(double t, N_Vector dydt) = 0;
 };
 
 std::string worst_component(N_Vector y, int n, int (*weights)(void*, N_Vector),
@@ -205,6 +207,9 @@ class CvodeStepper final : public Stepper {
     if (linear_) SUNLinSolFree(linear_);
     if (matrix_) SUNMatDestroy(matrix_);
   }
+  void derivative(double t, N_Vector dydt) override {
+    check(CVodeGetDky(mem_, t, 1, dydt), t, "CVodeGetDky", cvode_name);
+  }
   Outcome advance(double t_out, N_Vector y, double& t) override {
     const int flag = CVode(mem_, t_out, y, &t, CV_NORMAL);
     if (flag < 0)
@@ -259,6 +264,9 @@ class ErkStepper final : public Stepper {
     }
   }
   ~ErkStepper() override { ERKStepFree(&mem_); }
+  void derivative(double t, N_Vector dydt) override {
+    check(ERKStepGetDky(mem_, t, 1, dydt), t, "ERKStepGetDky", erk_name);
+  }
   Outcome advance(double t_out, N_Vector y, double& t) override {
     const int flag = ERKStepEvolve(mem_, t_out, y, &t, ARK_NORMAL);
     if (flag < 0)
@@ -313,6 +321,7 @@ class DopriStepper final : public Stepper, private Dopri5::System {
   }
   Counters counters() override { return {dopri_.steps() - base_.steps, dopri_.rejected_steps() - base_.error_test_failures, 0}; }
   long root_location_evaluations() override { return dopri_.root_iterations(); }
+  void derivative(double t, N_Vector dydt) override { dopri_.derivative(t, N_VGetArrayPointer(dydt)); }
 
  private:
   bool rhs(const double* y, double* ydot) override {
@@ -438,6 +447,13 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   else
     stepper = std::make_unique<CvodeStepper>(c.ctx, c.y, options, duration_s, model.active_root_count(), cb);
   std::vector<int> root_info(model.active_root_count());
+  N_Vector rate = nullptr;  // dy/dt at grid points, for hooks.grid
+  struct VectorGuard {
+    N_Vector& v;
+    ~VectorGuard() {
+      if (v) N_VDestroy(v);
+    }
+  } rate_guard{rate};
   const bool trace = std::getenv("TRACKRIDE_TRACE_SWITCHES") != nullptr;
 
   Counters before;  // over the integrator's earlier lives (each reinit resets them)
@@ -499,6 +515,13 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
       if (!std::all_of(yv, yv + n_state, [](double v) { return std::isfinite(v); }))
         throw SolverError(t, "the state became non-finite");
       result.extremes.add(t, yv[1], yv[2]);
+      // Before a switch re-initialises the stepper, whose dense output then
+      // still spans the step that reached t.
+      if (hooks.grid && std::abs(t - grid) <= 1e-6 * kExtremesInterval_s) {  // an output instant may round it
+        if (!rate) rate = N_VClone(c.y);
+        stepper->derivative(t, rate);
+        hooks.grid(t, yv, N_VGetArrayPointer(rate));
+      }
       if (outcome == Stepper::kRoot) {
         stepper->root_info(root_info.data());
         if (trace) trace_roots(t, root_info);

@@ -131,6 +131,11 @@ struct RunHooks {
   /// state there, before the stepper goes on. The run moves its trajectory
   /// window here.
   std::function<void(double t_s, const double* y)> advanced;
+  /// At every point k kExtremesInterval_s (k >= 1) of the driver's grid: the
+  /// state and its rate dy/dt from the stepper's dense output there (a
+  /// uniform series of the model's accelerations at 1 kHz, for ride metrics;
+  /// at a switch on a grid point, the rate before it).
+  std::function<void(double t_s, const double* y, const double* dydt)> grid;
 };
 
 /// Integrates from `start` at t = 0 to `duration_s`, sampling every

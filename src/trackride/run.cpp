@@ -139,7 +139,7 @@ class RowBuilder {
  public:
   RowBuilder(const Scenario& s, const Model& model, const Trajectory& trajectory)
       : model_(model), trajectory_(trajectory), half_length_m_(s.vehicle.half_length_m()),
-        ev_(model.make_evaluation()) {}
+        ev_(model.make_evaluation()), rate_(static_cast<std::size_t>(model.state_size())) {}
 
   // Checks the sample and returns its row; throws SolverError where the run
   // must stop.
@@ -167,6 +167,14 @@ class RowBuilder {
       max_tension_N = std::max(max_tension_N, t);
     }
     row_.push_back(ev_.sprocket_torque_Nm);
+    // The ride points' accelerations from the model's own (eqs 1-2).
+    if (!model_.vehicle().ride_points.empty()) {
+      model_.derivatives(smp.y.data(), smp.modes, ev_, rate_.data());
+      for (const RidePoint& p : model_.vehicle().ride_points) {
+        const PointAcceleration a = point_acceleration(p.x_m, p.y_m, smp.y[2], smp.y[5], rate_[3], rate_[4], rate_[5]);
+        row_.insert(row_.end(), {a.az_mps2, a.ax_mps2});
+      }
+    }
     if (!contact_.empty())
       for (int i = 0; i < n; ++i) contact_flips += row_[kChassisStates + 4 * i + 2] != contact_[i];
     contact_.resize(n);
@@ -187,7 +195,7 @@ class RowBuilder {
   const Trajectory& trajectory_;
   double half_length_m_;
   Evaluation ev_;
-  std::vector<double> row_, contact_;
+  std::vector<double> rate_, row_, contact_;
 };
 
 // VmHWM of /proc/self/status, MB; 0 where there is none.
@@ -202,7 +210,7 @@ double peak_memory_MB() {
   return kb / 1024.0;
 }
 
-std::vector<std::string> timeseries_columns(int wheels) {
+std::vector<std::string> timeseries_columns(int wheels, const std::vector<RidePoint>& ride_points) {
   std::vector<std::string> columns = {"t_s", "x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
   for (int i = 1; i <= wheels; ++i) {
     const std::string k = std::to_string(i);
@@ -210,6 +218,7 @@ std::vector<std::string> timeseries_columns(int wheels) {
   }
   for (int j = 1; j <= wheels + 2; ++j) columns.push_back("tension" + std::to_string(j) + "_N");
   columns.push_back("sprocket_torque_Nm");
+  for (const RidePoint& p : ride_points) columns.insert(columns.end(), {p.name + "_az_mps2", p.name + "_ax_mps2"});
   return columns;
 }
 
@@ -234,7 +243,7 @@ std::function<void(double, const double*)> follow_vehicle(Trajectory& trajectory
 RunArtifacts run_scenario(const Scenario& s, RunWriter* stream) {
   RunArtifacts run;
   run.road = s.road;
-  run.columns = timeseries_columns(s.vehicle.wheel_count());
+  run.columns = timeseries_columns(s.vehicle.wheel_count(), s.vehicle.ride_points);
   if (stream) stream->begin(run.columns);
   const auto t0 = std::chrono::steady_clock::now();
   std::shared_ptr<Trajectory> trajectory;
@@ -256,6 +265,19 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream) {
     RunHooks hooks;
     if (trajectory->is_windowed())
       hooks.advanced = follow_vehicle(*trajectory, s.vehicle.half_length_m() + reach_margin_m(s));
+    // Each ride point's metrics from its accelerations on the driver's 1 kHz
+    // grid (the stepper's dense output), whatever the output grid.
+    std::vector<RideMeter> meters;
+    for (std::size_t k = 0; k < s.vehicle.ride_points.size(); ++k)
+      meters.emplace_back(1.0 / kExtremesInterval_s, s.amplitude_after_s);
+    if (!meters.empty())
+      hooks.grid = [&](double t, const double* y, const double* dydt) {
+        for (std::size_t k = 0; k < meters.size(); ++k) {
+          const RidePoint& p = s.vehicle.ride_points[k];
+          const PointAcceleration a = point_acceleration(p.x_m, p.y_m, y[2], y[5], dydt[3], dydt[4], dydt[5]);
+          meters[k].add(t, a.az_mps2, a.ax_mps2);
+        }
+      };
     const bool keep_samples = !stream || stream->needs_samples();
     hooks.sample = [&](const Sample& smp) {
       const std::vector<double>& row = rows->add(smp);
@@ -282,6 +304,8 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream) {
     } catch (const std::runtime_error& e) {
       run.failure = std::string("start-up failed: ") + e.what();
     }
+    for (std::size_t k = 0; k < meters.size(); ++k)
+      run.summary.ride.emplace_back(s.vehicle.ride_points[k].name, meters[k].finish());
   }
   RunSummary& j = run.summary;
   j.complete = run.failure.empty();

@@ -9,6 +9,7 @@
 #include "trackride/dynamics.hpp"
 #include "trackride/integrator.hpp"
 #include "trackride/output.hpp"
+#include "trackride/ride.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/trajectory.hpp"
 
@@ -65,6 +66,9 @@ struct RunSummary {
   double min_tension_N = 0, max_tension_N = 0;  ///< over the output samples, >= 0
   double slack_time_s = 0;         ///< time with a slack span (BandSlackHistory)
   double max_slack_m = 0;          ///< most band a slack span held
+  /// Ride metrics of each of the vehicle's ride points over t >= amplitude_after_s
+  /// (docs/RIDE.md), from its accelerations on the driver's 1 kHz grid.
+  std::vector<std::pair<std::string, RideMetrics>> ride;
   /// Full model only (absent from summary.json otherwise).
   double road_stiffness_N_per_m = 0, road_damping_Ns_per_m = 0, max_penetration_m = 0;
 };

@@ -2,6 +2,20 @@
 
 namespace trackride {
 
+nlohmann::json ride_metrics_to_json(const RideMetrics& m) {
+  auto axis = [](const AxisMetrics& a, bool vertical) {
+    nlohmann::json j = {{"aw_rms_mps2", a.aw_rms_mps2}, {"vdv_mps175", a.vdv_mps175},
+                        {"mtvv_mps2", a.mtvv_mps2}, {"crest_factor", a.crest_factor}};
+    if (vertical) {
+      j["absorbed_power_W"] = a.absorbed_power_W;
+      j["peak_accel_g"] = a.peak_accel_g;
+    }
+    return j;
+  };
+  return {{"vertical", axis(m.vertical, true)}, {"longitudinal", axis(m.longitudinal, false)},
+          {"duration_s", m.duration_s}, {"sample_rate_hz", m.sample_rate_hz}};
+}
+
 nlohmann::json summary_to_json(const RunSummary& r) {
   nlohmann::json j;
   j["complete"] = r.complete;
@@ -55,6 +69,10 @@ nlohmann::json summary_to_json(const RunSummary& r) {
   j["max_tension_N"] = r.max_tension_N;
   j["slack_time_s"] = r.slack_time_s;
   j["max_slack_m"] = r.max_slack_m;
+  if (!r.ride.empty()) {
+    nlohmann::json& ride = j["ride"] = nlohmann::json::object();
+    for (const auto& [name, m] : r.ride) ride[name] = ride_metrics_to_json(m);
+  }
   return j;
 }
 

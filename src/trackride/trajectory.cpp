@@ -378,7 +378,7 @@ void Trajectory::cover(double x_lo_m, double x_hi_m) {
   first_ = begin;
 }
 
-void write_trajectory_csv(Trajectory& trajectory, const std::string& path) {
+void write_trajectory_csv(Trajectory& trajectory, const std::string& path, const std::atomic<int>* stop) {
   AtomicFile file(path);
   std::FILE* f = file.handle();
   std::fprintf(f, "# trackride nominal wheel-centre trajectory\n# wheel_radius_m=%.17g\n",
@@ -387,6 +387,7 @@ void write_trajectory_csv(Trajectory& trajectory, const std::string& path) {
   for (std::size_t k = 0; k < trajectory.size(); ++k) {
     const double x = trajectory.x_begin_m() + static_cast<double>(k) * trajectory.step_m();
     if (k >= trajectory.window_end()) trajectory.cover(x, x);
+    if (stop && k % 65536 == 0 && stop->load() != 0) throw TrajectoryInterrupted(stop->load());
     std::fprintf(f, "%.17g,%.12g,%.12g\n", x, trajectory.node_y_m(k),
                  normal_angle_rad(trajectory.node_slope(k)));
   }

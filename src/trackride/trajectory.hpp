@@ -142,8 +142,9 @@ double normal_angle_rad(double slope);
 
 /// CSV `x_m,y_m,normal_angle_rad` after a `# wheel_radius_m=R` comment line.
 /// Writes to `path` via a temporary file, a window at a time for a windowed
-/// trajectory (which it moves); throws std::runtime_error on failure.
-void write_trajectory_csv(Trajectory& trajectory, const std::string& path);
+/// trajectory (which it moves); throws std::runtime_error on failure, and
+/// TrajectoryInterrupted (nothing written) once `stop` is set.
+void write_trajectory_csv(Trajectory& trajectory, const std::string& path, const std::atomic<int>* stop = nullptr);
 /// Reads what write_trajectory_csv wrote; throws std::runtime_error naming the
 /// file and line on malformed input.
 Trajectory read_trajectory_csv(const std::string& path);

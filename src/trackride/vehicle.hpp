@@ -13,11 +13,20 @@ namespace trackride {
 
 using Vec2 = Eigen::Vector2d;
 
+/// A point of the chassis whose ride is measured (a driver's seat): its name
+/// (letters, digits, underscores: it names time-series columns) and its
+/// position relative to the centre of mass in the chassis frame, m.
+struct RidePoint {
+  std::string name;
+  double x_m = 0, y_m = 0;
+};
+
 struct VehicleParams {
   std::string name;
   double chassis_mass_kg = 0;             ///< m_chs, > 0
   double chassis_pitch_inertia_kgm2 = 0;  ///< J about C, > 0 (Table 1 prints kg m^3)
   double gravity_mps2 = 9.81;             ///< g, > 0
+  std::vector<RidePoint> ride_points;     ///< "ride_points" (docs/RIDE.md), may be empty
 
   Vec2 p_CS_C{0, 0};                 ///< sprocket centre (rear, or front: sprocket_at_front)
   double sprocket_radius_m = 0;      ///< R_spr, > 0

@@ -218,12 +218,41 @@ void validate_layout(const VehicleParams& v, const std::string& file, const std:
   }
 }
 
+// "ride_points": [{"name": "driver", "position_m": [x, y]}, ...].
+std::vector<RidePoint> read_ride_points(JsonObjectReader& top) {
+  std::vector<RidePoint> out;
+  if (!top.has("ride_points")) return out;
+  const nlohmann::json& list = top.raw("ride_points");
+  if (!list.is_array()) top.fail("ride_points", "must be an array of {\"name\", \"position_m\"} objects");
+  if (list.size() > 16) top.fail("ride_points", "more than 16 points");
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const std::string key = "ride_points[" + std::to_string(k) + "]";
+    if (!list[k].is_object()) top.fail(key, "must be an object {\"name\", \"position_m\"}");
+    JsonObjectReader point(list[k], top.file(), top.path(key));
+    RidePoint p;
+    p.name = point.string("name");
+    if (p.name.empty() || p.name.size() > 32 ||
+        p.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos)
+      point.fail("name", "must be 1 to 32 letters, digits or underscores (it names time-series columns)");
+    for (const RidePoint& q : out)
+      if (q.name == p.name) point.fail("name", "\"" + p.name + "\" is given twice");
+    const Vec2 r = point.point("position_m");
+    if (!(r.norm() < 100.0)) point.fail("position_m", "must be within 100 m of the centre of mass");
+    p.x_m = r.x();
+    p.y_m = r.y();
+    point.finish();
+    out.push_back(p);
+  }
+  return out;
+}
+
 VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file,
                            const std::string& prefix) {
   VehicleParams v;
   JsonObjectReader top(object, file, prefix);
   v.name = top.string_or("name", "");
   v.gravity_mps2 = top.number_or("gravity_mps2", Range::kPositive, 9.81);
+  v.ride_points = read_ride_points(top);
   read_chassis(top.object("chassis"), v);
   read_damping(top.object("damping"), v);
   read_sprocket(top.object("sprocket"), v);

@@ -1,0 +1,269 @@
+#include "trackride/ride.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace trackride {
+
+PointAcceleration point_acceleration(double x_m, double y_m, double pitch_rad, double pitch_rate_radps,
+                                     double chassis_ax_mps2, double chassis_ay_mps2, double pitch_acc_radps2) {
+  // r in the ground frame: R(psi) (x, y), psi counter-clockwise (nose-up with x forward, y up).
+  const double c = std::cos(pitch_rad), s = std::sin(pitch_rad);
+  const double rx = c * x_m - s * y_m, ry = s * x_m + c * y_m;
+  const double w2 = pitch_rate_radps * pitch_rate_radps;
+  // a_P = a_C + psi'' k x r - psi'^2 r, with k x (rx, ry) = (-ry, rx).
+  return {chassis_ax_mps2 - pitch_acc_radps2 * ry - w2 * rx, chassis_ay_mps2 + pitch_acc_radps2 * rx - w2 * ry};
+}
+
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+// An analog section (c2 s^2 + c1 s + c0) / (d2 s^2 + d1 s + d0).
+struct AnalogSection {
+  double c2, c1, c0, d2, d1, d0;
+  double prewarp_hz;  // where the bilinear transform matches it exactly (0: none)
+  std::complex<double> at(double f_hz) const {
+    const std::complex<double> s(0.0, kTwoPi * f_hz);
+    return (c2 * s * s + c1 * s + c0) / (d2 * s * s + d1 * s + d0);
+  }
+};
+
+// ISO 2631-1 Annex A: band limiting, a-v transition, upward step (Wk).
+// Prewarping frequencies: at 2 kHz they bring the product within 0.03 dB of
+// the analog weighting up to 80 Hz (0.07 dB without).
+std::vector<AnalogSection> weighting_sections(Weighting weighting) {
+  auto w = [](double f) { return kTwoPi * f; };
+  const double w1 = w(0.4), w2 = w(100.0);
+  std::vector<AnalogSection> out = {
+      {1, 0, 0, 1, std::numbers::sqrt2 * w1, w1 * w1, 0.0},        // high-pass 0.4 Hz
+      {0, 0, w2 * w2, 1, std::numbers::sqrt2 * w2, w2 * w2, 70.0},  // low-pass 100 Hz
+  };
+  const bool wk = weighting == Weighting::kWk;
+  const double w3 = w(wk ? 12.5 : 2.0), w4 = w(wk ? 12.5 : 2.0), q4 = 0.63;
+  out.push_back({0, 1 / w3, 1, 1 / (w4 * w4), 1 / (q4 * w4), 1, 60.0});  // a-v transition
+  if (wk) {
+    const double w5 = w(2.37), w6 = w(3.35), q5 = 0.91, q6 = 0.91, g = (w5 / w6) * (w5 / w6);
+    out.push_back({g / (w5 * w5), g / (q5 * w5), g, 1 / (w6 * w6), 1 / (q6 * w6), 1, 40.0});  // upward step
+  }
+  return out;
+}
+
+// Pradko and Lee: 14.5 s (s + 44) / ((s + 63)(s^2 + 24 s + 750)), ft/s^2 in.
+std::vector<AnalogSection> absorbed_power_sections() {
+  return {{0, 14.5, 0, 0, 1, 63, 0.0}, {0, 1, 44, 1, 24, 750, 0.0}};
+}
+
+// 4-pole Butterworth low-pass at 30 Hz: poles at angles pi/8 and 3pi/8 from the imaginary axis.
+std::vector<AnalogSection> legacy_lowpass_sections() {
+  const double w = kTwoPi * 30.0;
+  std::vector<AnalogSection> out;
+  for (double k : {1.0, 3.0})
+    out.push_back({0, 0, w * w, 1, 2.0 * std::sin(k * std::numbers::pi / 8.0) * w, w * w, 30.0});
+  return out;
+}
+
+std::complex<double> response(const std::vector<AnalogSection>& sections, double f_hz) {
+  std::complex<double> h = 1.0;
+  for (const auto& s : sections) h *= s.at(f_hz);
+  return h;
+}
+
+// A digital biquad, transposed direct form II.
+struct Biquad {
+  double b0 = 1, b1 = 0, b2 = 0, a1 = 0, a2 = 0;
+  double s1 = 0, s2 = 0;
+  double step(double x) {
+    const double y = b0 * x + s1;
+    s1 = b1 * x - a1 * y + s2;
+    s2 = b2 * x - a2 * y;
+    return y;
+  }
+};
+
+// Bilinear transform s = K (1 - z^-1) / (1 + z^-1), K = 2 pi f_p / tan(pi f_p T)
+// (2 / T without prewarping).
+Biquad bilinear(const AnalogSection& a, double rate_hz) {
+  const double T = 1.0 / rate_hz;
+  const double K = a.prewarp_hz > 0.0 ? kTwoPi * a.prewarp_hz / std::tan(std::numbers::pi * a.prewarp_hz * T) : 2.0 / T;
+  const double K2 = K * K;
+  auto map = [&](double c2, double c1, double c0) {
+    return std::array<double, 3>{c2 * K2 + c1 * K + c0, 2.0 * (c0 - c2 * K2), c2 * K2 - c1 * K + c0};
+  };
+  const auto B = map(a.c2, a.c1, a.c0), A = map(a.d2, a.d1, a.d0);
+  return {B[0] / A[0], B[1] / A[0], B[2] / A[0], A[1] / A[0], A[2] / A[0]};
+}
+
+struct Cascade {
+  std::vector<Biquad> stages;
+  Cascade(const std::vector<AnalogSection>& sections, double rate_hz) {
+    for (const auto& s : sections) stages.push_back(bilinear(s, rate_hz));
+  }
+  double step(double x) {
+    for (auto& b : stages) x = b.step(x);
+    return x;
+  }
+};
+
+// Weighted-signal statistics over the window: RMS, VDV, the 1 s running RMS's
+// maximum and the peak.
+struct WeightedStats {
+  double sum2 = 0, sum4 = 0, peak = 0, mtvv2 = 0, running2 = 0;
+  std::deque<double> last_second;  // squares over the last 1 s
+  std::size_t per_second = 1;
+  long count = 0;
+  void add(double aw) {
+    const double a2 = aw * aw;
+    sum2 += a2;
+    sum4 += a2 * a2;
+    peak = std::max(peak, std::abs(aw));
+    ++count;
+    last_second.push_back(a2);
+    running2 += a2;
+    if (last_second.size() > per_second) {
+      running2 -= last_second.front();
+      last_second.pop_front();
+    }
+    if (last_second.size() == per_second) mtvv2 = std::max(mtvv2, running2 / static_cast<double>(per_second));
+  }
+  void into(AxisMetrics& m, double dt) const {
+    if (count == 0) return;
+    m.aw_rms_mps2 = std::sqrt(sum2 / static_cast<double>(count));
+    m.vdv_mps175 = std::pow(sum4 * dt, 0.25);
+    // A window shorter than 1 s: its RMS.
+    m.mtvv_mps2 = last_second.size() < per_second ? m.aw_rms_mps2 : std::sqrt(mtvv2);
+    m.crest_factor = m.aw_rms_mps2 > 0.0 ? peak / m.aw_rms_mps2 : 0.0;
+  }
+};
+
+constexpr int kLanczosLobes = 8;
+constexpr double kInternalRate_hz = 2000.0;
+
+double lanczos(double x) {
+  if (x == 0.0) return 1.0;
+  if (std::abs(x) >= kLanczosLobes) return 0.0;
+  const double px = std::numbers::pi * x;
+  return kLanczosLobes * std::sin(px) * std::sin(px / kLanczosLobes) / (px * px);
+}
+
+}  // namespace
+
+std::complex<double> weighting_response(Weighting weighting, double frequency_hz) {
+  return response(weighting_sections(weighting), frequency_hz);
+}
+
+std::complex<double> absorbed_power_response(double frequency_hz) {
+  return response(absorbed_power_sections(), frequency_hz);
+}
+
+struct RideMeter::Impl {
+  double rate_hz, window_start_s;
+  int up;  // interpolation factor
+  double internal_dt;
+  std::vector<std::vector<double>> weights;  // per fraction m / up, taps k = -lobes+1 .. lobes
+  std::deque<std::array<double, 2>> history;  // the last 2 lobes of input samples
+  long inputs = 0, outputs = 0;
+  double t0 = 0;
+  Cascade wk, wd, power, legacy;
+  WeightedStats vertical, longitudinal;
+  double power_sum = 0, legacy_peak = -std::numeric_limits<double>::infinity();
+  long power_count = 0;
+
+  Impl(double rate, double window)
+      : rate_hz(rate), window_start_s(window), up(std::max(1, static_cast<int>(std::ceil(kInternalRate_hz / rate - 1e-9)))),
+        internal_dt(1.0 / (rate * up)), wk(weighting_sections(Weighting::kWk), rate * up),
+        wd(weighting_sections(Weighting::kWd), rate * up), power(absorbed_power_sections(), rate * up),
+        legacy(legacy_lowpass_sections(), rate * up) {
+    for (int m = 0; m < up; ++m) {
+      std::vector<double> w;
+      double sum = 0.0;
+      for (int k = -kLanczosLobes + 1; k <= kLanczosLobes; ++k) w.push_back(lanczos(static_cast<double>(m) / up - k));
+      for (double v : w) sum += v;
+      for (double& v : w) v /= sum;  // exact at DC
+      weights.push_back(std::move(w));
+    }
+    const auto per_second = static_cast<std::size_t>(std::llround(rate * up));
+    vertical.per_second = longitudinal.per_second = std::max<std::size_t>(1, per_second);
+  }
+
+  // One sample at the internal rate.
+  void emit(double az, double ax) {
+    const double t = t0 + static_cast<double>(outputs++) * internal_dt;
+    const double awz = wk.step(az), awx = wd.step(ax);
+    const double p = power.step(az / 0.3048);  // ft/s^2 in
+    const double l = legacy.step(az);
+    if (t < window_start_s - 1e-9) return;
+    vertical.add(awz);
+    longitudinal.add(awx);
+    power_sum += p * p;
+    ++power_count;
+    legacy_peak = std::max(legacy_peak, l);
+  }
+
+  // The input sample `lobes` behind the newest is now interpolable: it and
+  // the `fractions` - 1 internal samples after it.
+  void interpolate(int fractions) {
+    // history holds inputs n - lobes + 1 .. n + lobes (padded at the start).
+    for (int m = 0; m < fractions; ++m) {
+      double az = 0.0, ax = 0.0;
+      for (std::size_t k = 0; k < weights[m].size(); ++k) {
+        az += weights[m][k] * history[k][0];
+        ax += weights[m][k] * history[k][1];
+      }
+      emit(az, ax);
+    }
+    history.pop_front();
+  }
+
+  void add(double t, double az, double ax) {
+    if (inputs++ == 0) {
+      t0 = t;
+      for (int k = 0; k < kLanczosLobes - 1; ++k) history.push_back({az, ax});  // held before the first
+    }
+    history.push_back({az, ax});
+    if (static_cast<int>(history.size()) == 2 * kLanczosLobes) interpolate(up);
+  }
+
+  void flush() {
+    if (inputs == 0) return;
+    const auto last = history.back();
+    // The rest of the inputs, with the last sample held beyond the end, and
+    // nothing after the last input's own instant.
+    const long remaining = inputs - outputs / up;
+    for (long r = 0; r < remaining; ++r) {
+      while (static_cast<int>(history.size()) < 2 * kLanczosLobes) history.push_back(last);
+      interpolate(r + 1 < remaining ? up : 1);
+    }
+  }
+};
+
+RideMeter::RideMeter(double sample_rate_hz, double window_start_s) {
+  if (!(sample_rate_hz >= kMinRideSampleRate_hz) || !std::isfinite(sample_rate_hz))
+    throw std::invalid_argument("a ride signal needs a sample rate of at least 400 Hz");
+  impl_ = std::make_unique<Impl>(sample_rate_hz, window_start_s);
+}
+RideMeter::~RideMeter() = default;
+RideMeter::RideMeter(RideMeter&&) noexcept = default;
+RideMeter& RideMeter::operator=(RideMeter&&) noexcept = default;
+
+void RideMeter::add(double t_s, double az_mps2, double ax_mps2) { impl_->add(t_s, az_mps2, ax_mps2); }
+
+RideMetrics RideMeter::finish() const {
+  Impl done = *impl_;  // the flush pads a copy: the meter can go on
+  done.flush();
+  RideMetrics m;
+  m.sample_rate_hz = done.rate_hz;
+  m.duration_s = static_cast<double>(done.vertical.count) * done.internal_dt;
+  done.vertical.into(m.vertical, done.internal_dt);
+  done.longitudinal.into(m.longitudinal, done.internal_dt);
+  if (done.power_count > 0) {
+    m.vertical.absorbed_power_W = done.power_sum / static_cast<double>(done.power_count);
+    m.vertical.peak_accel_g = done.legacy_peak / kStandardGravity_mps2;
+  }
+  return m;
+}
+
+}  // namespace trackride

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# `trackride ride-metrics` and a run's ride metrics: a run's summary agrees
+# with the metrics of its own time series (the model's accelerations at every
+# 1 ms), a sine gives the closed-form absorbed power, bad signals exit 2 in
+# one line naming the file and the line.
+set -u
+exe=$1; src=$(realpath "$2")
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0
+"$exe" run "$src/scenarios/paper/pit_30kmh.json" --set output_interval_s=0.001 --out "$tmp/run" >/dev/null \
+  || { echo "FAIL run"; fail=1; }
+"$exe" ride-metrics "$tmp/run/timeseries.csv" --point driver --out "$tmp/m.json" >/dev/null \
+  || { echo "FAIL ride-metrics on a time series"; fail=1; }
+/usr/bin/python3 - "$tmp/m.json" "$tmp/run/summary.json" <<'PY' || fail=1
+import json, sys
+m = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))["ride"]["driver"]
+for axis in ("vertical", "longitudinal"):
+    for k, v in m[axis].items():
+        # The summary's from the dense output's rates on the 1 kHz grid, the
+        # command's from the model's accelerations at the samples: within 0.5 %.
+        if abs(v - s[axis][k]) > 5e-3 * abs(s[axis][k]) + 1e-9:
+            print(f"FAIL {axis}.{k}: ride-metrics {v} against the summary's {s[axis][k]}"); sys.exit(1)
+if s["vertical"]["absorbed_power_W"] <= 0 or abs(s["duration_s"] - 3.5) > 1e-3: print("FAIL summary ride", s); sys.exit(1)
+PY
+# A 5 Hz sine of 1 m/s^2 RMS at 1 kHz for 20 s: 2.109 W (Pradko and Lee's check value).
+awk 'BEGIN { print "t_s,az_mps2"; for (k = 0; k <= 20000; k++) { t = k / 1000; printf "%.3f,%.12g\n", t, sqrt(2) * sin(2 * 3.141592653589793 * 5 * t) } }' >"$tmp/sine.csv"
+"$exe" ride-metrics "$tmp/sine.csv" --out "$tmp/sine.json" >/dev/null || { echo "FAIL sine"; fail=1; }
+/usr/bin/python3 -c "
+import json, sys; v = json.load(open('$tmp/sine.json'))
+p = v['vertical']['absorbed_power_W']
+sys.exit(0 if abs(p - 2.109) < 0.02 and 'longitudinal' not in v and v['sample_rate_hz'] == 1000 else 1)" \
+  || { echo "FAIL sine absorbed power: $(cat "$tmp/sine.json")"; fail=1; }
+bad() {  # name, expected text, file contents
+  printf '%b' "$3" >"$tmp/$1.csv"
+  "$exe" ride-metrics "$tmp/$1.csv" --out "$tmp/bad.json" >/dev/null 2>"$tmp/err"; local rc=$?
+  [ $rc -eq 2 ] || { echo "FAIL $1: exit $rc"; fail=1; }
+  [ "$(wc -l <"$tmp/err")" -eq 1 ] || { echo "FAIL $1: not one line: $(cat "$tmp/err")"; fail=1; }
+  grep -qF -- "$2" "$tmp/err" || { echo "FAIL $1: expected '$2' in: $(cat "$tmp/err")"; fail=1; }
+  [ -e "$tmp/bad.json" ] && { echo "FAIL $1: output written"; fail=1; }
+}
+head -1200 "$tmp/sine.csv" >"$tmp/head"
+bad no-column "no-column.csv: line 1: the header needs columns t_s and az_mps2" "t_s,a\n0,1\n"
+bad not-a-number "not-a-number.csv: line 4: az_mps2 'x1' is not a finite number" "t_s,az_mps2\n0,1\n0.001,2\n0.002,x1\n"
+bad not-increasing "line 3: t_s does not increase" "t_s,az_mps2\n0,1\n0,2\n"
+bad not-uniform "line 4: t_s is not uniformly sampled" "t_s,az_mps2\n0,1\n0.001,2\n0.0025,3\n"
+bad few "too few samples: 1" "t_s,az_mps2\n0,1\n"
+bad short "cover less than the 1 s" "$(head -500 "$tmp/sine.csv" | sed 's/$/\\n/' | tr -d '\n')"
+bad slow "sampled at 100.000000 Hz, below the 400 Hz" "$(awk 'BEGIN { print "t_s,az_mps2"; for (k = 0; k <= 300; k++) printf "%.2f,0\n", k / 100 }' | sed 's/$/\\n/' | tr -d '\n')"
+exit $fail
