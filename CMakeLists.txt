@@ -44,6 +44,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/trackride/vie
 
 add_library(trackride_lib
   src/trackride/road.cpp
+  src/trackride/terrain.cpp
   src/trackride/trajectory.cpp
   src/trackride/contact.cpp
   src/trackride/geometry.cpp
@@ -93,7 +94,7 @@ trackride_warnings(trackride)
 include(GNUInstallDirs)
 set(TRACKRIDE_PUBLIC_HEADERS
   trackride band calibration contact dynamics equilibrium errors geometry impact integrator output road
-  ride run scenario scene sweep sweep_table switching tension trajectory validation vehicle version)
+  ride run scenario scene sweep sweep_table switching tension terrain trajectory validation vehicle version)
 foreach(h ${TRACKRIDE_PUBLIC_HEADERS})
   install(FILES src/trackride/${h}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackride)
 endforeach()
@@ -137,6 +138,7 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
   find_package(GTest REQUIRED)
   add_executable(trackride_tests
     src/trackride/road_test.cpp
+    src/trackride/terrain_test.cpp
     src/trackride/trajectory_test.cpp
     src/trackride/contact_test.cpp
     src/trackride/band_test.cpp

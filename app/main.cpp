@@ -81,6 +81,38 @@ int trajectory_command(const std::string& scenario_path, const std::vector<std::
   return 0;
 }
 
+// `trackride road`: the scenario's road f(x) as x_m,y_m, streamed.
+int road_command(const std::string& scenario_path, const std::vector<std::string>& sets,
+                 const std::string& out_file, double step_m, const double* from_m, const double* to_m) {
+  trackride::Scenario s = trackride::load_scenario(scenario_path, sets);
+  const trackride::XRange range = trackride::trajectory_range(s);
+  const double begin = from_m ? *from_m : range.begin_m;
+  const double end = to_m ? *to_m : range.end_m;
+  if (!std::isfinite(begin)) throw trackride::InputError("command line", "--from-m", "must be a finite number");
+  if (!std::isfinite(end)) throw trackride::InputError("command line", "--to-m", "must be a finite number");
+  if (!(end > begin)) throw trackride::InputError("command line", "--to-m", "must exceed --from-m");
+  const double points = std::floor((end - begin) / step_m + 1e-9) + 1.0;
+  if (!(points <= 1e8))
+    throw trackride::InputError("command line", "--step-m", "gives " + std::to_string(points) + " points, more than 1e8");
+  const auto n = static_cast<long>(points);
+  trackride::AtomicFile file(out_file);
+  std::FILE* f = file.handle();
+  std::fputs("x_m,y_m\n", f);
+  std::size_t hint = 0;
+  for (long k = 0; k < n; ++k) {
+    if (k % 65536 == 0 && g_stop_signal.load() != 0) {
+      std::fprintf(stderr, "trackride: road interrupted; %s not written\n", out_file.c_str());
+      return 128 + g_stop_signal.load();
+    }
+    const double x = begin + static_cast<double>(k) * step_m;
+    std::fprintf(f, "%.17g,%.12g\n", x, s.road->at(x, hint).y_m);
+  }
+  file.commit();
+  std::printf("%s: %ld points, x in [%g, %g] m, step %g m -> %s\n", scenario_path.c_str(), n, begin,
+              begin + static_cast<double>(n - 1) * step_m, step_m, out_file.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -105,6 +137,15 @@ int main(int argc, char** argv) {
   traj->add_option("--step-m", step_m, "grid spacing, m")->check(CLI::PositiveNumber);
   auto* from_opt = traj->add_option("--from-m", from_m, "first x, m (default: the scenario's range)");
   auto* to_opt = traj->add_option("--to-m", to_m, "last x, m");
+
+  double road_step_m = 0.01;
+  auto* road = app.add_subcommand("road", "write the scenario's road profile f(x) as CSV x_m,y_m");
+  road->add_option("scenario", scenario, "scenario JSON file")->required();
+  road->add_option("--set", sets, "override a scenario key by dotted path");
+  road->add_option("--out", out, "output CSV file")->required();
+  road->add_option("--step-m", road_step_m, "spacing, m")->check(CLI::PositiveNumber);
+  auto* road_from = road->add_option("--from-m", from_m, "first x, m (default: the scenario's range)");
+  auto* road_to = road->add_option("--to-m", to_m, "last x, m");
 
   SweepOptions so;
   auto* sweep = app.add_subcommand("sweep", "run every combination of a scenario's \"sweep\" keys in parallel; "
@@ -156,6 +197,8 @@ int main(int argc, char** argv) {
     if (*val) return validate_command(vo);
     if (*sweep) return sweep_command(so, g_stop_signal);
     if (*ride) return ride_metrics_command(ro);
+    if (*road)
+      return road_command(scenario, sets, out, road_step_m, *road_from ? &from_m : nullptr, *road_to ? &to_m : nullptr);
     return trajectory_command(scenario, sets, out, step_m, *from_opt ? &from_m : nullptr,
                               *to_opt ? &to_m : nullptr);
   } catch (const trackride::SolverError& e) {

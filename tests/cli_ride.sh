@@ -46,4 +46,27 @@ bad not-uniform "line 4: t_s is not uniformly sampled" "t_s,az_mps2\n0,1\n0.001,
 bad few "too few samples: 1" "t_s,az_mps2\n0,1\n"
 bad short "cover less than the 1 s" "$(head -500 "$tmp/sine.csv" | sed 's/$/\\n/' | tr -d '\n')"
 bad slow "sampled at 100.000000 Hz, below the 400 Hz" "$(awk 'BEGIN { print "t_s,az_mps2"; for (k = 0; k <= 300; k++) printf "%.2f,0\n", k / 100 }' | sed 's/$/\\n/' | tr -d '\n')"
+# `trackride road` writes a scenario's road: a half-round's crest is its height.
+cat >"$tmp/hr.json" <<JSON
+{"vehicle": "$src/vehicles/m113.json", "road": {"type": "half_round", "height_m": 0.2032, "center_m": 10},
+ "speed_kmh": 10, "duration_s": 4}
+JSON
+"$exe" road "$tmp/hr.json" --from-m 9 --to-m 11 --step-m 0.001 --out "$tmp/hr.csv" >/dev/null || { echo "FAIL road"; fail=1; }
+[ "$(grep -c . "$tmp/hr.csv")" -eq 2002 ] || { echo "FAIL road rows"; fail=1; }
+grep -q '^10,0.2032$' "$tmp/hr.csv" || { echo "FAIL half-round crest: $(grep '^10,' "$tmp/hr.csv")"; fail=1; }
+grep -q '^9.5,0$' "$tmp/hr.csv" || { echo "FAIL half-round foot: $(grep '^9.5,' "$tmp/hr.csv")"; fail=1; }
+# An ISO 8608 road: flat before start_m, the same bytes from the same seed.
+iso='{"type":"iso8608","class":"C","seed":3,"length_m":100,"start_m":20}'
+"$exe" road "$tmp/hr.json" --set road="$iso" --from-m 0 --to-m 130 --out "$tmp/iso1.csv" >/dev/null || { echo "FAIL iso road"; fail=1; }
+"$exe" road "$tmp/hr.json" --set road="$iso" --from-m 0 --to-m 130 --out "$tmp/iso2.csv" >/dev/null
+cmp -s "$tmp/iso1.csv" "$tmp/iso2.csv" || { echo "FAIL iso road differs between runs"; fail=1; }
+awk -F, 'NR > 1 && $1 < 20 && $2 != 0 { bad = 1 } END { exit bad }' "$tmp/iso1.csv" || { echo "FAIL iso road not flat before start_m"; fail=1; }
+awk -F, 'NR > 1 && $1 > 40 && $1 < 100 && ($2 > 0.001 || $2 < -0.001) { rough = 1 } END { exit !rough }' "$tmp/iso1.csv" || { echo "FAIL iso road flat"; fail=1; }
+for spec in '{"type":"iso8608","class":"Z","seed":1,"length_m":100}|road.class: must be one of A to H' \
+            '{"type":"iso8608","seed":1,"length_m":100}|road.class: give either' \
+            '{"type":"iso8608","class":"C","seed":1.5,"length_m":100}|road.seed: must be a whole number' \
+            '{"type":"half_round","height_m":-1,"center_m":3}|road.height_m: must be > 0'; do
+  "$exe" road "$tmp/hr.json" --set road="${spec%%|*}" --out "$tmp/bad.csv" >/dev/null 2>"$tmp/err"; rc=$?
+  [ $rc -eq 2 ] && grep -qF -- "${spec#*|}" "$tmp/err" || { echo "FAIL bad road ${spec%%|*}: rc $rc $(cat "$tmp/err")"; fail=1; }
+done
 exit $fail

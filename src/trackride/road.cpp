@@ -29,6 +29,33 @@ RoadSample PitRoad::at(double x_m, std::size_t&) const {
   return {y, y * u, y * (u * u - 2.0 / sigma2_m2_)};
 }
 
+namespace {
+constexpr double kSheerSlope = 1e9;  // a half-round's foot: vertical, kept finite
+}  // namespace
+
+HalfRoundRoad::HalfRoundRoad(double height_m, double center_m) : height_m_(height_m), center_m_(center_m) {
+  if (!(height_m > 0.0) || !std::isfinite(height_m) || !std::isfinite(center_m))
+    throw std::invalid_argument("a half-round needs a positive height and a finite centre");
+}
+
+RoadSample HalfRoundRoad::at(double x_m, std::size_t&) const {
+  const double d = x_m - center_m_;
+  if (d < -height_m_ || d >= height_m_) return {0.0, 0.0, 0.0};
+  const double h2 = height_m_ * height_m_, y2 = h2 - d * d;
+  if (d == -height_m_ || !(y2 > h2 * 1e-18)) return {std::sqrt(std::max(y2, 0.0)), d < 0 ? kSheerSlope : -kSheerSlope, 0.0};
+  const double y = std::sqrt(y2);
+  const double slope = -d / y;
+  return {y, std::clamp(slope, -kSheerSlope, kSheerSlope), -h2 / (y2 * y)};  // f'' = -h^2 / y^3
+}
+
+double HalfRoundRoad::slope_left(double x_m) const {
+  const double d = x_m - center_m_;
+  if (d == -height_m_) return 0.0;  // the flat before the obstacle
+  if (d == height_m_) return -kSheerSlope;  // its back face, coming down
+  std::size_t hint = 0;
+  return at(x_m, hint).slope;
+}
+
 ProfileRoad::ProfileRoad(std::vector<double> x_m, std::vector<double> y_m,
                          Interpolation interpolation)
     : x_(std::move(x_m)), y_(std::move(y_m)), interpolation_(interpolation) {

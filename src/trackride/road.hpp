@@ -68,6 +68,22 @@ class PitRoad final : public Road {
   double depth_m_, sigma2_m2_, center_m_;
 };
 
+/// A half-round obstacle (a half cylinder of radius h lying on flat ground at
+/// y = 0): f(x) = sqrt(h^2 - (x - x0)^2) for |x - x0| < h, else 0. Its feet
+/// are true corners (kinks_m) where the tangent turns vertical; the slope
+/// there is given as +-1e9 (within 1e-9 rad of vertical) so that the offset
+/// curve stays finite.
+class HalfRoundRoad final : public Road {
+ public:
+  HalfRoundRoad(double height_m, double center_m);
+  using Road::at;
+  RoadSample at(double x_m, std::size_t& hint) const override;
+  double slope_left(double x_m) const override;
+  std::vector<double> kinks_m() const override { return {center_m_ - height_m_, center_m_ + height_m_}; }
+ private:
+  double height_m_, center_m_;
+};
+
 /// A measured profile through points (x_k, y_k), x strictly increasing, fitted
 /// either by a C1 monotone piecewise cubic (Fritsch-Carlson PCHIP, end slopes 0
 /// so that the flat continuation joins C1) or piecewise linearly. Outside

@@ -11,6 +11,7 @@
 #include "trackride/calibration.hpp"
 #include "trackride/json_input.hpp"
 #include "trackride/scenario_json.hpp"
+#include "trackride/terrain.hpp"
 #include "trackride/vehicle_input.hpp"
 
 namespace trackride {
@@ -131,8 +132,31 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
     road = std::make_shared<ProfileRoad>(std::move(x), std::move(y),
                                          interp == "linear" ? ProfileRoad::Interpolation::kLinear
                                                             : ProfileRoad::Interpolation::kCubic);
+  } else if (type == "half_round") {
+    road = std::make_shared<HalfRoundRoad>(r.number("height_m", Range::kPositive), r.number("center_m", Range::kAny));
+  } else if (type == "iso8608") {
+    Iso8608Spec spec;
+    if (r.has("class") == r.has("gd_n0_m3")) r.fail("class", "give either \"class\" (A to H) or \"gd_n0_m3\"");
+    if (r.has("class")) {
+      const std::string c = r.string("class");
+      if (c.size() != 1 || c[0] < 'A' || c[0] > 'H') r.fail("class", "must be one of A to H, got \"" + c.substr(0, 8) + "\"");
+      spec.gd_n0_m3 = iso8608_class_gd_m3(c[0]);
+    } else {
+      spec.gd_n0_m3 = r.number("gd_n0_m3", Range::kPositive);
+    }
+    spec.waviness = r.number_or("waviness", Range::kNonNegative, spec.waviness);
+    if (!(spec.waviness <= 5.0)) r.fail("waviness", "must be at most 5");
+    const double seed = r.number("seed", Range::kNonNegative);
+    if (!(seed <= 9007199254740992.0) || seed != std::floor(seed)) r.fail("seed", "must be a whole number up to 2^53");
+    spec.seed = static_cast<std::uint64_t>(seed);
+    spec.length_m = r.number("length_m", Range::kPositive);
+    if (!(spec.length_m >= 2.0 * spec.fade_m && spec.length_m <= 1e5)) r.fail("length_m", "must be from 10 m to 100 km");
+    spec.start_m = r.number_or("start_m", Range::kAny, spec.start_m);
+    std::vector<double> x, y;
+    iso8608_profile(spec, x, y);
+    road = std::make_shared<ProfileRoad>(std::move(x), std::move(y), ProfileRoad::Interpolation::kCubic);
   } else {
-    r.fail("type", "unknown road type \"" + type + "\" (flat, sine, pit, profile)");
+    r.fail("type", "unknown road type \"" + type + "\" (flat, sine, pit, profile, half_round, iso8608)");
   }
   r.finish();
   return road;

@@ -1,0 +1,107 @@
+#include "trackride/terrain.hpp"
+
+#include <unsupported/Eigen/FFT>
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace trackride {
+
+std::uint64_t TerrainRandom::next() {
+  // SplitMix64 (Steele, Lea and Flood 2014).
+  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+double TerrainRandom::uniform() { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
+
+double TerrainRandom::normal() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  const double r = std::sqrt(-2.0 * std::log(uniform())), phi = 2.0 * std::numbers::pi * uniform();
+  spare_ = r * std::sin(phi);
+  has_spare_ = true;
+  return r * std::cos(phi);
+}
+
+double iso8608_class_gd_m3(char road_class) {
+  if (road_class < 'A' || road_class > 'H') throw std::invalid_argument("ISO 8608 classes are A to H");
+  return 16e-6 * std::pow(4.0, road_class - 'A');
+}
+
+namespace {
+
+constexpr double kN0 = 0.1;  // cycles/m
+
+void check(const Iso8608Spec& s) {
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  if (!positive(s.gd_n0_m3)) throw std::invalid_argument("G_d(n0) must be positive");
+  if (!(s.waviness >= 0.0 && s.waviness <= 5.0)) throw std::invalid_argument("waviness must be in [0, 5]");
+  if (!positive(s.spacing_m) || !positive(s.n_low_per_m) || !(s.n_high_per_m > s.n_low_per_m) ||
+      !(s.n_high_per_m <= 0.5 / s.spacing_m))
+    throw std::invalid_argument("the band must lie in (0, 1 / (2 spacing)]");
+  if (!positive(s.length_m) || !(s.length_m / s.spacing_m <= 1e7))
+    throw std::invalid_argument("length_m must be positive and at most 1e7 points");
+  if (!(s.fade_m >= 0.0 && 2.0 * s.fade_m <= s.length_m)) throw std::invalid_argument("fade_m must fit twice in length_m");
+  if (!std::isfinite(s.start_m)) throw std::invalid_argument("start_m must be finite");
+}
+
+}  // namespace
+
+double iso8608_band_variance_m2(const Iso8608Spec& s, double from_per_m, double to_per_m) {
+  const double lo = std::max(from_per_m, s.n_low_per_m), hi = std::min(to_per_m, s.n_high_per_m);
+  if (!(hi > lo)) return 0.0;
+  const double w = s.waviness, a = lo / kN0, b = hi / kN0;
+  // integral of G0 (n / n0)^-w dn = G0 n0 (b^(1-w) - a^(1-w)) / (1 - w), or G0 n0 ln(b / a) at w = 1.
+  const double integral = std::abs(w - 1.0) < 1e-12 ? std::log(b / a) : (std::pow(b, 1.0 - w) - std::pow(a, 1.0 - w)) / (1.0 - w);
+  return s.gd_n0_m3 * kN0 * integral;
+}
+
+double iso8608_rms_m(const Iso8608Spec& s) {
+  check(s);
+  return std::sqrt(iso8608_band_variance_m2(s, s.n_low_per_m, s.n_high_per_m));
+}
+
+void iso8608_profile(const Iso8608Spec& s, std::vector<double>& x_m, std::vector<double>& y_m) {
+  check(s);
+  const auto points = static_cast<std::size_t>(std::llround(s.length_m / s.spacing_m)) + 1;
+  // An even FFT length of at least the stretch; frequencies k / (N dx).
+  const std::size_t n = points + (points % 2);
+  const double dn = 1.0 / (static_cast<double>(n) * s.spacing_m);
+  std::vector<std::complex<double>> spectrum(n, 0.0);
+  TerrainRandom random(s.seed);
+  for (std::size_t k = 1; k < n / 2; ++k) {
+    // Each bin carries the variance of the band's part within it, so that
+    // the total is the band's integral however coarse the bins (a steep
+    // spectrum is not a Riemann sum at its low end).
+    const double f = static_cast<double>(k) * dn;
+    const double variance = iso8608_band_variance_m2(s, f - 0.5 * dn, f + 0.5 * dn);
+    if (!(variance > 0.0)) continue;
+    const double sigma = std::sqrt(variance);
+    const double a = sigma * random.normal(), b = sigma * random.normal();
+    // y_j = sum_k a_k cos(2 pi k j / N) + b_k sin(...): Y_k = (N / 2)(a_k - i b_k), Hermitian.
+    spectrum[k] = 0.5 * static_cast<double>(n) * std::complex<double>(a, -b);
+    spectrum[n - k] = std::conj(spectrum[k]);
+  }
+  std::vector<double> y;
+  Eigen::FFT<double> fft;
+  fft.inv(y, spectrum);  // scaled by 1 / N
+  x_m.resize(points);
+  y_m.resize(points);
+  for (std::size_t j = 0; j < points; ++j) {
+    const double x = static_cast<double>(j) * s.spacing_m;
+    const double d = std::min(x, s.length_m - x);
+    const double fade = s.fade_m > 0.0 && d < s.fade_m ? 0.5 * (1.0 - std::cos(std::numbers::pi * std::max(d, 0.0) / s.fade_m)) : 1.0;
+    x_m[j] = s.start_m + x;
+    y_m[j] = y[j] * fade + 0.0;  // no -0 in files
+  }
+}
+
+}  // namespace trackride

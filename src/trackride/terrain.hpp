@@ -1,0 +1,58 @@
+// Terrain for mobility studies: ISO 8608 random road profiles, generated
+// deterministically from a seed (docs/RIDE.md §3).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace trackride {
+
+/// A fully specified generator (SplitMix64) with its own uniform and normal
+/// draws, so that a seed gives the same road everywhere (std::normal_distribution
+/// is not specified across standard libraries).
+class TerrainRandom {
+ public:
+  explicit TerrainRandom(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t next();
+  /// Uniform in (0, 1): the top 53 bits, offset by half a unit.
+  double uniform();
+  /// Standard normal, Box-Muller (both values of a pair are used in turn).
+  double normal();
+
+ private:
+  std::uint64_t state_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
+};
+
+/// G_d(n0) of ISO 8608's classes A..H at n0 = 0.1 cycles/m, m^3: the
+/// geometric means of the class ranges, 16e-6 for A and four times more per
+/// class (C: 256e-6).
+double iso8608_class_gd_m3(char road_class);
+
+struct Iso8608Spec {
+  double gd_n0_m3 = 256e-6;   ///< G_d(n0), m^3 (n0 = 0.1 cycles/m)
+  double waviness = 2.0;      ///< w: G_d(n) = G_d(n0) (n / n0)^-w
+  std::uint64_t seed = 1;
+  double length_m = 500.0;    ///< of the rough stretch
+  double start_m = 0.0;       ///< flat before it
+  /// The spatial band generated, cycles/m (ISO 8608's: 0.011 to 2.83).
+  double n_low_per_m = 0.011, n_high_per_m = 2.83;
+  double spacing_m = 0.05;    ///< profile points
+  double fade_m = 5.0;        ///< raised-cosine fade in and out
+};
+
+/// Heights y_k at x_k = start_m + k spacing_m, k = 0..length_m / spacing_m:
+/// a Gaussian process with one-sided PSD G_d on [n_low, n_high] (each
+/// frequency n_k = k dn of the grid, dn = 1 / its length, gets independent
+/// normal cosine and sine amplitudes whose variance is the integral of G_d
+/// over [n_k - dn/2, n_k + dn/2] within the band), faded in and out over
+/// fade_m, zero at both ends. Throws std::invalid_argument for bad values.
+void iso8608_profile(const Iso8608Spec& spec, std::vector<double>& x_m, std::vector<double>& y_m);
+
+/// The integral of G_d over [from, to] within the band, m^2.
+double iso8608_band_variance_m2(const Iso8608Spec& spec, double from_per_m, double to_per_m);
+/// The RMS height of the band, sqrt(integral of G_d over [n_low, n_high]), m.
+double iso8608_rms_m(const Iso8608Spec& spec);
+
+}  // namespace trackride

@@ -1,0 +1,113 @@
+// ISO 8608 roads: the PSD averaged over seeds is the standard's, the RMS the
+// integral of it, each seed one road; half-round obstacles give the exact
+// dilation of a half cylinder.
+#include "trackride/terrain.hpp"
+
+#include <gtest/gtest.h>
+
+#include <unsupported/Eigen/FFT>
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+
+#include "trackride/road.hpp"
+#include "trackride/trajectory.hpp"
+
+namespace trackride {
+namespace {
+
+TEST(Terrain, ClassesAreTheGeometricMeansOfTheStandardsRanges) {
+  EXPECT_DOUBLE_EQ(iso8608_class_gd_m3('A'), 16e-6);
+  EXPECT_DOUBLE_EQ(iso8608_class_gd_m3('C'), 256e-6);
+  EXPECT_DOUBLE_EQ(iso8608_class_gd_m3('H'), 16e-6 * std::pow(4.0, 7));
+  EXPECT_THROW(iso8608_class_gd_m3('I'), std::invalid_argument);
+}
+
+TEST(Terrain, MeanPsdOverSeedsIsTheStandardsAndTheRmsItsIntegral) {
+  Iso8608Spec spec;
+  spec.length_m = 204.8;  // 4096 points of 5 cm, one FFT bin per 1 / 204.8 cycles/m
+  spec.fade_m = 0.0;
+  const int seeds = 200;
+  const std::size_t n = 4096;
+  const double dn = 1.0 / (static_cast<double>(n) * spec.spacing_m);
+  std::vector<double> mean_psd(n / 2, 0.0);
+  Eigen::FFT<double> fft;
+  double mean_square = 0.0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    spec.seed = static_cast<std::uint64_t>(seed);
+    std::vector<double> x, y;
+    iso8608_profile(spec, x, y);
+    ASSERT_EQ(y.size(), n + 1);
+    // Periodogram of the first n points (the generated period): G(n_k) = 2 |Y_k|^2 dx / N.
+    std::vector<std::complex<double>> spectrum;
+    const std::vector<double> period(y.begin(), y.begin() + static_cast<std::ptrdiff_t>(n));
+    fft.fwd(spectrum, period);
+    for (std::size_t k = 1; k < n / 2; ++k)
+      mean_psd[k] += 2.0 * std::norm(spectrum[k]) * spec.spacing_m / static_cast<double>(n) / seeds;
+    for (std::size_t j = 0; j < n; ++j) mean_square += y[j] * y[j] / static_cast<double>(n) / seeds;
+  }
+  // Octave bands of the mean periodogram against G_d(n0) (n / n0)^-2.
+  for (double lo = 0.0125; lo < 2.0; lo *= 2.0) {
+    double measured = 0.0, target = 0.0;
+    for (std::size_t k = 1; k < n / 2; ++k) {
+      const double f = static_cast<double>(k) * dn;
+      if (f < lo || f >= 2.0 * lo || f < spec.n_low_per_m || f > spec.n_high_per_m) continue;
+      measured += mean_psd[k];
+      target += iso8608_band_variance_m2(spec, f - 0.5 * dn, f + 0.5 * dn) / dn;  // G_d averaged over the bin
+    }
+    if (target > 0.0) EXPECT_NEAR(measured / target, 1.0, 0.12) << "band from " << lo << " cycles/m";
+  }
+  // The RMS: the integral of the PSD over the band (G0 n0^2 (1/n_lo - 1/n_hi) at w = 2).
+  const double rms = iso8608_rms_m(spec);
+  EXPECT_NEAR(rms, std::sqrt(256e-6 * 0.01 * (1.0 / 0.011 - 1.0 / 2.83)), 1e-12);
+  EXPECT_NEAR(std::sqrt(mean_square), rms, 0.03 * rms);
+}
+
+TEST(Terrain, EachSeedIsOneRoad) {
+  Iso8608Spec spec;
+  spec.length_m = 100.0;
+  spec.start_m = 20.0;
+  std::vector<double> x1, y1, x2, y2, x3, y3;
+  iso8608_profile(spec, x1, y1);
+  iso8608_profile(spec, x2, y2);
+  spec.seed = 2;
+  iso8608_profile(spec, x3, y3);
+  EXPECT_EQ(y1, y2);  // bit for bit
+  EXPECT_NE(y1, y3);
+  EXPECT_EQ(x1.front(), 20.0);
+  EXPECT_EQ(y1.front(), 0.0);  // faded in from the flat before start_m
+  EXPECT_EQ(y1.back(), 0.0);
+  // The generator's first draws, pinned (regression values of SplitMix64 from seed 1).
+  TerrainRandom r(1);
+  EXPECT_EQ(r.next(), 0x910A2DEC89025CC1ull);
+}
+
+TEST(Terrain, HalfRoundTrajectoryIsTheExactDilationOfAHalfCylinder) {
+  // A wheel of radius R over a half cylinder of radius h: the centre rides at
+  // R on the flat, on the circle of radius R about each foot, and on the
+  // circle of radius R + h about the axis: the highest of the three.
+  const double h = 0.2, x0 = 2.0, R = 0.3;
+  const HalfRoundRoad road(h, x0);
+  const Trajectory t = Trajectory::build(road, R, 0.0, 4.0, 0.001);
+  auto exact = [&](double x) {
+    double y = R;
+    for (double foot : {x0 - h, x0 + h})
+      if (std::abs(x - foot) <= R) y = std::max(y, std::sqrt(R * R - (x - foot) * (x - foot)));
+    if (std::abs(x - x0) <= R + h) y = std::max(y, std::sqrt((R + h) * (R + h) - (x - x0) * (x - x0)));
+    return y;
+  };
+  double worst = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    const double x = static_cast<double>(k) * 0.001;
+    worst = std::max(worst, std::abs(t.node_y_m(k) - exact(x)));
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_NEAR(t.at(x0).y_m, R + h, 1e-12);
+  std::size_t hint = 0;
+  EXPECT_EQ(road.at(x0 - h - 1e-3, hint).y_m, 0.0);
+  EXPECT_NEAR(road.at(x0 + 0.1, hint).y_m, std::sqrt(h * h - 0.01), 1e-15);
+}
+
+}  // namespace
+}  // namespace trackride
