@@ -196,6 +196,7 @@ int main(int argc, char** argv) {
     vo.stop = &g_stop_signal;
     if (*val) return validate_command(vo);
     if (*sweep) return sweep_command(so, g_stop_signal);
+    ro.stop = &g_stop_signal;
     if (*ride) return ride_metrics_command(ro);
     if (*road)
       return road_command(scenario, sets, out, road_step_m, *road_from ? &from_m : nullptr, *road_to ? &to_m : nullptr);

@@ -31,6 +31,10 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
+struct Interrupted {
+  int signal;
+};
+
 Signal read_signal(const RideMetricsOptions& o) {
   const std::string& path = o.signal_file;
   std::ifstream in(path, std::ios::binary);
@@ -62,6 +66,7 @@ Signal read_signal(const RideMetricsOptions& o) {
   s.has_ax = cx >= 0;
   while (std::getline(in, line)) {
     ++line_no;
+    if (o.stop && line_no % 65536 == 0 && o.stop->load() != 0) throw Interrupted{o.stop->load()};
     if (line.empty() || line[0] == '#') continue;
     const std::vector<std::string> f = split(line);
     auto number = [&](long c, const std::string& name) {
@@ -100,7 +105,13 @@ Signal read_signal(const RideMetricsOptions& o) {
 }  // namespace
 
 int ride_metrics_command(const RideMetricsOptions& o) {
-  const Signal s = read_signal(o);
+  Signal s;
+  try {
+    s = read_signal(o);
+  } catch (const Interrupted& i) {
+    std::fprintf(stderr, "trackride: ride-metrics interrupted; %s not written\n", o.out_file.c_str());
+    return 128 + i.signal;
+  }
   const double rate = static_cast<double>(s.t.size() - 1) / (s.t.back() - s.t.front());
   trackride::RideMeter meter(rate, s.t.front());
   for (std::size_t k = 0; k < s.t.size(); ++k) meter.add(s.t[k], s.az[k], s.ax[k]);
