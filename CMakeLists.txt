@@ -65,6 +65,7 @@ add_library(trackride_lib
   src/trackride/summary_json.cpp
   src/trackride/validation.cpp
   src/trackride/ride.cpp
+  src/trackride/mobility.cpp
   src/trackride/sweep.cpp
   src/trackride/sweep_table.cpp
   src/trackride/scene.cpp
@@ -85,7 +86,7 @@ trackride_warnings(trackride_lib)
 target_compile_definitions(trackride_lib PRIVATE TRACKRIDE_VERSION="${PROJECT_VERSION}")
 add_library(trackride::trackride ALIAS trackride_lib)
 
-add_executable(trackride app/main.cpp app/validate.cpp app/sweep.cpp app/ride_metrics.cpp)
+add_executable(trackride app/main.cpp app/validate.cpp app/sweep.cpp app/ride_metrics.cpp app/mobility.cpp)
 target_link_libraries(trackride PRIVATE trackride::trackride nlohmann_json::nlohmann_json CLI11::CLI11)
 trackride_warnings(trackride)
 
@@ -94,7 +95,7 @@ trackride_warnings(trackride)
 include(GNUInstallDirs)
 set(TRACKRIDE_PUBLIC_HEADERS
   trackride band calibration contact dynamics equilibrium errors geometry impact integrator output road
-  ride run scenario scene sweep sweep_table switching tension terrain trajectory validation vehicle version)
+  mobility ride run scenario scene sweep sweep_table switching tension terrain trajectory validation vehicle version)
 foreach(h ${TRACKRIDE_PUBLIC_HEADERS})
   install(FILES src/trackride/${h}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackride)
 endforeach()
@@ -168,6 +169,8 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_outputs.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_ride_metrics
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_ride.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  add_test(NAME cli_mobility
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_mobility.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_signals_and_limits
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_signals.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME viewer_in_chromium

@@ -15,6 +15,7 @@
 #include "trackride/scene.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/trajectory.hpp"
+#include "mobility.hpp"
 #include "ride_metrics.hpp"
 #include "sweep.hpp"
 #include "validate.hpp"
@@ -174,6 +175,20 @@ int main(int argc, char** argv) {
   ride->add_option("--point", ro.point, "read <point>_az_mps2 and <point>_ax_mps2 (a trackride timeseries.csv)");
   ride->add_option("--out", ro.out_file, "output JSON file")->required();
 
+  MobilityOptions mo;
+  mo.settings.jobs = 0;  // every core
+  auto* mobility = app.add_subcommand("mobility", "NRMM-style ride limits: the speed at 6 W absorbed power on RMS "
+                                      "roughness courses and at 2.5 g over half-round obstacles");
+  mobility->add_option("vehicle", mo.vehicle_file, "vehicle JSON file (with a ride point)")->required();
+  mobility->add_option("--out", mo.out_dir, "output directory")->required();
+  mobility->add_option("--jobs", mo.settings.jobs, "threads (default: every core)")->check(CLI::Range(0, 64));
+  mobility->add_option("--roughness-in", mo.settings.roughness_rms_in, "RMS roughness of the courses, in")
+      ->delimiter(',')->capture_default_str();
+  mobility->add_option("--obstacles-in", mo.settings.obstacle_height_in, "half-round heights, in")
+      ->delimiter(',')->capture_default_str();
+  mobility->add_option("--top-speed-kmh", mo.settings.top_speed_kmh, "the vehicle's top speed")->capture_default_str();
+  mobility->add_option("--point", mo.settings.ride_point, "the ride point")->capture_default_str();
+
   double max_wall_s = 0;
   for (auto* command : {run, sweep})
     command->add_option("--max-wall-s", max_wall_s, "stop a run after this much wall-clock time, s (sweeps: per case)")
@@ -197,6 +212,8 @@ int main(int argc, char** argv) {
     if (*val) return validate_command(vo);
     if (*sweep) return sweep_command(so, g_stop_signal);
     ro.stop = &g_stop_signal;
+    mo.settings.stop = &g_stop_signal;
+    if (*mobility) return mobility_command(mo);
     if (*ride) return ride_metrics_command(ro);
     if (*road)
       return road_command(scenario, sets, out, road_step_m, *road_from ? &from_m : nullptr, *road_to ? &to_m : nullptr);

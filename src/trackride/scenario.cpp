@@ -134,17 +134,25 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
                                                             : ProfileRoad::Interpolation::kCubic);
   } else if (type == "half_round") {
     road = std::make_shared<HalfRoundRoad>(r.number("height_m", Range::kPositive), r.number("center_m", Range::kAny));
-  } else if (type == "iso8608") {
+  } else if (type == "iso8608" || type == "rms_course") {
     Iso8608Spec spec;
-    if (r.has("class") == r.has("gd_n0_m3")) r.fail("class", "give either \"class\" (A to H) or \"gd_n0_m3\"");
-    if (r.has("class")) {
+    if (type == "rms_course") {
+      // ISO 8608's shape (w = 2 over 0.011-2.83 cycles/m) scaled to an RMS
+      // height over that band (docs/RIDE.md §3).
+      const double rms_m = 0.0254 * r.number("rms_in", Range::kPositive);
+      if (!(rms_m <= 1.0)) r.fail("rms_in", "must be at most 39 in (1 m)");
+      spec.gd_n0_m3 = 1.0;
+      spec.gd_n0_m3 = rms_m * rms_m / iso8608_band_variance_m2(spec, spec.n_low_per_m, spec.n_high_per_m);
+    } else if (r.has("class") == r.has("gd_n0_m3")) {
+      r.fail("class", "give either \"class\" (A to H) or \"gd_n0_m3\"");
+    } else if (r.has("class")) {
       const std::string c = r.string("class");
       if (c.size() != 1 || c[0] < 'A' || c[0] > 'H') r.fail("class", "must be one of A to H, got \"" + c.substr(0, 8) + "\"");
       spec.gd_n0_m3 = iso8608_class_gd_m3(c[0]);
     } else {
       spec.gd_n0_m3 = r.number("gd_n0_m3", Range::kPositive);
     }
-    spec.waviness = r.number_or("waviness", Range::kNonNegative, spec.waviness);
+    if (type == "iso8608") spec.waviness = r.number_or("waviness", Range::kNonNegative, spec.waviness);
     if (!(spec.waviness <= 5.0)) r.fail("waviness", "must be at most 5");
     const double seed = r.number("seed", Range::kNonNegative);
     if (!(seed <= 9007199254740992.0) || seed != std::floor(seed)) r.fail("seed", "must be a whole number up to 2^53");
@@ -156,7 +164,7 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
     iso8608_profile(spec, x, y);
     road = std::make_shared<ProfileRoad>(std::move(x), std::move(y), ProfileRoad::Interpolation::kCubic);
   } else {
-    r.fail("type", "unknown road type \"" + type + "\" (flat, sine, pit, profile, half_round, iso8608)");
+    r.fail("type", "unknown road type \"" + type + "\" (flat, sine, pit, profile, half_round, iso8608, rms_course)");
   }
   r.finish();
   return road;

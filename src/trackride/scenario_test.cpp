@@ -55,7 +55,7 @@ TEST(Scenario, OverridesReachAnyKeyByDottedPath) {
 TEST(Scenario, BadInputsNameTheFileTheKeyAndTheProblem) {
   auto j = base();
   j["road"]["type"] = "cobbles";
-  EXPECT_EQ(error_of(j), "s.json: road.type: unknown road type \"cobbles\" (flat, sine, pit, profile, half_round, iso8608)");
+  EXPECT_EQ(error_of(j), "s.json: road.type: unknown road type \"cobbles\" (flat, sine, pit, profile, half_round, iso8608, rms_course)");
   j = base();
   j["road"]["amplitude"] = 0.05;
   EXPECT_EQ(error_of(j), "s.json: road.amplitude: unknown key");

@@ -1,0 +1,16 @@
+// `trackride mobility`: see mobility.cpp.
+#pragma once
+
+#include <string>
+
+#include "trackride/mobility.hpp"
+
+struct MobilityOptions {
+  std::string vehicle_file;
+  std::string out_dir;
+  trackride::MobilitySettings settings;
+};
+
+/// Returns 0 when every row was found, 1 when some failed (their rows say
+/// why), 128 + the signal if one stopped it.
+int mobility_command(const MobilityOptions& options);

@@ -1,0 +1,167 @@
+#include "trackride/mobility.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "trackride/errors.hpp"
+#include "trackride/json_input.hpp"
+#include "trackride/run.hpp"
+#include "trackride/scenario_json.hpp"
+#include "trackride/vehicle_input.hpp"
+
+namespace trackride {
+namespace {
+
+constexpr double kInch_m = 0.0254;
+// Where a course begins: the vehicle settles at speed on the flat first.
+constexpr double kLeadIn_m = 20.0;
+
+std::string scenario_text(const std::string& vehicle_json, const nlohmann::json& road, double speed_kmh,
+                          double duration_s, double after_s) {
+  const nlohmann::json j = {{"vehicle", nlohmann::json::parse(vehicle_json)}, {"road", road},
+                            {"speed_kmh", speed_kmh}, {"duration_s", duration_s},
+                            {"amplitude_after_s", after_s}, {"output_interval_s", 0.01}};
+  return j.dump(1) + "\n";
+}
+
+// One run of a course; the metric of its ride point.
+double course_metric(const std::string& text, const MobilitySettings& s, bool obstacle) {
+  Scenario scen = scenario_from_text(text, "mobility course", ".", {});
+  scen.solver.stop_signal = s.stop;
+  const RunArtifacts run = run_scenario(scen);
+  if (!run.failure.empty())
+    throw std::runtime_error("the run at " + std::to_string(scen.speed_kmh) + " km/h: " + run.failure);
+  for (const auto& [name, m] : run.summary.ride)
+    if (name == s.ride_point) return obstacle ? m.vertical.peak_accel_g : m.vertical.absorbed_power_W;
+  throw InputError("vehicle", "ride_points", "has no point \"" + s.ride_point + "\"");
+}
+
+// Brackets the speed where metric(v) reaches `limit` by a scan from the low
+// speed, then bisects the bracket to the tolerance and interpolates in it;
+// the row's run is the one at that speed.
+MobilityRow search(double level, const std::function<std::string(double)>& scenario_at, double limit,
+                   const MobilitySettings& s, bool obstacle) {
+  MobilityRow row;
+  row.level = level;
+  try {
+    auto metric = [&](double v) {
+      ++row.runs;
+      return course_metric(scenario_at(v), s, obstacle);
+    };
+    double lo = s.low_speed_kmh, m_lo = metric(lo);
+    if (m_lo >= limit) {  // limited at the slowest speed tried
+      row = {level, true, true, true, lo, m_lo, row.runs, scenario_at(lo), ""};
+      return row;
+    }
+    double hi = lo, m_hi = m_lo;
+    while (m_hi < limit && hi < s.top_speed_kmh) {
+      lo = hi;
+      m_lo = m_hi;
+      hi = std::min(s.top_speed_kmh, hi + s.bracket_step_kmh);
+      m_hi = metric(hi);
+    }
+    if (m_hi < limit) {  // never reached below the top speed
+      row = {level, true, false, false, hi, m_hi, row.runs, scenario_at(hi), ""};
+      return row;
+    }
+    while (hi - lo > s.tolerance_kmh) {
+      const double mid = 0.5 * (lo + hi), m_mid = metric(mid);
+      if (m_mid >= limit) {
+        hi = mid;
+        m_hi = m_mid;
+      } else {
+        lo = mid;
+        m_lo = m_mid;
+      }
+    }
+    // Within the bracket the metric is close to linear in speed.
+    const double v = std::clamp(lo + (limit - m_lo) / (m_hi - m_lo) * (hi - lo), lo, hi);
+    const double m = metric(v);
+    row = {level, true, true, false, v, m, row.runs, scenario_at(v), ""};
+  } catch (const std::exception& e) {
+    row.ok = false;
+    row.error = e.what();
+  }
+  return row;
+}
+
+}  // namespace
+
+std::string roughness_course_scenario(const std::string& vehicle_json, double half_length_m, double rms_in,
+                                      double speed_kmh) {
+  const double v = speed_kmh / 3.6;
+  // The metrics window opens once the whole vehicle is 10 m into the course
+  // and lasts 200 m (at least 20 s).
+  const double after_s = (kLeadIn_m + 10.0 + 2.0 * half_length_m) / v;
+  const double duration_s = after_s + std::max(20.0, 200.0 / v);
+  const double length_m = std::ceil(v * duration_s + 20.0);
+  const nlohmann::json road = {{"type", "rms_course"}, {"rms_in", rms_in}, {"seed", 1},
+                               {"length_m", length_m}, {"start_m", kLeadIn_m}};
+  return scenario_text(vehicle_json, road, speed_kmh, duration_s, after_s);
+}
+
+std::string obstacle_course_scenario(const std::string& vehicle_json, double half_length_m, double height_in,
+                                     double speed_kmh) {
+  const double v = speed_kmh / 3.6;
+  const double h = height_in * kInch_m;
+  // The obstacle kLeadIn_m ahead of the front; the window from 5 m before it
+  // until the rear is 10 m past it.
+  const double center_m = half_length_m + kLeadIn_m + h;
+  const double after_s = (kLeadIn_m - 5.0) / v;
+  const double duration_s = (kLeadIn_m + 2.0 * h + 2.0 * half_length_m + 10.0) / v;
+  const nlohmann::json road = {{"type", "half_round"}, {"height_m", h}, {"center_m", center_m}};
+  return scenario_text(vehicle_json, road, speed_kmh, duration_s, after_s);
+}
+
+MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& s,
+                               const std::function<void(const MobilityRow&, bool)>& on_row) {
+  if (!(s.low_speed_kmh > 0.0) || !(s.top_speed_kmh > s.low_speed_kmh) || !(s.top_speed_kmh <= 1000.0))
+    throw InputError("command line", "--top-speed-kmh", "must exceed the low speed and be at most 1000 km/h");
+  const nlohmann::json vehicle = parse_json_file(vehicle_file);
+  const VehicleParams params = read_vehicle(vehicle, vehicle_file, "");
+  if (std::none_of(params.ride_points.begin(), params.ride_points.end(),
+                   [&](const RidePoint& p) { return p.name == s.ride_point; }))
+    throw InputError(vehicle_file, "ride_points", "has no point named \"" + s.ride_point + "\"");
+  const std::string vehicle_json = vehicle.dump();
+  const double half = params.half_length_m();
+  struct Task {
+    bool obstacle;
+    double level;
+    std::size_t index;
+  };
+  std::vector<Task> tasks;
+  MobilityTables out;
+  out.ride.resize(s.roughness_rms_in.size());
+  out.obstacle.resize(s.obstacle_height_in.size());
+  for (std::size_t k = 0; k < s.roughness_rms_in.size(); ++k) tasks.push_back({false, s.roughness_rms_in[k], k});
+  for (std::size_t k = 0; k < s.obstacle_height_in.size(); ++k) tasks.push_back({true, s.obstacle_height_in[k], k});
+  for (const Task& t : tasks)
+    if (!(t.level > 0.0 && t.level <= 39.0))
+      throw InputError("command line", t.obstacle ? "--obstacles-in" : "--roughness-in", "values must be in (0, 39] in");
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < tasks.size();) {
+      if (s.stop && s.stop->load() != 0) return;
+      const Task& t = tasks[i];
+      const MobilityRow row =
+          t.obstacle ? search(t.level, [&](double v) { return obstacle_course_scenario(vehicle_json, half, t.level, v); },
+                              s.peak_limit_g, s, true)
+                     : search(t.level, [&](double v) { return roughness_course_scenario(vehicle_json, half, t.level, v); },
+                              s.power_limit_W, s, false);
+      const std::lock_guard<std::mutex> lock(mutex);
+      (t.obstacle ? out.obstacle : out.ride)[t.index] = row;
+      if (on_row) on_row(row, t.obstacle);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::max(1, s.jobs); ++j) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  return out;
+}
+
+}  // namespace trackride

@@ -1,0 +1,58 @@
+// Mobility: NRMM-style ride limits. For each course the speed at which a ride
+// point's absorbed power reaches 6 W (RMS-roughness courses), or its peak
+// vertical acceleration 2.5 g (half-round obstacles), found by bracketing and
+// bisecting on speed (docs/RIDE.md §4).
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace trackride {
+
+struct MobilitySettings {
+  std::vector<double> roughness_rms_in = {0.5, 1.0, 1.5, 2.0, 3.0, 4.0};
+  std::vector<double> obstacle_height_in = {4.0, 6.0, 8.0, 10.0, 12.0, 16.0};
+  double low_speed_kmh = 5.0;      ///< the slowest speed tried (Chrono's ride tool starts at 4 mph)
+  double top_speed_kmh = 70.0;     ///< the vehicle's top speed: no limit is looked for above it
+  double bracket_step_kmh = 5.0;   ///< the scan that brackets the limit
+  double tolerance_kmh = 0.1;      ///< the bracket's width at the end
+  double power_limit_W = 6.0;
+  double peak_limit_g = 2.5;
+  std::string ride_point = "driver";
+  int jobs = 1;                    ///< threads (courses run in parallel), >= 1
+  const std::atomic<int>* stop = nullptr;
+};
+
+/// One course's answer.
+struct MobilityRow {
+  double level = 0;          ///< RMS roughness or obstacle height, in
+  bool ok = false;           ///< false: `error` says why
+  bool limited = false;      ///< the limit is reached at or below the top speed
+  bool at_lowest = false;    ///< ... already at the slowest speed tried
+  double speed_kmh = 0;      ///< where the limit is reached (or the top speed, if never)
+  double metric = 0;         ///< absorbed power (W) or peak (g) of the run at speed_kmh
+  int runs = 0;              ///< simulations the search took
+  std::string scenario_json; ///< the scenario of the run at speed_kmh (a file `trackride run` takes)
+  std::string error;
+};
+
+struct MobilityTables {
+  std::vector<MobilityRow> ride, obstacle;
+};
+
+/// The scenario (JSON text) of a course at a speed, for the vehicle file's
+/// JSON object `vehicle_json` (inlined, so that the file stands alone).
+std::string roughness_course_scenario(const std::string& vehicle_json, double half_length_m, double rms_in,
+                                      double speed_kmh);
+std::string obstacle_course_scenario(const std::string& vehicle_json, double half_length_m, double height_in,
+                                     double speed_kmh);
+
+/// Runs both searches for the vehicle in `vehicle_file`. `on_row` is called
+/// once per finished row (one call at a time). Throws InputError for a bad
+/// vehicle or settings.
+MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& settings,
+                               const std::function<void(const MobilityRow&, bool obstacle)>& on_row = {});
+
+}  // namespace trackride

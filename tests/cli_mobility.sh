@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# `trackride mobility`: the tables' rows stand for their limits, and the
+# scenario a row names reproduces its 6 W or 2.5 g within 2 % under
+# `trackride run`.
+set -u
+exe=$1; src=$(realpath "$2")
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0
+"$exe" mobility "$src/vehicles/m113.json" --roughness-in 2 --obstacles-in 8 --jobs 2 --out "$tmp/m" >/dev/null 2>"$tmp/err" \
+  || { echo "FAIL mobility: $(cat "$tmp/err")"; fail=1; }
+head -1 "$tmp/m/ride_limited_speed.csv" | grep -qx 'roughness_rms_in,speed_6W_kmh,absorbed_power_W,runs,scenario' || { echo "FAIL ride header"; fail=1; }
+head -1 "$tmp/m/obstacle_speed.csv" | grep -qx 'obstacle_height_in,speed_2p5g_kmh,peak_accel_g,runs,scenario' || { echo "FAIL obstacle header"; fail=1; }
+check() {  # table, summary key, limit
+  local row; row=$(sed -n 2p "$1")
+  local speed file; speed=$(echo "$row" | cut -d, -f2); file=$(echo "$row" | cut -d, -f5)
+  awk -v v="$speed" 'BEGIN { exit !(v + 0 > 5 && v + 0 < 70) }' || { echo "FAIL $1: speed '$speed' is not a limit found"; fail=1; return; }
+  "$exe" run "$tmp/m/$file" --out "$tmp/rerun" >/dev/null 2>"$tmp/err" || { echo "FAIL rerun of $file: $(cat "$tmp/err")"; fail=1; return; }
+  /usr/bin/python3 -c "
+import json, sys
+v = json.load(open('$tmp/rerun/summary.json'))['ride']['driver']['vertical']['$2']
+sys.exit(0 if abs(v - $3) <= 0.02 * $3 else 1)" \
+    || { echo "FAIL $file reruns to $2 = $(grep -o "\"$2\": [0-9.e+-]*" "$tmp/rerun/summary.json"), not $3 within 2 %"; fail=1; }
+}
+check "$tmp/m/ride_limited_speed.csv" absorbed_power_W 6
+check "$tmp/m/obstacle_speed.csv" peak_accel_g 2.5
+# Bad settings: one line, exit 2.
+"$exe" mobility "$src/vehicles/m113.json" --point gunner --out "$tmp/bad" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q 'ride_points: has no point named "gunner"' "$tmp/err" || { echo "FAIL no such point: rc $rc $(cat "$tmp/err")"; fail=1; }
+exit $fail
