@@ -54,16 +54,22 @@ int run_command(const std::string& scenario_path, const std::vector<std::string>
   return 0;
 }
 
-int trajectory_command(const std::string& scenario_path, const std::vector<std::string>& sets,
-                       const std::string& out_file, double step_m, const double* from_m,
-                       const double* to_m) {
-  trackride::Scenario s = trackride::load_scenario(scenario_path, sets);
+// --from-m / --to-m, defaulting to the x range the scenario's run visits.
+std::pair<double, double> x_range(const trackride::Scenario& s, const double* from_m, const double* to_m) {
   const trackride::XRange range = trackride::trajectory_range(s);
   const double begin = from_m ? *from_m : range.begin_m;
   const double end = to_m ? *to_m : range.end_m;
   if (!std::isfinite(begin)) throw trackride::InputError("command line", "--from-m", "must be a finite number");
   if (!std::isfinite(end)) throw trackride::InputError("command line", "--to-m", "must be a finite number");
   if (!(end > begin)) throw trackride::InputError("command line", "--to-m", "must exceed --from-m");
+  return {begin, end};
+}
+
+int trajectory_command(const std::string& scenario_path, const std::vector<std::string>& sets,
+                       const std::string& out_file, double step_m, const double* from_m,
+                       const double* to_m) {
+  trackride::Scenario s = trackride::load_scenario(scenario_path, sets);
+  const auto [begin, end] = x_range(s, from_m, to_m);
   // Built and written a window at a time: memory stays flat however long the range.
   constexpr std::size_t kChunkNodes = std::size_t{1} << 16;
   try {
@@ -86,12 +92,7 @@ int trajectory_command(const std::string& scenario_path, const std::vector<std::
 int road_command(const std::string& scenario_path, const std::vector<std::string>& sets,
                  const std::string& out_file, double step_m, const double* from_m, const double* to_m) {
   trackride::Scenario s = trackride::load_scenario(scenario_path, sets);
-  const trackride::XRange range = trackride::trajectory_range(s);
-  const double begin = from_m ? *from_m : range.begin_m;
-  const double end = to_m ? *to_m : range.end_m;
-  if (!std::isfinite(begin)) throw trackride::InputError("command line", "--from-m", "must be a finite number");
-  if (!std::isfinite(end)) throw trackride::InputError("command line", "--to-m", "must be a finite number");
-  if (!(end > begin)) throw trackride::InputError("command line", "--to-m", "must exceed --from-m");
+  const auto [begin, end] = x_range(s, from_m, to_m);
   const double points = std::floor((end - begin) / step_m + 1e-9) + 1.0;
   if (!(points <= 1e8))
     throw trackride::InputError("command line", "--step-m", "gives " + std::to_string(points) + " points, more than 1e8");
