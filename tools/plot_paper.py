@@ -4,8 +4,9 @@
 Usage: plot_paper.py RESULTS_DIR
 Reads RESULTS_DIR/<scenario>/{timeseries.csv,summary.json,scene.json} (reduced model),
 RESULTS_DIR/full/<scenario>/... (traditional model), RESULTS_DIR/validation/*.csv,
-RESULTS_DIR/fig5/sweep.csv and RESULTS_DIR/timings.csv. Writes fig4, table2, fig5,
-fig6_7_pit_snapshots, fig8 and pit_contacts as PNG and SVG, summary.md and index.html.
+RESULTS_DIR/fig5/sweep.csv, RESULTS_DIR/mobility/<vehicle>/*.csv and RESULTS_DIR/timings.csv.
+Writes fig4, table2, fig5, fig6_7_pit_snapshots, fig8, pit_contacts and mobility as PNG and SVG,
+summary.md and index.html.
 """
 import csv
 import html
@@ -227,6 +228,42 @@ def pit_contacts(r):
     r.save(fig, "pit_contacts", "Road-wheel loads and contact states crossing the pit at 30 km/h.")
 
 
+MOBILITY_VEHICLES = [("paper", "Table 1's vehicle"), ("m113", "M113")]
+
+
+def mobility_rows(r, vehicle, table):
+    """(level, speed or None, text) of a mobility table; None where no limit was found."""
+    rows = []
+    for row in read_csv(r.out / "mobility" / vehicle / table):
+        level = float(row[next(iter(row))])
+        text = row["speed_6W_kmh" if "speed_6W_kmh" in row else "speed_2p5g_kmh"]
+        try:
+            speed = float(text)
+        except ValueError:
+            speed = None  # "above 70", "at most 5", "failed"
+        rows.append((level, speed, text))
+    return rows
+
+
+def mobility(r):
+    """Speed at 6 W against RMS roughness, and at 2.5 g against half-round height."""
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for k, (table, xlabel, title) in enumerate([
+            ("ride_limited_speed.csv", "RMS roughness (in)", "Ride-limited speed (6 W at the driver)"),
+            ("obstacle_speed.csv", "half-round height (in)", "Obstacle speed (2.5 g at the driver)")]):
+        for vehicle, label in MOBILITY_VEHICLES:
+            rows = [(x, v) for x, v, _ in mobility_rows(r, vehicle, table) if v is not None]
+            if rows:
+                ax[k].plot(*zip(*rows), "o-", label=label)
+        ax[k].set_xlabel(xlabel)
+        ax[k].set_ylabel("speed (km/h)")
+        ax[k].set_title(title)
+        ax[k].grid(alpha=0.3)
+        ax[k].legend()
+    r.save(fig, "mobility", "NRMM-style ride limits from `trackride mobility` (reduced model; rows without a "
+           "limit in the range tried are listed in the tables).")
+
+
 def result_tables(r, t_start):
     """(heading, column names, rows) of every table the results pages show."""
     val = table2_validation(r)
@@ -259,12 +296,21 @@ def result_tables(r, t_start):
         m113_rows.append([name, f"{sm['reduced']['vertical_amplitude_m']:.4f}", f"{sm['full']['vertical_amplitude_m']:.4f}",
                           f"{math.degrees(sm['reduced']['pitch_amplitude_rad']):.2f}",
                           f"{math.degrees(sm['full']['pitch_amplitude_rad']):.2f}"])
+    mobility_tables = []
+    for table, head in [("ride_limited_speed.csv", "6 W speed (km/h)"), ("obstacle_speed.csv", "2.5 g speed (km/h)")]:
+        levels = sorted({x for v, _ in MOBILITY_VEHICLES for x, _, _ in mobility_rows(r, v, table)})
+        by_vehicle = {v: {x: t for x, _, t in mobility_rows(r, v, table)} for v, _ in MOBILITY_VEHICLES}
+        mobility_tables.append(([("RMS roughness (in)" if "ride" in table else "half-round (in)")] +
+                                [f"{label}: {head}" for _, label in MOBILITY_VEHICLES],
+                                [[f"{x:g}"] + [by_vehicle[v].get(x, "") for v, _ in MOBILITY_VEHICLES] for x in levels]))
     timings = [[row["study"], f"{float(row['seconds']):.1f}"] for row in read_csv(r.out / "timings.csv")]
     timings.append(["figures and this page", f"{time.monotonic() - t_start:.1f}"])
     return [("Table 2 (sine roads, A = 0.05 m, 30 km/h)", table2_head, table2_rows),
             ("Fig 4 and the pit", other_head, other_rows),
             ("Convergence of the traditional model to the reduced one", conv_head, conv_rows),
             ("The M113 (vehicles/m113.json), 30 km/h", m113_head, m113_rows),
+            ("Ride-limited speed", *mobility_tables[0]),
+            ("Obstacle speed", *mobility_tables[1]),
             ("Time per study", ["study", "s"], timings)]
 
 
@@ -310,6 +356,12 @@ def write_index_html(r, tables):
     <h2>Fig 4 and the pit</h2>{tables["Fig 4 and the pit"]}
     <h2>Convergence of the traditional model to the reduced one</h2>{tables["Convergence of the traditional model to the reduced one"]}
     <h2>The M113 (vehicles/m113.json), 30 km/h</h2>{tables["The M113 (vehicles/m113.json), 30 km/h"]}
+    <h2>Ride limits (<code>trackride mobility</code>, docs/RIDE.md)</h2>
+    <p>The speed at which the driver absorbs 6 W on RMS-roughness courses, and at which a half-round
+    obstacle gives the driver 2.5 g, bracketed and bisected on speed to 0.1 km/h. Each row's determining run is in
+    <code>mobility/&lt;vehicle&gt;/scenarios/</code>.</p>
+    <h3>Ride-limited speed</h3>{tables["Ride-limited speed"]}
+    <h3>Obstacle speed</h3>{tables["Obstacle speed"]}
     <p>More: <a href="validation/validation.md">validation/validation.md</a> (speed at matched accuracy),
     <a href="summary.md">summary.md</a>, <a href="fig5/sweep.csv">fig5/sweep.csv</a>.</p>
     <h2>Figures</h2>
@@ -327,7 +379,7 @@ def main(argv):
         sys.exit(__doc__)
     t_start = time.monotonic()
     r = Results(argv[1])
-    for figure in (fig4, table2_figure, fig5, pit_snapshots, fig8, pit_contacts):
+    for figure in (fig4, table2_figure, fig5, pit_snapshots, fig8, pit_contacts, mobility):
         figure(r)
     tables = result_tables(r, t_start)
     write_summary_md(r, tables)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: the paper's scenarios in both models (with animations), the
-# validation study, the Fig 5 sweep, the figures and results/index.html.
+# validation study, the Fig 5 sweep, the ride limits of both vehicles, the
+# figures and results/index.html.
 # Usage: tools/run-paper.sh TRACKRIDE RESULTS_DIR [quick]
 #   quick: short runs and a small sweep, to test the pipeline (tests/figures_test.sh)
 set -euo pipefail
@@ -54,6 +55,16 @@ else
   sweep="$src/scenarios/sweeps/fig5.json"
 fi
 timed "Fig 5 sweep (parallel)" "$exe" sweep "$sweep" --out "$out/fig5"
+# NRMM-style ride limits (docs/RIDE.md §4) for both vehicles.
+mobility_limits=()
+[ "$quick" = quick ] && mobility_limits=(--roughness-in 1,3 --obstacles-in 6 --top-speed-kmh 40)
+mobility_runs() {
+  local v
+  for v in paper m113; do
+    "$exe" mobility "$src/vehicles/$v.json" "${mobility_limits[@]}" --out "$out/mobility/$v"
+  done
+}
+timed "mobility: 6 W and 2.5 g speeds, both vehicles (parallel)" mobility_runs
 mv "$timings" "$out/timings.csv"
 /usr/bin/python3 "$src/tools/plot_paper.py" "$out"
 echo "results page: $out/index.html"
