@@ -5,12 +5,20 @@
 // scenario of its determining run under DIR/scenarios/.
 #include "mobility.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
+#include "progress.hpp"
+#include "trackride/errors.hpp"
+#include "trackride/json_input.hpp"
 #include "trackride/output.hpp"
+#include "trackride/scenario_json.hpp"
+#include "trackride/version.hpp"
 
 namespace {
 
@@ -58,29 +66,100 @@ std::string table(const std::vector<trackride::MobilityRow>& rows, bool obstacle
   return out;
 }
 
+// What a course's row depends on: the program, the vehicle file's contents,
+// the search's settings and the course. A resumed run keeps a row only if
+// this is unchanged.
+std::string fingerprint(const nlohmann::json& vehicle, const trackride::MobilitySettings& s, bool obstacle,
+                        double level) {
+  const nlohmann::json j = {{"version", trackride::version()}, {"vehicle", vehicle},
+                            {"low", s.low_speed_kmh}, {"top", s.top_speed_kmh}, {"step", s.bracket_step_kmh},
+                            {"tolerance", s.tolerance_kmh}, {"power", s.power_limit_W}, {"peak", s.peak_limit_g},
+                            {"point", s.ride_point}, {"obstacle", obstacle}, {"level", level}};
+  return trackride::fingerprint_hex(j.dump());
+}
+
+fs::path row_file(const fs::path& dir, bool obstacle, double level) {
+  return dir / "rows" / (std::string(obstacle ? "obstacle_" : "roughness_") + level_name(level) + "in.json");
+}
+
+void save_row(const fs::path& path, const std::string& print, const trackride::MobilityRow& r) {
+  const nlohmann::json j = {{"fingerprint", print}, {"level", r.level}, {"ok", r.ok}, {"limited", r.limited},
+                            {"at_lowest", r.at_lowest}, {"speed_kmh", r.speed_kmh}, {"metric", r.metric},
+                            {"runs", r.runs}, {"scenario", r.scenario_json}, {"error", r.error}};
+  write_text(path, j.dump(1) + "\n");
+}
+
+// A row saved by an earlier run of the same courses; refuses one of others.
+bool load_row(const fs::path& path, const std::string& print, trackride::MobilityRow& r) {
+  if (!fs::exists(path)) return false;
+  const nlohmann::json j = trackride::parse_json_file(path.string());
+  try {
+    if (j.at("fingerprint").get<std::string>() != print)
+      throw trackride::InputError(path.string(), "fingerprint",
+                                  "made for another vehicle file, other settings or another trackride version; "
+                                  "remove it or run without --resume");
+    r.level = j.at("level").get<double>();
+    r.ok = j.at("ok").get<bool>();
+    r.limited = j.at("limited").get<bool>();
+    r.at_lowest = j.at("at_lowest").get<bool>();
+    r.speed_kmh = j.at("speed_kmh").get<double>();
+    r.metric = j.at("metric").get<double>();
+    r.runs = j.at("runs").get<int>();
+    r.scenario_json = j.at("scenario").get<std::string>();
+    r.error = j.at("error").get<std::string>();
+  } catch (const nlohmann::json::exception&) {
+    throw trackride::InputError(path.string(), "", "is not a row trackride mobility wrote; remove it or run without --resume");
+  }
+  return true;
+}
+
 }  // namespace
 
 int mobility_command(const MobilityOptions& o) {
   const fs::path dir(o.out_dir);
   const trackride::DirectoryLock lock(dir.string());
+  // Each finished course is kept in DIR/rows/ as it ends, so that --resume
+  // runs only the rest; a run without --resume starts afresh.
+  if (!o.resume) fs::remove_all(dir / "rows");
   fs::create_directories(dir / "scenarios");
+  fs::create_directories(dir / "rows");
   trackride::MobilitySettings s = o.settings;
   if (s.jobs <= 0) s.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const nlohmann::json vehicle = trackride::parse_json_file(o.vehicle_file);
   const std::size_t total = s.roughness_rms_in.size() + s.obstacle_height_in.size();
-  std::size_t done = 0;
+  auto finished = [&](bool obstacle, double level, trackride::MobilityRow& r) {
+    return o.resume && load_row(row_file(dir, obstacle, level), fingerprint(vehicle, s, obstacle, level), r);
+  };
+  // The rows done before, counted (and checked) first, for the progress bar;
+  // then every row kept.
+  std::size_t resumed = 0;
+  for (const auto& [obstacle, levels] : {std::pair{false, s.roughness_rms_in}, std::pair{true, s.obstacle_height_in}})
+    for (double level : levels) {
+      trackride::MobilityRow r;
+      resumed += finished(obstacle, level, r);
+    }
+  std::fprintf(stderr, "mobility %s: %zu courses (%zu done before), %d threads\n", o.vehicle_file.c_str(), total,
+               resumed, s.jobs);
+  Progress progress(total, resumed, "courses");
   const auto t0 = std::chrono::steady_clock::now();
-  std::fprintf(stderr, "mobility %s: %zu courses, %d threads\n", o.vehicle_file.c_str(), total, s.jobs);
-  const trackride::MobilityTables t =
-      trackride::mobility_tables(o.vehicle_file, s, [&](const trackride::MobilityRow& r, bool obstacle) {
-        ++done;
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::fprintf(stderr, "[%zu/%zu] %s %g in: %s (%d runs, %.1f s)\n", done, total,
-                     obstacle ? "half-round" : "roughness", r.level,
-                     !r.ok ? r.error.c_str() : r.limited ? (std::to_string(r.speed_kmh) + " km/h").c_str() : "not limited",
-                     r.runs, el);
-      });
+  const trackride::MobilityTables t = trackride::mobility_tables(
+      o.vehicle_file, s,
+      [&](const trackride::MobilityRow& r, bool obstacle) {
+        if (!r.ok && s.stop && s.stop->load() != 0) return;  // cut short: not done
+        save_row(row_file(dir, obstacle, r.level), fingerprint(vehicle, s, obstacle, r.level), r);
+        ++resumed;  // now done and kept
+        char what[64], how[64];
+        std::snprintf(what, sizeof what, "%s %g in", obstacle ? "half-round" : "roughness", r.level);
+        std::snprintf(how, sizeof how, "%s after %d runs:", r.ok ? "ok" : "FAILED", r.runs);
+        const std::string result = !r.ok ? r.error
+                                   : r.limited ? std::to_string(r.speed_kmh) + " km/h"
+                                               : "not limited below the top speed";
+        progress.update(r.ok, what, how + (" " + result));
+      },
+      finished);
   if (s.stop && s.stop->load() != 0) {
-    std::fprintf(stderr, "trackride: mobility interrupted; no table written\n");
+    std::fprintf(stderr, "trackride: mobility interrupted by signal %d: %zu of %zu courses done and kept in %s/rows; "
+                 "no table written (rerun with --resume)\n", s.stop->load(), resumed, total, o.out_dir.c_str());
     return 128 + s.stop->load();
   }
   write_text(dir / "ride_limited_speed.csv", table(t.ride, false, dir, s.top_speed_kmh));

@@ -9,6 +9,7 @@ struct MobilityOptions {
   std::string vehicle_file;
   std::string out_dir;
   trackride::MobilitySettings settings;
+  bool resume = false;  ///< keep the courses DIR/rows/ has from the same vehicle and settings
 };
 
 /// Returns 0 when every row was found, 1 when some failed (their rows say

@@ -4,6 +4,8 @@
 // resumed; sweep.csv is written, sorted by case, only when all are done.
 #include "sweep.hpp"
 
+#include "progress.hpp"
+
 #include <unistd.h>
 
 #include <chrono>
@@ -112,40 +114,6 @@ void check_same_sweep(const fs::path& file, const nlohmann::json& old, const nlo
   }
 }
 
-class Progress {
- public:
-  Progress(std::size_t total, std::size_t already)
-      : total_(total), done_(already), start_done_(already), tty_(isatty(fileno(stderr)) != 0),
-        t0_(std::chrono::steady_clock::now()) {}
-  void update(const trackride::SweepCase& c, const trackride::CaseOutcome& out,
-              const std::vector<std::string>& keys) {
-    ++done_;
-    failed_ += !out.ok;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    const double rate = static_cast<double>(done_ - start_done_) / std::max(elapsed, 1e-9);
-    const double left = static_cast<double>(total_ - done_) / std::max(rate, 1e-9);
-    if (tty_) {
-      constexpr int kWidth = 30;
-      const int filled = static_cast<int>(kWidth * static_cast<double>(done_) / static_cast<double>(total_));
-      std::fprintf(stderr, "\r%zu/%zu [%s%s] %.1f cases/s, %.0f s left%s   ", done_, total_,
-                   std::string(filled, '#').c_str(), std::string(kWidth - filled, '.').c_str(), rate,
-                   left, failed_ ? (", " + std::to_string(failed_) + " failed").c_str() : "");
-      if (done_ == total_) std::fputc('\n', stderr);
-    } else {
-      std::string values;
-      for (std::size_t a = 0; a < keys.size(); ++a) values += " " + keys[a] + "=" + c.values[a];
-      std::fprintf(stderr, "case %d (%zu/%zu) %s in %.2f s:%s%s\n", c.index, done_, total_,
-                   out.ok ? "ok" : "FAILED", out.wall_s, values.c_str(),
-                   out.ok ? "" : (": " + out.error).c_str());
-    }
-  }
-  std::size_t failed() const { return failed_; }
-
- private:
-  std::size_t total_, done_, start_done_, failed_ = 0;
-  bool tty_;
-  std::chrono::steady_clock::time_point t0_;
-};
 
 }  // namespace
 
@@ -208,7 +176,7 @@ int sweep_command(const SweepOptions& o, const std::atomic<int>& stop_signal) {
   const int jobs = static_cast<int>(std::min<std::size_t>(o.jobs > 0 ? o.jobs : cores, std::max<std::size_t>(1, todo.size())));
   std::fprintf(stderr, "sweep %s: %zu cases (%zu done before), %d threads\n", o.scenario.c_str(),
                cases.size(), cases.size() - todo.size(), jobs);
-  Progress progress(cases.size(), cases.size() - todo.size());
+  Progress progress(cases.size(), cases.size() - todo.size(), "cases");
   const auto t0 = std::chrono::steady_clock::now();
   try {
     trackride::run_sweep(o.scenario, o.sets, todo, jobs, o.keep_runs ? (dir / "cases").string() : "",
@@ -217,7 +185,12 @@ int sweep_command(const SweepOptions& o, const std::atomic<int>& stop_signal) {
                            rows[c.index] = trackride::sweep_table_row(c, out);
                            std::fprintf(log, "%s\n", rows[c.index].c_str());
                            std::fflush(log);
-                           progress.update(c, out, keys);
+                           std::string values;
+                           for (std::size_t a = 0; a < keys.size(); ++a) values += " " + keys[a] + "=" + c.values[a];
+                           char how[64];
+                           std::snprintf(how, sizeof how, "%s in %.2f s:", out.ok ? "ok" : "FAILED", out.wall_s);
+                           progress.update(out.ok, "case " + std::to_string(c.index),
+                                           how + values + (out.ok ? "" : ": " + out.error));
                          },
                          &stop_signal);
   } catch (...) {

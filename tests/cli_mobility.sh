@@ -23,6 +23,19 @@ sys.exit(0 if abs(v - $3) <= 0.02 * $3 else 1)" \
 }
 check "$tmp/m/ride_limited_speed.csv" absorbed_power_W 6
 check "$tmp/m/obstacle_speed.csv" peak_accel_g 2.5
+# Interrupted: exit 130, no table, the finished courses kept; --resume runs the
+# rest and gives the uninterrupted tables; other settings are refused.
+"$exe" mobility "$src/vehicles/m113.json" --roughness-in 2 --obstacles-in 8 --jobs 1 --out "$tmp/i" >/dev/null 2>"$tmp/err" & pid=$!
+sleep 4; kill -INT $pid; wait $pid; rc=$?
+[ $rc -eq 130 ] && grep -q 'mobility interrupted by signal 2' "$tmp/err" || { echo "FAIL interrupted mobility: rc $rc $(cat "$tmp/err")"; fail=1; }
+[ -e "$tmp/i/ride_limited_speed.csv" ] && { echo "FAIL an interrupted mobility wrote a table"; fail=1; }
+"$exe" mobility "$src/vehicles/m113.json" --roughness-in 2 --obstacles-in 8 --jobs 1 --resume --out "$tmp/i" >/dev/null 2>&1 \
+  || { echo "FAIL resume"; fail=1; }
+for t in ride_limited_speed obstacle_speed; do
+  cmp -s "$tmp/i/$t.csv" "$tmp/m/$t.csv" || { echo "FAIL resumed $t differs: $(cat "$tmp/i/$t.csv")"; fail=1; }
+done
+"$exe" mobility "$src/vehicles/m113.json" --roughness-in 2 --obstacles-in 8 --top-speed-kmh 60 --resume --out "$tmp/i" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q 'made for another vehicle file, other settings' "$tmp/err" || { echo "FAIL resume with other settings: rc $rc $(cat "$tmp/err")"; fail=1; }
 # Bad settings: one line, exit 2.
 "$exe" mobility "$src/vehicles/m113.json" --point gunner --out "$tmp/bad" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q 'ride_points: has no point named "gunner"' "$tmp/err" || { echo "FAIL no such point: rc $rc $(cat "$tmp/err")"; fail=1; }

@@ -118,7 +118,8 @@ std::string obstacle_course_scenario(const std::string& vehicle_json, double hal
 }
 
 MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& s,
-                               const std::function<void(const MobilityRow&, bool)>& on_row) {
+                               const std::function<void(const MobilityRow&, bool)>& on_row,
+                               const std::function<bool(bool, double, MobilityRow&)>& finished) {
   if (!(s.low_speed_kmh > 0.0) || !(s.top_speed_kmh > s.low_speed_kmh) || !(s.top_speed_kmh <= 1000.0))
     throw InputError("command line", "--top-speed-kmh", "must exceed the low speed and be at most 1000 km/h");
   const nlohmann::json vehicle = parse_json_file(vehicle_file);
@@ -142,6 +143,16 @@ MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySe
   for (const Task& t : tasks)
     if (!(t.level > 0.0 && t.level <= 39.0))
       throw InputError("command line", t.obstacle ? "--obstacles-in" : "--roughness-in", "values must be in (0, 39] in");
+  // Courses done before (a resumed run) are not run again.
+  std::vector<Task> todo;
+  for (const Task& t : tasks) {
+    MobilityRow row;
+    if (finished && finished(t.obstacle, t.level, row))
+      (t.obstacle ? out.obstacle : out.ride)[t.index] = row;
+    else
+      todo.push_back(t);
+  }
+  tasks = std::move(todo);
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
   auto worker = [&] {

@@ -50,9 +50,13 @@ std::string obstacle_course_scenario(const std::string& vehicle_json, double hal
                                      double speed_kmh);
 
 /// Runs both searches for the vehicle in `vehicle_file`. `on_row` is called
-/// once per finished row (one call at a time). Throws InputError for a bad
-/// vehicle or settings.
-MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& settings,
-                               const std::function<void(const MobilityRow&, bool obstacle)>& on_row = {});
+/// once per row the call computes (one call at a time), not for the rows
+/// `finished` supplies (it returns true and fills the row for a course done
+/// before: a resumed run). A stop signal leaves the rest undone (ok false,
+/// runs 0). Throws InputError for a bad vehicle or settings.
+MobilityTables mobility_tables(
+    const std::string& vehicle_file, const MobilitySettings& settings,
+    const std::function<void(const MobilityRow&, bool obstacle)>& on_row = {},
+    const std::function<bool(bool obstacle, double level, MobilityRow& row)>& finished = {});
 
 }  // namespace trackride
