@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <thread>
 
 #include "progress.hpp"
@@ -33,12 +32,6 @@ std::string level_name(double level) {
   return s;
 }
 
-void write_text(const fs::path& path, const std::string& text) {
-  trackride::AtomicFile f(path.string());
-  std::fputs(text.c_str(), f.handle());
-  f.commit();
-}
-
 // The table: one row per course; "above <top>" where the limit is not reached.
 // "at most <low>" where it is reached at the slowest speed tried.
 std::string table(const std::vector<trackride::MobilityRow>& rows, bool obstacle, const fs::path& dir,
@@ -51,7 +44,7 @@ std::string table(const std::vector<trackride::MobilityRow>& rows, bool obstacle
     if (!r.ok) {
       std::snprintf(line, sizeof line, "%g,failed,,%d,\"%s\"\n", r.level, r.runs, r.error.substr(0, 300).c_str());
     } else {
-      write_text(dir / "scenarios" / name, r.scenario_json);
+      trackride::write_text_file((dir / "scenarios" / name).string(), r.scenario_json);
       char speed[32];
       if (r.at_lowest)
         std::snprintf(speed, sizeof speed, "at most %g", r.speed_kmh);
@@ -86,7 +79,7 @@ void save_row(const fs::path& path, const std::string& print, const trackride::M
   const nlohmann::json j = {{"fingerprint", print}, {"level", r.level}, {"ok", r.ok}, {"limited", r.limited},
                             {"at_lowest", r.at_lowest}, {"speed_kmh", r.speed_kmh}, {"metric", r.metric},
                             {"runs", r.runs}, {"scenario", r.scenario_json}, {"error", r.error}};
-  write_text(path, j.dump(1) + "\n");
+  trackride::write_text_file(path.string(), j.dump(1) + "\n");
 }
 
 // A row saved by an earlier run of the same courses; refuses one of others.
@@ -162,8 +155,8 @@ int mobility_command(const MobilityOptions& o) {
                  "no table written (rerun with --resume)\n", s.stop->load(), resumed, total, o.out_dir.c_str());
     return 128 + s.stop->load();
   }
-  write_text(dir / "ride_limited_speed.csv", table(t.ride, false, dir, s.top_speed_kmh));
-  write_text(dir / "obstacle_speed.csv", table(t.obstacle, true, dir, s.top_speed_kmh));
+  trackride::write_text_file((dir / "ride_limited_speed.csv").string(), table(t.ride, false, dir, s.top_speed_kmh));
+  trackride::write_text_file((dir / "obstacle_speed.csv").string(), table(t.obstacle, true, dir, s.top_speed_kmh));
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s: %zu courses in %.1f s -> %s/ride_limited_speed.csv, %s/obstacle_speed.csv\n",
               o.vehicle_file.c_str(), total, el, o.out_dir.c_str(), o.out_dir.c_str());

@@ -117,9 +117,7 @@ int ride_metrics_command(const RideMetricsOptions& o) {
   for (std::size_t k = 0; k < s.t.size(); ++k) meter.add(s.t[k], s.az[k], s.ax[k]);
   nlohmann::json j = trackride::ride_metrics_to_json(meter.finish());
   if (!s.has_ax) j.erase("longitudinal");
-  trackride::AtomicFile out(o.out_file);
-  std::fputs((j.dump(2) + "\n").c_str(), out.handle());
-  out.commit();
+  trackride::write_text_file(o.out_file, j.dump(2) + "\n");
   std::printf("%s: %zu samples at %.6g Hz: a_w %.4g m/s^2, absorbed power %.4g W, peak %.4g g -> %s\n",
               o.signal_file.c_str(), s.t.size(), rate, j["vertical"]["aw_rms_mps2"].get<double>(),
               j["vertical"]["absorbed_power_W"].get<double>(), j["vertical"]["peak_accel_g"].get<double>(),

@@ -24,12 +24,6 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
-void write_text(const fs::path& path, const std::string& text) {
-  trackride::AtomicFile f(path.string());
-  std::fputs(text.c_str(), f.handle());
-  f.commit();
-}
-
 // A scenario of the study, stopped by the command's stop flag like a run.
 Scenario load(const ValidateOptions& o, const std::string& path) {
   Scenario s = trackride::load_scenario(path, o.sets);
@@ -191,11 +185,11 @@ int validate_command(const ValidateOptions& o) {
   md << "\n" << kEnd << "\n";
 
   const fs::path out(o.out_dir);
-  write_text(out / "table2.csv", table_csv.str());
-  write_text(out / "convergence.csv", conv_csv.str());
-  write_text(out / "matched_speed.csv", speed_csv.str());
-  write_text(out / "wheel_inertia.csv", inertia_csv.str());
-  write_text(out / "validation.md", md.str());
+  trackride::write_text_file((out / "table2.csv").string(), table_csv.str());
+  trackride::write_text_file((out / "convergence.csv").string(), conv_csv.str());
+  trackride::write_text_file((out / "matched_speed.csv").string(), speed_csv.str());
+  trackride::write_text_file((out / "wheel_inertia.csv").string(), inertia_csv.str());
+  trackride::write_text_file((out / "validation.md").string(), md.str());
   if (!o.doc_path.empty()) {
     std::ifstream in(o.doc_path);
     std::stringstream doc;
@@ -205,7 +199,7 @@ int validate_command(const ValidateOptions& o) {
     if (b == std::string::npos || e == std::string::npos || e < b)
       throw std::runtime_error(o.doc_path + ": no '" + kBegin + "' ... '" + kEnd + "' section to replace");
     text.replace(b, e + std::string(kEnd).size() + 1 - b, md.str());
-    write_text(o.doc_path, text);
+    trackride::write_text_file(o.doc_path, text);
   }
   std::printf("validation tables -> %s%s%s\n", o.out_dir.c_str(), o.doc_path.empty() ? "" : ", ",
               o.doc_path.c_str());

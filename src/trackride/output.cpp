@@ -60,6 +60,12 @@ std::FILE* OutputSet::open(const std::string& path) {
   return files_.back()->handle();
 }
 
+void write_text_file(const std::string& path, const std::string& text) {
+  AtomicFile f(path);
+  std::fputs(text.c_str(), f.handle());
+  f.commit();
+}
+
 void OutputSet::commit() {
   for (auto& f : files_) f->finish();
   for (auto& f : files_) f->publish();

@@ -32,6 +32,10 @@ class AtomicFile {
   bool published_ = false;
 };
 
+/// Writes `text` to `path` through an AtomicFile: the whole file or none.
+/// Throws std::runtime_error naming the path.
+void write_text_file(const std::string& path, const std::string& text);
+
 /// Files that belong together: each is written to its own temporary name,
 /// and commit() first finishes every one (any write error: none is
 /// published) and then renames them all into place.

@@ -133,6 +133,12 @@ double mode_code(WheelMode mode, bool touching) {
   return 0.0;
 }
 
+// A ride point's ground-frame acceleration from a state y and its rate
+// (the chassis states x, y, psi, vx, vy, psi').
+PointAcceleration ride_point_acceleration(const RidePoint& p, const double* y, const double* dydt) {
+  return point_acceleration(p.x_m, p.y_m, y[2], y[5], dydt[3], dydt[4], dydt[5]);
+}
+
 // Turns output samples into time-series rows as they come, keeping the
 // summary's figures over them (so that no sample need be held).
 class RowBuilder {
@@ -171,7 +177,7 @@ class RowBuilder {
     if (!model_.vehicle().ride_points.empty()) {
       model_.derivatives(smp.y.data(), smp.modes, ev_, rate_.data());
       for (const RidePoint& p : model_.vehicle().ride_points) {
-        const PointAcceleration a = point_acceleration(p.x_m, p.y_m, smp.y[2], smp.y[5], rate_[3], rate_[4], rate_[5]);
+        const PointAcceleration a = ride_point_acceleration(p, smp.y.data(), rate_.data());
         row_.insert(row_.end(), {a.az_mps2, a.ax_mps2});
       }
     }
@@ -274,7 +280,7 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream) {
       hooks.grid = [&](double t, const double* y, const double* dydt) {
         for (std::size_t k = 0; k < meters.size(); ++k) {
           const RidePoint& p = s.vehicle.ride_points[k];
-          const PointAcceleration a = point_acceleration(p.x_m, p.y_m, y[2], y[5], dydt[3], dydt[4], dydt[5]);
+          const PointAcceleration a = ride_point_acceleration(p, y, dydt);
           meters[k].add(t, a.az_mps2, a.ax_mps2);
         }
       };
