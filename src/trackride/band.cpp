@@ -11,6 +11,7 @@ void BandPath::resize(std::size_t circles) {
   depart_m.resize(circles);
   arrive_m.resize(circles);
   direction.resize(circles);
+  normal.resize(circles);
   span_m.resize(circles);
   wrap_rad.resize(circles);
   segment_m.resize(circles);
@@ -22,6 +23,36 @@ void set_end_circles(const VehicleParams& v, std::vector<Circle>& circles) {
   circles.back() = v.sprocket_at_front ? sprocket : idler;
 }
 
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// The angle of the unit vector (c, s), for the small turns at road wheels:
+// 2 atan(t) with t = tan(angle / 2) = s / (1 + c), by its Taylor series,
+// whose truncation after t^23 is below 1e-18 relative for |t| <= 0.2 (|angle|
+// <= 0.39 rad). Larger turns go to std::atan2. Either way the result is the
+// angle to rounding: this only skips atan2's general argument reduction.
+double turn_angle(double s, double c) {
+  if (c > 0.0) {
+    const double t = s / (1.0 + c);
+    if (std::abs(t) <= 0.2) {
+      const double z = t * t;
+      double series = 1.0 / 23.0;
+      for (int k = 10; k >= 0; --k) series = 1.0 / (2 * k + 1) - z * series;
+      return 2.0 * t * series;
+    }
+  }
+  return std::atan2(s, c);
+}
+
+// Sprocket and idler wrap near pi: taken in [-pi/2, 3pi/2].
+double end_wrap(double s, double c) {
+  const double wrap = std::atan2(s, c);
+  return wrap < -0.5 * kPi ? wrap + 2.0 * kPi : wrap;
+}
+
+}  // namespace
+
 bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
   const std::size_t k_count = circles.size();
   path.resize(k_count);
@@ -30,30 +61,44 @@ bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
     const Circle& b = circles[(j + 1) % k_count];
     const Vec2 d = b.centre_m - a.centre_m;
     const double dist = d.norm();
-    const double cos_beta = (a.radius_m - b.radius_m) / dist;
+    const double inv_dist = 1.0 / dist;
+    const double cos_beta = (a.radius_m - b.radius_m) * inv_dist;
     if (!(std::abs(cos_beta) < 1.0)) return false;
+    // Equal radii (road wheel to road wheel): beta = pi/2 without a sqrt.
+    const double sin_beta = cos_beta == 0.0 ? 1.0 : std::sqrt(1.0 - cos_beta * cos_beta);
     // Outward normal m of the tangent, on the right of the travel direction:
     // m . d = r_a - r_b keeps both tangent points on the same line.
-    const Vec2 e = d / dist;
+    const Vec2 e = d * inv_dist;
     const Vec2 right{e.y(), -e.x()};
-    const Vec2 m = cos_beta * e + std::sqrt(1.0 - cos_beta * cos_beta) * right;
+    const Vec2 m = cos_beta * e + sin_beta * right;
+    path.normal[j] = m;
     path.depart_m[j] = a.centre_m + a.radius_m * m;
     path.arrive_m[j] = b.centre_m + b.radius_m * m;
-    path.span_m[j] = dist * std::sqrt(1.0 - cos_beta * cos_beta);
-    path.direction[j] = (path.arrive_m[j] - path.depart_m[j]) / path.span_m[j];
+    path.span_m[j] = dist * sin_beta;
+    // arrive - depart = d - (r_a - r_b) m = |d| sin(beta) (sin(beta) e - cos(beta) right).
+    path.direction[j] = sin_beta * e - cos_beta * right;
+  }
+  // The wrap on circle k turns its incoming span's normal into its outgoing
+  // one. The turns of a loop sum to 2 pi, which gives the last circle's wrap
+  // without an atan2 whenever that closure lands in its range (in range, it
+  // can differ from the atan2 only by a multiple of 2 pi, so it is the same).
+  double turned = 0.0;
+  for (std::size_t k = 0; k + 1 < k_count; ++k) {
+    const Vec2& m_in = path.normal[(k + k_count - 1) % k_count];
+    const Vec2& m_out = path.normal[k];
+    const double s = cross(m_in, m_out), c = m_in.dot(m_out);
+    path.wrap_rad[k] = k == 0 ? end_wrap(s, c) : turn_angle(s, c);
+    turned += path.wrap_rad[k];
+  }
+  double& last = path.wrap_rad[k_count - 1];
+  last = 2.0 * kPi - turned;
+  if (!(last >= -0.5 * kPi && last <= 1.5 * kPi)) {
+    const Vec2& m_in = path.normal[k_count - 2];
+    const Vec2& m_out = path.normal[k_count - 1];
+    last = end_wrap(cross(m_in, m_out), m_in.dot(m_out));
   }
   path.total_m = 0.0;
-  for (std::size_t k = 0; k < k_count; ++k) {
-    const std::size_t in = (k + k_count - 1) % k_count;
-    const Circle& c = circles[k];
-    const Vec2 m_in = (path.arrive_m[in] - c.centre_m) / c.radius_m;
-    const Vec2 m_out = (path.depart_m[k] - c.centre_m) / c.radius_m;
-    double wrap = std::atan2(cross(m_in, m_out), m_in.dot(m_out));
-    const bool end_wheel = k == 0 || k + 1 == k_count;  // sprocket or idler: wraps near pi
-    if (end_wheel && wrap < -0.5 * std::numbers::pi) wrap += 2.0 * std::numbers::pi;
-    path.wrap_rad[k] = wrap;
-    path.total_m += path.span_m[k] + c.radius_m * wrap;
-  }
+  for (std::size_t k = 0; k < k_count; ++k) path.total_m += path.span_m[k] + circles[k].radius_m * path.wrap_rad[k];
   for (std::size_t j = 0; j < k_count; ++j) {
     const std::size_t next = (j + 1) % k_count;
     path.segment_m[j] = path.span_m[j] + 0.5 * (circles[j].radius_m * path.wrap_rad[j] +

@@ -22,6 +22,7 @@ struct BandPath {
   std::vector<Vec2> depart_m;     ///< span j leaves circle j here
   std::vector<Vec2> arrive_m;     ///< span j meets circle j+1 here
   std::vector<Vec2> direction;    ///< unit vector of span j, from depart to arrive
+  std::vector<Vec2> normal;       ///< unit outward normal of span j (direction turned clockwise)
   std::vector<double> span_m;     ///< free length of span j
   std::vector<double> wrap_rad;   ///< signed wrap angle on circle k (negative: wheel above its
                                   ///< neighbours' line); sprocket and idler in (-pi/2, 3pi/2]

@@ -89,18 +89,41 @@ TEST(Band, SpansAreTangentWithTheCirclesOnTheLeft) {
   }
 }
 
-TEST(Band, WrapsTurnOnceRoundTheLoop) {
+// Each wrap against std::atan2 of the normals at its tangent points, computed
+// here from the points themselves, with the end wheels' branch rule, over
+// wheels lifted and dropped far enough that every path of compute_band_path
+// is taken: small and large road-wheel turns, and both end wheels. Circles
+// moved by metres make loops that cross themselves and turn more than once,
+// where the last wrap cannot come from the turns' sum.
+TEST(Band, WrapsAreTheAnglesBetweenTheTangentNormalsAndTurnOnceRoundTheLoop) {
   std::mt19937 rng(3);
-  std::uniform_real_distribution<double> lift(-0.15, 0.15);
-  for (int trial = 0; trial < 200; ++trial) {
-    auto c = paper_like(0.0);
-    for (std::size_t k = 1; k + 1 < c.size(); ++k) c[k].centre_m.y() += lift(rng);
-    BandPath p;
-    ASSERT_TRUE(compute_band_path(c, p));
-    double turning = 0;
-    for (double w : p.wrap_rad) turning += w;
-    EXPECT_NEAR(turning, 2 * kPi, 1e-12);
+  int large_turns = 0, crossed_loops = 0;
+  for (double spread : {0.02, 0.15, 0.6, 3.0}) {
+    std::uniform_real_distribution<double> lift(-spread, spread);
+    for (int trial = 0; trial < 400; ++trial) {
+      auto c = paper_like(0.0);
+      for (std::size_t k = 0; k < c.size(); ++k) c[k].centre_m.y() += lift(rng);
+      BandPath p;
+      ASSERT_TRUE(compute_band_path(c, p));
+      const std::size_t n = c.size();
+      double turning = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const Vec2 m_in = (p.arrive_m[(k + n - 1) % n] - c[k].centre_m) / c[k].radius_m;
+        const Vec2 m_out = (p.depart_m[k] - c[k].centre_m) / c[k].radius_m;
+        double expected = std::atan2(cross(m_in, m_out), m_in.dot(m_out));
+        if ((k == 0 || k + 1 == n) && expected < -0.5 * kPi) expected += 2 * kPi;
+        EXPECT_NEAR(p.wrap_rad[k], expected, 1e-13) << "circle " << k << ", trial " << trial;
+        if (k > 0 && k + 1 < n && std::abs(expected) > 0.4) ++large_turns;
+        turning += p.wrap_rad[k];
+      }
+      if (spread < 1.0) {
+        EXPECT_NEAR(turning, 2 * kPi, 1e-12);
+      }
+      if (std::abs(turning - 2 * kPi) > 1.0) ++crossed_loops;
+    }
   }
+  EXPECT_GT(large_turns, 100);  // the atan2 fallback was exercised
+  EXPECT_GT(crossed_loops, 10);  // and the last wrap's
 }
 
 TEST(Band, LiftedWheelWrapsNegativelyAndTheLengthStaysContinuous) {

@@ -176,8 +176,11 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
     const TrajectorySample at_w =
         modes[i] == WheelMode::kAirborne ? trajectory_->at(w.p_W.x()) : w.arm.centre;
     w.gap_m = w.p_W.y() - at_w.y_m;
-    w.normal = Vec2{-at_w.slope, 1.0}.normalized();
-    w.tangent = Vec2{w.normal.y(), -w.normal.x()};
+    // n = (-f', 1) / |(-f', 1)|, in scalars: a Vec2 built from two scalars and
+    // normalised costs GCC a store-forwarding stall on the critical path.
+    const double n_y = 1.0 / std::sqrt(1.0 + at_w.slope * at_w.slope);
+    w.normal = Vec2{-at_w.slope * n_y, n_y};
+    w.tangent = Vec2{n_y, at_w.slope * n_y};
     w.p_G = w.p_W - p.wheel_radius_m * w.normal;
     w.slip_speed_mps = chassis.slip_speed(w.p_G, w.tangent);
     if (modes[i] == WheelMode::kAirborne) continue;  // no load: no friction, no road moment
