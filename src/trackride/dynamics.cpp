@@ -76,6 +76,7 @@ Evaluation Model::make_evaluation() const {
   Evaluation ev;
   ev.wheels.resize(n);
   ev.arm_guess.assign(n, ArmOnTrajectory::at_angle(vehicle_.arm_free_angle_rad));
+  ev.arm_solves.reserve(n);
   ev.circles.resize(n + 2);
   set_end_circles(vehicle_, ev.circles);  // rear circle (k = 0), front circle (k = N+1)
   ev.band.resize(n + 2);
@@ -120,24 +121,33 @@ bool Model::arm_kinematics_stage(const double* y, const ChassisMotion& chassis,
                                  const std::vector<WheelMode>& modes, Evaluation& ev) const {
   const VehicleParams& p = vehicle_;
   const double l = p.arm_length_m;
+  auto integrated = [&](int i) { return modes[i] == WheelMode::kAirborne || modes[i] == WheelMode::kPenalty; };
+  ev.arm_solves.clear();
   for (int i = 0; i < wheel_count(); ++i) {
     WheelState& w = ev.wheels[i];
-    const bool integrated = modes[i] == WheelMode::kAirborne || modes[i] == WheelMode::kPenalty;
-    const double sense = p.sense(i);  // +1 trailing, -1 leading: theta = alpha + sense psi
     const Vec2 r_B = chassis.rotation * p.p_CB_C[i];
     w.p_B = chassis.r_c + r_B;
     w.v_B = chassis.v_c + chassis.psi_dot * perp(r_B);
-    if (integrated) {
+    if (!integrated(i)) ev.arm_solves.push_back({w.p_B, p.sense(i), ev.arm_guess[i], {}, false, false});
+  }
+  // Every wheel on the road at once (eq 18), in lockstep.
+  const int failed = solve_arms_on_trajectory(*trajectory_, l, ev.arm_solves);
+  std::size_t next = 0;  // the wheels on the road in order, as in arm_solves
+  for (int i = 0; i < wheel_count(); ++i) {
+    WheelState& w = ev.wheels[i];
+    const double sense = p.sense(i);  // +1 trailing, -1 leading: theta = alpha + sense psi
+    if (integrated(i)) {
       w.alpha_rad = y[kChassisStates + 2 * i];
       w.alpha_rate_radps = y[kChassisStates + 2 * i + 1];
       w.theta_rad = w.alpha_rad + sense * chassis.psi;
       w.theta_rate_radps = w.alpha_rate_radps + sense * chassis.psi_dot;
       w.arm = ArmOnTrajectory::at_angle(w.theta_rad);
     } else {
-      if (!solve_arm_on_trajectory(*trajectory_, w.p_B, l, sense, ev.arm_guess[i], w.arm)) {
+      if (static_cast<int>(next) == failed) {
         ev.unreachable_wheel = i;
         return false;
       }
+      w.arm = ev.arm_solves[next++].arm;
       ev.arm_guess[i] = w.arm;
       w.theta_rad = w.arm.theta_rad;
       w.theta_rate_radps = arm_rate_on_trajectory(w.arm, w.v_B, l);

@@ -95,6 +95,7 @@ struct WheelState {
 struct Evaluation {
   std::vector<WheelState> wheels;
   std::vector<ArmOnTrajectory> arm_guess;  ///< warm starts for eq 18, carried between calls
+  std::vector<ArmSolve> arm_solves;        ///< eq 18 of the wheels on the road, in wheel order
   std::vector<Circle> circles;
   BandPath band;
   std::vector<WheelLoadTerms> terms;

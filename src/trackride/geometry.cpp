@@ -36,54 +36,68 @@ Gap gap(const Trajectory& trajectory, const Vec2& p_B, double l, double sense, d
   return gap(trajectory, p_B, l, sense, theta, std::cos(theta), std::sin(theta));
 }
 
-// Newton on eq 18 with Halley's correction (the gap's second derivative
-// from the trajectory's curvature): about 2.1 iterations from the warm start
-// instead of 2.7 on Fig 4. Small steps turn (cos, sin) by a Taylor rotation
-// (truncation below 1e-20 for |step| < 1e-2) instead of calling sincos.
+enum class Newton { kGoing, kConverged, kFailed };
+
+// One iteration of Newton on eq 18 with Halley's correction (the gap's second
+// derivative from the trajectory's curvature): about 2.1 iterations from the
+// warm start instead of 2.7 on Fig 4. `arm` holds the iterate's angle, cosine
+// and sine, and on convergence the solution. Small steps turn (cos, sin) by a
+// Taylor rotation (truncation below 1e-20 for |step| < 1e-2) instead of
+// calling sincos.
+Newton newton_iteration(const Trajectory& trajectory, const Vec2& p_B, double l, double sense,
+                        ArmOnTrajectory& arm) {
+  double theta = arm.theta_rad, c = arm.cos_theta, s = arm.sin_theta;
+  const Gap g = gap(trajectory, p_B, l, sense, theta, c, s);
+  if (!(g.arm.reach > 1e-9)) return Newton::kFailed;
+  // Halley's step 2 g g' / (2 g'^2 - g g'') (cubic convergence) while it is
+  // within a factor 2 of Newton's g / g', Newton's otherwise; one division
+  // either way, as the iteration is a chain of dependent latencies.
+  const double d2 = g.derivative * g.derivative;
+  const double halley = 2.0 * d2 - g.value * g.second_derivative;
+  const bool corrected = halley > d2 && halley < 4.0 * d2;
+  const double step = corrected ? 2.0 * g.value * g.derivative / halley : g.value / g.derivative;
+  theta -= step;
+  if (theta < kThetaLow || theta > kThetaHigh) return Newton::kFailed;
+  if (std::abs(step) < 1e-2) {
+    const double q = step * step;
+    const double cd = 1.0 - q * (0.5 - q * (1.0 / 24.0 - q / 720.0));
+    const double sd = step * (1.0 - q * (1.0 / 6.0 - q * (1.0 / 120.0 - q / 5040.0)));
+    const double c_new = c * cd + s * sd;  // rotate by -step
+    s = s * cd - c * sd;
+    c = c_new;
+  } else {
+    c = std::cos(theta);
+    s = std::sin(theta);
+  }
+  // Cubic convergence: after a Halley step below 1e-8 rad the error is
+  // ~1e-24 (a Newton step's ~1e-16), so the right-hand side carries no
+  // solver noise (BDF at rtol 1e-10 needs it).
+  if (std::abs(step) < 1e-8) {
+    arm = gap(trajectory, p_B, l, sense, theta, c, s).arm;
+    return arm.reach > 1e-9 ? Newton::kConverged : Newton::kFailed;
+  }
+  arm.theta_rad = theta;
+  arm.cos_theta = c;
+  arm.sin_theta = s;
+  return Newton::kGoing;
+}
+
+constexpr int kNewtonIterations = 30;
+
 bool newton(const Trajectory& trajectory, const Vec2& p_B, double l, double sense,
             const ArmOnTrajectory& start, ArmOnTrajectory& out) {
-  double theta = start.theta_rad, c = start.cos_theta, s = start.sin_theta;
-  for (int it = 0; it < 30; ++it) {
-    const Gap g = gap(trajectory, p_B, l, sense, theta, c, s);
-    if (!(g.arm.reach > 1e-9)) return false;
-    // Halley's step 2 g g' / (2 g'^2 - g g'') (cubic convergence) while it is
-    // within a factor 2 of Newton's g / g', Newton's otherwise; one division
-    // either way, as the iteration is a chain of dependent latencies.
-    const double d2 = g.derivative * g.derivative;
-    const double halley = 2.0 * d2 - g.value * g.second_derivative;
-    const bool corrected = halley > d2 && halley < 4.0 * d2;
-    const double step = corrected ? 2.0 * g.value * g.derivative / halley : g.value / g.derivative;
-    theta -= step;
-    if (theta < kThetaLow || theta > kThetaHigh) return false;
-    if (std::abs(step) < 1e-2) {
-      const double q = step * step;
-      const double cd = 1.0 - q * (0.5 - q * (1.0 / 24.0 - q / 720.0));
-      const double sd = step * (1.0 - q * (1.0 / 6.0 - q * (1.0 / 120.0 - q / 5040.0)));
-      const double c_new = c * cd + s * sd;  // rotate by -step
-      s = s * cd - c * sd;
-      c = c_new;
-    } else {
-      c = std::cos(theta);
-      s = std::sin(theta);
-    }
-    // Cubic convergence: after a Halley step below 1e-8 rad the error is
-    // ~1e-24 (a Newton step's ~1e-16), so the right-hand side carries no
-    // solver noise (BDF at rtol 1e-10 needs it).
-    if (std::abs(step) < 1e-8) {
-      out = gap(trajectory, p_B, l, sense, theta, c, s).arm;
-      return out.reach > 1e-9;
-    }
+  out = start;
+  for (int it = 0; it < kNewtonIterations; ++it) {
+    const Newton status = newton_iteration(trajectory, p_B, l, sense, out);
+    if (status != Newton::kGoing) return status == Newton::kConverged;
   }
   return false;
 }
 
-}  // namespace
-
-bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, double arm_length_m,
-                             double sense, const ArmOnTrajectory& guess, ArmOnTrajectory& out) {
-  if (newton(trajectory, p_B, arm_length_m, sense, guess, out)) return true;
-  // Robust path: the first descent through the curve as the arm swings down
-  // from above the pivot, bracketed and bisected, then polished by Newton.
+// The robust path: the first descent through the curve as the arm swings
+// down from above the pivot, bracketed and bisected, then polished by Newton.
+bool scan_arm(const Trajectory& trajectory, const Vec2& p_B, double arm_length_m, double sense,
+              ArmOnTrajectory& out) {
   constexpr int kScan = 256;
   double lo = kThetaLow;
   double g_lo = gap(trajectory, p_B, arm_length_m, sense, lo).value;
@@ -105,6 +119,40 @@ bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, doub
     g_lo = g_hi;
   }
   return false;
+}
+
+}  // namespace
+
+bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, double arm_length_m,
+                             double sense, const ArmOnTrajectory& guess, ArmOnTrajectory& out) {
+  return newton(trajectory, p_B, arm_length_m, sense, guess, out) ||
+         scan_arm(trajectory, p_B, arm_length_m, sense, out);
+}
+
+int solve_arms_on_trajectory(const Trajectory& trajectory, double arm_length_m, std::span<ArmSolve> arms) {
+  for (ArmSolve& a : arms) {
+    a.arm = a.guess;
+    a.solved = a.newton_failed = false;
+  }
+  // Lockstep: iteration k of every wheel before iteration k + 1 of any, so
+  // that the wheels' independent chains overlap in the processor.
+  std::size_t going = arms.size();
+  for (int it = 0; it < kNewtonIterations && going > 0; ++it) {
+    going = 0;
+    for (ArmSolve& a : arms) {
+      if (a.solved || a.newton_failed) continue;
+      const Newton status = newton_iteration(trajectory, a.p_B, arm_length_m, a.sense, a.arm);
+      a.solved = status == Newton::kConverged;
+      a.newton_failed = status == Newton::kFailed;
+      going += status == Newton::kGoing;
+    }
+  }
+  for (std::size_t k = 0; k < arms.size(); ++k) {
+    ArmSolve& a = arms[k];
+    if (!a.solved && !scan_arm(trajectory, a.p_B, arm_length_m, a.sense, a.arm)) return static_cast<int>(k);
+    a.solved = true;
+  }
+  return -1;
 }
 
 double arm_rate_on_trajectory(const ArmOnTrajectory& arm, const Vec2& v_B, double arm_length_m) {

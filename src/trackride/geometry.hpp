@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cmath>
+#include <span>
 
 #include "trackride/trajectory.hpp"
 #include "trackride/vehicle.hpp"
@@ -53,6 +54,24 @@ struct ArmOnTrajectory {
 /// false when no such angle exists in (-pi/2, pi/2): the wheel cannot reach.
 bool solve_arm_on_trajectory(const Trajectory& trajectory, const Vec2& p_B, double arm_length_m,
                              double sense, const ArmOnTrajectory& guess, ArmOnTrajectory& out);
+
+/// One wheel's eq 18 for solve_arms_on_trajectory: its pivot (ground frame,
+/// m), its arm's sense and warm start in; its solution out.
+struct ArmSolve {
+  Vec2 p_B;
+  double sense = 1.0;
+  ArmOnTrajectory guess;
+  ArmOnTrajectory arm;        ///< the solution, where `solved`
+  bool solved = false;
+  bool newton_failed = false;  ///< (the robust scan was needed)
+};
+
+/// solve_arm_on_trajectory for several wheels on arms of one length, with
+/// the same results bit for bit: their Newton iterations run in lockstep, so
+/// that the wheels' independent chains of dependent operations overlap.
+/// Returns -1, or the first k whose wheel cannot reach (the wheels after it
+/// are then unspecified).
+int solve_arms_on_trajectory(const Trajectory& trajectory, double arm_length_m, std::span<ArmSolve> arms);
 
 /// d theta / dt of a wheel held on the trajectory, from differentiating eq 18
 /// once: n . dW/dt = 0 with n ~ (-f', 1). v_B: pivot velocity, m/s.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 namespace trackride {
 namespace {
@@ -60,6 +61,36 @@ TEST(Geometry, ArmRateAndAccelerationMatchFiniteDifferences) {
       EXPECT_NEAR(acc, (rate_at(s + h) - rate_at(s - h)) / (2 * h), 1e-3 * (1 + std::abs(acc)));
     }
   }
+}
+
+// The lockstep solve is the one-by-one solve, bit for bit: wheels with good
+// and poor warm starts (the latter need the robust scan), trailing and
+// leading, and the first wheel that cannot reach reported as such.
+TEST(Geometry, ArmsSolvedTogetherAreTheArmsSolvedOneByOne) {
+  const SineRoad road(0.05, 0.3);
+  const Trajectory t = Trajectory::build(road, kR, -5, 10, 0.001);
+  std::vector<ArmSolve> arms;
+  for (int k = 0; k < 7; ++k) {
+    const double sense = k % 3 == 2 ? -1.0 : 1.0;
+    const double guess = k == 4 ? 2.5 : 0.3 + 0.05 * k;  // wheel 4: Newton fails from there
+    arms.push_back({Vec2{0.7 * k, 0.58 + 0.01 * k}, sense, ArmOnTrajectory::at_angle(guess), {}, false, false});
+  }
+  ASSERT_EQ(solve_arms_on_trajectory(t, kL, arms), -1);
+  for (const ArmSolve& a : arms) {
+    ArmOnTrajectory alone;
+    ASSERT_TRUE(solve_arm_on_trajectory(t, a.p_B, kL, a.sense, a.guess, alone));
+    EXPECT_TRUE(a.solved);
+    EXPECT_EQ(a.arm.theta_rad, alone.theta_rad);
+    EXPECT_EQ(a.arm.cos_theta, alone.cos_theta);
+    EXPECT_EQ(a.arm.sin_theta, alone.sin_theta);
+    EXPECT_EQ(a.arm.centre.y_m, alone.centre.y_m);
+    EXPECT_EQ(a.arm.reach, alone.reach);
+  }
+  EXPECT_TRUE(arms[4].newton_failed);
+  EXPECT_FALSE(arms[3].newton_failed);
+  arms[5].p_B.y() = kR + kL + 0.2;  // out of reach
+  arms[6].p_B.y() = kR + kL + 0.3;
+  EXPECT_EQ(solve_arms_on_trajectory(t, kL, arms), 5);
 }
 
 }  // namespace
