@@ -9,7 +9,6 @@
 #pragma once
 
 #include <array>
-#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -35,16 +34,6 @@ constexpr double kReachMargin = 0.05;
 /// centre is on a wall or a cliff's face, which the reduced model has no
 /// contact for (run.cpp refuses rising walls; on a drop the wheel flies).
 constexpr double kSteepestContact = 50.0;
-
-/// tanh(x) as eq 9's regularised sign, from one exp: (1 - e) / (1 + e) with
-/// e = exp(-2 |x|), odd by construction. Within 2.3e-16 of std::tanh
-/// (absolute: the friction's own rounding), and cheaper than glibc's tanh,
-/// which goes through expm1 for a relative accuracy near 0 that a force
-/// does not need (4 % of Fig 4's integration).
-inline double friction_tanh(double x) {
-  const double e = std::exp(-2.0 * std::abs(x));
-  return std::copysign((1.0 - e) / (1.0 + e), x);
-}
 
 enum class WheelMode : std::uint8_t {
   kContact,   ///< centre on the trajectory, load from eq 19 (>= 0)

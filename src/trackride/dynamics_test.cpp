@@ -320,23 +320,6 @@ TEST(Dynamics, AmplitudesDoNotDependOnTheOutputGrid) {
   EXPECT_GT(fine.ride[0].second.vertical.aw_rms_mps2, 0.5);
 }
 
-// Eq 9's tanh from one exp, against std::tanh over the whole range of
-// slip ratios: absolute error at a force's rounding, exactly odd, exactly 0
-// at no slip and saturated to +-1 far out.
-TEST(Dynamics, FrictionTanhIsTanhToRounding) {
-  double worst = 0;
-  for (int k = -400000; k <= 400000; ++k) {
-    const double x = k * 1e-4;  // slip / v_s from -40 to 40
-    worst = std::max(worst, std::abs(friction_tanh(x) - std::tanh(x)));
-    EXPECT_EQ(friction_tanh(-x), -friction_tanh(x));
-  }
-  for (double x : {1e-300, 1e-12, 1e-8, 3e-5}) EXPECT_NEAR(friction_tanh(x), std::tanh(x), 3e-16);
-  EXPECT_LE(worst, 2.3e-16);
-  EXPECT_EQ(friction_tanh(0.0), 0.0);
-  EXPECT_EQ(friction_tanh(25.0), 1.0);
-  EXPECT_EQ(friction_tanh(-1e6), -1.0);
-}
-
 TEST(Dynamics, FrictionRegularisationHasConverged) {
   const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}};
   const double a = run_scenario(scenario(road, 60.0, 4.0, {"amplitude_after_s=1"}))
