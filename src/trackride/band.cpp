@@ -45,7 +45,7 @@ double turn_angle(double s, double c) {
   return std::atan2(s, c);
 }
 
-// Sprocket and idler wrap near pi: taken in [-pi/2, 3pi/2].
+// Sprocket and idler wrap near pi: taken in [-pi/2, 3pi/2).
 double end_wrap(double s, double c) {
   const double wrap = std::atan2(s, c);
   return wrap < -0.5 * kPi ? wrap + 2.0 * kPi : wrap;

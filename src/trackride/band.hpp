@@ -25,7 +25,7 @@ struct BandPath {
   std::vector<Vec2> normal;       ///< unit outward normal of span j (direction turned clockwise)
   std::vector<double> span_m;     ///< free length of span j
   std::vector<double> wrap_rad;   ///< signed wrap angle on circle k (negative: wheel above its
-                                  ///< neighbours' line); sprocket and idler in (-pi/2, 3pi/2]
+                                  ///< neighbours' line); sprocket and idler in [-pi/2, 3pi/2)
   std::vector<double> segment_m;  ///< S_j of eq 13: span j plus half the wrap arc at each end
   double total_m = 0;             ///< S of eq 13
 
