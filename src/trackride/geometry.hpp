@@ -22,9 +22,12 @@ inline Vec2 unit(double angle_rad) { return {std::cos(angle_rad), std::sin(angle
 /// A planar rotation R(angle), its sine and cosine computed once.
 struct Rotation {
   explicit Rotation(double angle_rad) : c(std::cos(angle_rad)), s(std::sin(angle_rad)) {}
-  Vec2 operator*(const Vec2& v) const { return {c * v.x() - s * v.y(), s * v.x() + c * v.y()}; }
+  // As c v +- s perp(v): the same bits as the componentwise products, in
+  // packed arithmetic (GCC stores two computed scalars and reloads them as a
+  // pair, a store-forwarding stall on the evaluation's critical path).
+  Vec2 operator*(const Vec2& v) const { return c * v + s * perp(v); }
   /// R^T v: a ground-frame vector expressed in the rotated frame.
-  Vec2 inverse(const Vec2& v) const { return {c * v.x() + s * v.y(), -s * v.x() + c * v.y()}; }
+  Vec2 inverse(const Vec2& v) const { return c * v - s * perp(v); }
   double c, s;
 };
 
