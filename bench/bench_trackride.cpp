@@ -13,6 +13,8 @@
 #include "trackride/integrator.hpp"
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
+#include "trackride/sweep.hpp"
+#include "trackride/trajectory.hpp"
 
 namespace {
 
@@ -114,6 +116,24 @@ void BM_Table2MatchedFull(benchmark::State& state) {
   integrate_scenario(state, m.file, o);
 }
 BENCHMARK(BM_Table2MatchedFull)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+// One case of the Fig 5 sweep as a sweep's worker runs it (run_sweep_case:
+// load, trajectory on one thread, equilibrium, integration, ride metrics,
+// the summary; no files): range(0) = the speed in km/h, on the 0.3 1/m road.
+void BM_Fig5SweepCase(benchmark::State& state) {
+  const SweepScenario sweep = SweepScenario::from_file(kSource + "/scenarios/sweeps/fig5.json");
+  const SerialTrajectoryBuilds serial;
+  SweepCase c;
+  c.overrides = {"speed_kmh=" + std::to_string(state.range(0)), "road.frequency_per_m=0.3"};
+  double trajectory_s = 0.0;
+  for (auto _ : state) {
+    const CaseOutcome out = run_sweep_case(sweep, {}, c, "", nullptr);
+    if (!out.ok) state.SkipWithError(out.error.c_str());
+    trajectory_s += out.summary.trajectory_build_s;
+  }
+  state.counters["trajectory_ms"] = 1e3 * trajectory_s / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_Fig5SweepCase)->Arg(30)->Arg(60)->Unit(benchmark::kMillisecond);
 
 // One evaluation of the whole pipeline (eq 18 for six wheels, band, tension
 // solve, forces), the unit of the integrator's cost; range(0) = 1: the

@@ -45,7 +45,10 @@ class TrajectoryInterrupted : public std::runtime_error {
 /// Storage for a trajectory's nodes. Arrays of 2 MB or more are asked of the
 /// kernel in huge pages where it offers them (Linux transparent huge pages,
 /// madvise): touching the 16 MB of a kilometre at 1 mm in 4 KB pages cost a
-/// third of its build (docs/PERFORMANCE.md).
+/// third of its build (docs/PERFORMANCE.md). Freed arrays of 256 KB to 16 MB
+/// are kept (a few, process-wide) for the next array of their size class:
+/// a sweep's cases build trajectories of a few sizes one after another, and
+/// fresh pages cost a fault and the kernel's zeroing each.
 void* allocate_nodes(std::size_t bytes);
 void free_nodes(void* p, std::size_t bytes) noexcept;
 template <class T>
@@ -59,6 +62,16 @@ struct NodeAllocator {
     return static_cast<T*>(allocate_nodes(n * sizeof(T)));
   }
   void deallocate(T* p, std::size_t n) noexcept { free_nodes(p, n * sizeof(T)); }
+  // NodeVector(n) leaves its values unset, as every build writes all of them
+  // (zeroing first cost a pass over the memory).
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
   template <class U>
   bool operator==(const NodeAllocator<U>&) const { return true; }
 };

@@ -263,6 +263,36 @@ TEST(Trajectory, BuiltOnEveryCoreIsBuiltOnOneBitForBit) {
   }
 }
 
+// Node arrays are kept for reuse and not cleared: a freed array comes back
+// for the next of its size class, and a build into one that still holds
+// another road's nodes is the build into fresh memory, node for node.
+TEST(Trajectory, ABuildIntoReusedMemoryIsAFreshBuild) {
+  const std::size_t bytes = std::size_t{1} << 20;
+  void* p = allocate_nodes(bytes);
+  free_nodes(p, bytes);
+  void* q = allocate_nodes(bytes - 1000);  // the same 64 KB class
+  EXPECT_EQ(q, p);
+  free_nodes(q, bytes - 1000);
+
+  const SerialTrajectoryBuilds one;
+  const SineRoad smooth(0.05, 0.3), sharp(0.15, 2.0);
+  std::vector<double> y, slope;
+  {
+    const Trajectory fresh = Trajectory::build(smooth, kRadius, 0.0, 40.0, 0.001);  // 640 KB arrays
+    for (std::size_t k = 0; k < fresh.size(); ++k) {
+      y.push_back(fresh.node_y_m(k));
+      slope.push_back(fresh.node_slope(k));
+    }
+  }
+  { const Trajectory other = Trajectory::build(sharp, kRadius, 0.0, 40.0, 0.001); }
+  const Trajectory reused = Trajectory::build(smooth, kRadius, 0.0, 40.0, 0.001);
+  ASSERT_EQ(reused.size(), y.size());
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    ASSERT_EQ(reused.node_y_m(k), y[k]) << k;
+    ASSERT_EQ(reused.node_slope(k), slope[k]) << k;
+  }
+}
+
 TEST(Trajectory, SavesAndLoads) {
   Trajectory t = Trajectory::build(PitRoad(0.5, 0.2, 1.0), kRadius, 0.0, 2.0, 0.002);
   const std::string path = testing::TempDir() + "trajectory_roundtrip.csv";
