@@ -3,6 +3,7 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -193,15 +194,25 @@ void rasterise_piece(const Road& road, double a, double b, double s_lo, double s
       s_hi >= b ? pieces : std::min(pieces, static_cast<std::size_t>(std::ceil((s_hi - a) / ds)) + 1);
   std::size_t hint = 0;
   auto sample_s = [&](std::size_t k) { return k == pieces ? b : a + static_cast<double>(k) * ds; };
-  Centre prev = offset_centre(sample_s(k_first - 1), road.at(sample_s(k_first - 1), hint), radius);
-  for (std::size_t k = k_first; k <= k_last; ++k) {
-    const double s1 = sample_s(k);
-    RoadSample r1 = road.at(s1, hint);
-    if (k == pieces) r1.slope = road.slope_left(b);
-    const Centre next = offset_centre(s1, r1, radius);
-    long budget = kChordsPerSample;
-    refine_chord(road, prev, next, radius, step, 0, budget, hint, raster);
-    prev = next;
+  // The samples a batch at a time, then their chords: the samples do not
+  // depend on each other, so their road evaluations (a sin and a cos on a
+  // sine road) overlap in the processor; one at a time they ran in series.
+  constexpr std::size_t kBatch = 32;
+  std::array<Centre, kBatch + 1> centres;  // [0]: the last batch's last sample
+  centres[0] = offset_centre(sample_s(k_first - 1), road.at(sample_s(k_first - 1), hint), radius);
+  for (std::size_t k0 = k_first; k0 <= k_last; k0 += kBatch) {
+    const std::size_t n = std::min(kBatch, k_last + 1 - k0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double s1 = sample_s(k0 + i);
+      RoadSample r1 = road.at(s1, hint);
+      if (k0 + i == pieces) r1.slope = road.slope_left(b);
+      centres[i + 1] = offset_centre(s1, r1, radius);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      long budget = kChordsPerSample;
+      refine_chord(road, centres[i], centres[i + 1], radius, step, 0, budget, hint, raster);
+    }
+    centres[0] = centres[n];
   }
 }
 
