@@ -407,6 +407,34 @@ TEST(Dynamics, SolverMethodsAgree) {
               tight, 1e-5 * tight);
 }
 
+// BDF from rest: on the 0.5 1/m road the front arm hangs (wheel 1 airborne)
+// and its rate starts at zero, as do the chassis rates. CVODE's own
+// difference quotients gave those states increments near 1e-22 at the first
+// step, below the rounding of f, and kept the noisy Jacobian for many steps:
+// BDF drifted 3.5e-4 rad off the arm's angle within 10 ms at rtol 1e-7 with
+// every error test passed, and failed at rtol 1e-9 (docs/MODEL.md s13).
+TEST(Dynamics, BdfFollowsTheHangingArmFromRest) {
+  const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.5}};
+  auto alpha1 = [&](std::vector<std::string> solver) {
+    solver.push_back("output_interval_s=0.0005");
+    const RunArtifacts run = run_scenario(scenario(road, 30.0, 0.01, solver));
+    EXPECT_EQ(run.failure, "");
+    const auto column = std::find(run.columns.begin(), run.columns.end(), "alpha1_rad") - run.columns.begin();
+    std::vector<double> a;
+    for (const std::vector<double>& row : run.rows) a.push_back(row[static_cast<std::size_t>(column)]);
+    return a;
+  };
+  const std::vector<double> exact = alpha1({"solver.method=\"dopri\"", "solver.rtol=1e-11", "solver.atol=1e-13"});
+  ASSERT_EQ(exact.size(), 21u);
+  EXPECT_GT(exact.back() - exact.front(), 5e-4);  // the arm swings down
+  for (const char* rtol : {"1e-7", "1e-9"}) {
+    const std::vector<double> bdf =
+        alpha1({"solver.method=\"bdf\"", std::string("solver.rtol=") + rtol, "solver.atol=1e-11"});
+    ASSERT_EQ(bdf.size(), exact.size()) << rtol;
+    for (std::size_t k = 0; k < exact.size(); ++k) EXPECT_NEAR(bdf[k], exact[k], 2e-8) << rtol << ", sample " << k;
+  }
+}
+
 TEST(Dynamics, AnyNumberOfRoadWheels) {
   // Table 1's vehicle with wheels taken away: N = 4 (wheels 2 and 5 removed)
   // and N = 2 (only the end wheels). Statics, the power balance and a sine

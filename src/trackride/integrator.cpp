@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <algorithm>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 
 #include "trackride/dopri.hpp"
@@ -73,6 +74,37 @@ int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
   cb->model->derivatives(yv, cb->modes, cb->ev, dv);
   // Non-finite rates: recoverable, the step is cut (and fails if it persists).
   return std::all_of(dv, dv + N_VGetLength(ydot), [](double v) { return std::isfinite(v); }) ? 0 : 1;
+}
+
+// BDF's Jacobian by forward differences, column j with the increment
+// sqrt(eps) max(|y_j|, 1) (every state is SI: m, rad, m/s, rad/s, of order
+// 0.01 to 100). CVODE's own difference quotients scale a state at zero by its
+// error weight and the step size: at the first step (h about 1e-11 s) the
+// hanging arm's rate and the chassis rates, all zero, got increments near
+// 1e-22, below the rounding of f, and the Jacobian CVODE then keeps for
+// up to 50 steps had entries of order 1e9 that were noise. Newton's
+// corrections in those directions were suppressed, so BDF drifted off the
+// solution without its error test noticing (docs/MODEL.md s13).
+int dense_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jac, void* data, N_Vector y_step,
+                   N_Vector f_step, N_Vector) {
+  const sunindextype n = N_VGetLength(y);
+  const double* yv = N_VGetArrayPointer(y);
+  const double* fv = N_VGetArrayPointer(fy);
+  double* ys = N_VGetArrayPointer(y_step);
+  const double* fs = N_VGetArrayPointer(f_step);
+  std::copy(yv, yv + n, ys);
+  const double root_eps = std::sqrt(std::numeric_limits<double>::epsilon());
+  for (sunindextype j = 0; j < n; ++j) {
+    const double inc = root_eps * std::max(std::abs(yv[j]), 1.0);
+    ys[j] = yv[j] + inc;
+    const double step = ys[j] - yv[j];  // the increment as represented
+    const int failed = rhs(t, y_step, f_step, data);
+    ys[j] = yv[j];
+    if (failed) return 1;  // recoverable: CVODE cuts the step
+    double* column = SUNDenseMatrix_Column(jac, j);
+    for (sunindextype i = 0; i < n; ++i) column[i] = (fs[i] - fv[i]) / step;
+  }
+  return 0;
 }
 
 int root_fn(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
@@ -190,6 +222,7 @@ class CvodeStepper final : public Stepper {
       linear_ = SUNLinSol_Dense(y, matrix_, ctx);
       if (!linear_) throw SolverError(0, "SUNLinSol_Dense failed");
       check(CVodeSetLinearSolver(mem_, linear_, matrix_), 0, "CVodeSetLinearSolver", cvode_name);
+      check(CVodeSetJacFn(mem_, dense_jacobian), 0, "CVodeSetJacFn", cvode_name);
     }
     check(CVodeSetMaxNumSteps(mem_, o.max_steps), 0, "CVodeSetMaxNumSteps", cvode_name);
     if (o.max_order > 0) check(CVodeSetMaxOrd(mem_, o.max_order), 0, "CVodeSetMaxOrd", cvode_name);
