@@ -8,6 +8,11 @@
 
 namespace trackride {
 
+double friction_tanh(double x) {
+  const double e = std::exp(-2.0 * std::abs(x));
+  return std::copysign((1.0 - e) / (1.0 + e), x);
+}
+
 namespace {
 
 // Eq 8 and eqs 9-11 for one penalty wheel whose centre state is set in w;
@@ -34,7 +39,7 @@ bool penalty_forces(const VehicleParams& p, const PenaltyContact& penalty, const
     const double slip = chassis.slip_speed(p_G, tangent);
     // Eq 9 regularised, as in the reduced model.
     const double friction_N =
-        -p.road_friction_coefficient * normal_N * std::tanh(slip / p.friction_slip_speed_mps);
+        -p.road_friction_coefficient * normal_N * friction_tanh(slip / p.friction_slip_speed_mps);
     const Vec2 f = normal_N * c.normal + friction_N * tangent;
     w.road_force += f;
     w.road_moment_B_Nm += cross(p_G - w.p_B, f);  // eq 11
@@ -195,7 +200,7 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
     w.slip_speed_mps = chassis.slip_speed(w.p_G, w.tangent);
     if (modes[i] == WheelMode::kAirborne) continue;  // no load: no friction, no road moment
     // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
-    t.phi = -p.road_friction_coefficient * std::tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
+    t.phi = -p.road_friction_coefficient * friction_tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
     t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton
   }
   return true;

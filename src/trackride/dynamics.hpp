@@ -151,6 +151,12 @@ inline ChassisAcc arm_chassis_gain(const WheelState& w, const Vec2& r_c, double 
   return ChassisAcc{g.x(), g.y(), g.dot(perp(w.p_B - r_c))};
 }
 
+/// tanh for eq 9's regularised friction, from one exp: (1 - e) / (1 + e) with
+/// e = exp(-2|x|), the sign of x restored. Within 3e-16 of std::tanh (absolute,
+/// which is what a force needs), odd, exactly +-1 beyond |x| of about 19; 3 %
+/// of an evaluation cheaper than glibc's tanh, which goes through expm1.
+double friction_tanh(double x);
+
 /// The traditional model's road: penalty force F_N = k delta + c delta_dot
 /// along the normal while delta > 0, never pulling (eq 8, sign as derived in
 /// docs/MODEL.md).

@@ -40,6 +40,25 @@ Built build(const Scenario& s) {
   return b;
 }
 
+// Eq 9's tanh: within 3e-16 of std::tanh everywhere (tiny, moderate and
+// saturated slips, both signs), odd, and exactly +-1 where the friction is
+// saturated.
+TEST(Dynamics, FrictionTanhIsTanh) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> exponent(-12.0, 1.5);
+  double worst = 0.0;
+  for (int k = 0; k < 200000; ++k) {
+    const double x = (k % 2 ? -1.0 : 1.0) * std::pow(10.0, exponent(rng));
+    worst = std::max(worst, std::abs(friction_tanh(x) - std::tanh(x)));
+    ASSERT_EQ(friction_tanh(-x), -friction_tanh(x)) << x;
+  }
+  EXPECT_LE(worst, 3e-16);
+  EXPECT_GT(worst, 0.0);  // not std::tanh itself
+  EXPECT_EQ(friction_tanh(0.0), 0.0);
+  EXPECT_EQ(friction_tanh(25.0), 1.0);
+  EXPECT_EQ(friction_tanh(-1e6), -1.0);
+}
+
 TEST(Dynamics, StaticEquilibriumOnFlatRoad) {
   const Scenario s = scenario({{"type", "flat"}}, 0.0, 1.0);
   const Built b = build(s);
