@@ -71,9 +71,21 @@ Newton newton_iteration(const Trajectory& trajectory, const Vec2& p_B, double l,
   }
   // Cubic convergence: after a Halley step below 1e-8 rad the error is
   // ~1e-24 (a Newton step's ~1e-16), so the right-hand side carries no
-  // solver noise (BDF at rtol 1e-10 needs it).
+  // solver noise (BDF at rtol 1e-10 needs it). The trajectory at the new
+  // centre is this iterate's lookup carried dx (about l 1e-8 m) along its
+  // cubic by Taylor's series, exact within the node interval, instead of a
+  // second lookup on the evaluation's critical path (MODEL.md s5).
   if (std::abs(step) < 1e-8) {
-    arm = gap(trajectory, p_B, l, sense, theta, c, s).arm;
+    const double dx = sense * l * (arm.cos_theta - c);  // x_new - x_old, x = B_x - sense l cos
+    TrajectorySample f = g.arm.centre;
+    f.y_m += dx * (f.slope + dx * (0.5 * f.curvature_per_m + dx * (f.third_per_m2 / 6.0)));
+    f.slope += dx * (f.curvature_per_m + dx * (0.5 * f.third_per_m2));
+    f.curvature_per_m += dx * f.third_per_m2;
+    arm.theta_rad = theta;
+    arm.cos_theta = c;
+    arm.sin_theta = s;
+    arm.centre = f;
+    arm.reach = c + sense * f.slope * s;
     return arm.reach > 1e-9 ? Newton::kConverged : Newton::kFailed;
   }
   arm.theta_rad = theta;

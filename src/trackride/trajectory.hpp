@@ -21,6 +21,7 @@ struct TrajectorySample {
   double y_m = 0.0;             ///< centre height f_wc(x), m
   double slope = 0.0;           ///< d f_wc / dx; equals the road slope at the contact point
   double curvature_per_m = 0.0; ///< d^2 f_wc / dx^2, 1/m
+  double third_per_m2 = 0.0;    ///< d^3 f_wc / dx^3 of the node interval's cubic, 1/m^2
 };
 
 /// The most nodes a trajectory may have (16 bytes each: 800 MB), so that a
@@ -130,6 +131,7 @@ class Trajectory {
               inv_step_;
     s.curvature_per_m =
         ((12 * t - 6) * (y0 - y1) + (6 * t - 4) * m0 + (6 * t - 2) * m1) * inv_step_ * inv_step_;
+    s.third_per_m2 = (12 * (y0 - y1) + 6 * (m0 + m1)) * inv_step_ * inv_step_ * inv_step_;
     return s;
   }
 
