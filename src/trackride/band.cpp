@@ -82,21 +82,20 @@ bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
   // one. The turns of a loop sum to 2 pi, which gives the last circle's wrap
   // without an atan2 whenever that closure lands in its range (in range, it
   // can differ from the atan2 only by a multiple of 2 pi, so it is the same).
-  double turned = 0.0;
-  for (std::size_t k = 0; k + 1 < k_count; ++k) {
+  // The wrap on circle k by `angle`(sin, cos) of its normals' turn.
+  auto wrap_on = [&](std::size_t k, auto angle) {
     const Vec2& m_in = path.normal[(k + k_count - 1) % k_count];
     const Vec2& m_out = path.normal[k];
-    const double s = cross(m_in, m_out), c = m_in.dot(m_out);
-    path.wrap_rad[k] = k == 0 ? end_wrap(s, c) : turn_angle(s, c);
+    return angle(cross(m_in, m_out), m_in.dot(m_out));
+  };
+  double turned = 0.0;
+  for (std::size_t k = 0; k + 1 < k_count; ++k) {
+    path.wrap_rad[k] = k == 0 ? wrap_on(k, end_wrap) : wrap_on(k, turn_angle);
     turned += path.wrap_rad[k];
   }
   double& last = path.wrap_rad[k_count - 1];
   last = 2.0 * kPi - turned;
-  if (!(last >= -0.5 * kPi && last <= 1.5 * kPi)) {
-    const Vec2& m_in = path.normal[k_count - 2];
-    const Vec2& m_out = path.normal[k_count - 1];
-    last = end_wrap(cross(m_in, m_out), m_in.dot(m_out));
-  }
+  if (!(last >= -0.5 * kPi && last <= 1.5 * kPi)) last = wrap_on(k_count - 1, end_wrap);
   path.total_m = 0.0;
   for (std::size_t k = 0; k < k_count; ++k) path.total_m += path.span_m[k] + circles[k].radius_m * path.wrap_rad[k];
   for (std::size_t j = 0; j < k_count; ++j) {

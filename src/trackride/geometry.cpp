@@ -75,23 +75,17 @@ Newton newton_iteration(const Trajectory& trajectory, const Vec2& p_B, double l,
   // centre is this iterate's lookup carried dx (about l 1e-8 m) along its
   // cubic by Taylor's series, exact within the node interval, instead of a
   // second lookup on the evaluation's critical path (MODEL.md s5).
-  if (std::abs(step) < 1e-8) {
-    const double dx = sense * l * (arm.cos_theta - c);  // x_new - x_old, x = B_x - sense l cos
-    TrajectorySample f = g.arm.centre;
-    f.y_m += dx * (f.slope + dx * (0.5 * f.curvature_per_m + dx * (f.third_per_m2 / 6.0)));
-    f.slope += dx * (f.curvature_per_m + dx * (0.5 * f.third_per_m2));
-    f.curvature_per_m += dx * f.third_per_m2;
-    arm.theta_rad = theta;
-    arm.cos_theta = c;
-    arm.sin_theta = s;
-    arm.centre = f;
-    arm.reach = c + sense * f.slope * s;
-    return arm.reach > 1e-9 ? Newton::kConverged : Newton::kFailed;
-  }
   arm.theta_rad = theta;
   arm.cos_theta = c;
   arm.sin_theta = s;
-  return Newton::kGoing;
+  if (!(std::abs(step) < 1e-8)) return Newton::kGoing;
+  const double dx = sense * l * (g.arm.cos_theta - c);  // x_new - x_old, x = B_x - sense l cos
+  TrajectorySample& f = arm.centre = g.arm.centre;
+  f.y_m += dx * (f.slope + dx * (0.5 * f.curvature_per_m + dx * (f.third_per_m2 / 6.0)));
+  f.slope += dx * (f.curvature_per_m + dx * (0.5 * f.third_per_m2));
+  f.curvature_per_m += dx * f.third_per_m2;
+  arm.reach = c + sense * f.slope * s;
+  return arm.reach > 1e-9 ? Newton::kConverged : Newton::kFailed;
 }
 
 constexpr int kNewtonIterations = 30;
