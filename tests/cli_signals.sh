@@ -5,39 +5,37 @@ set -u
 exe=$1; src=$(realpath "$2")
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0
-# A run far longer than any wait here, whatever the speed of the solver:
-# 3000 s over the class C road (flat beyond its 200 m) at rtol 1e-8 (about
-# 15 s on a fast machine, 600 s took under 3 s), on a 2 cm trajectory grid
-# so that its 50 km build stays short even under the sanitizers.
+# The test holds whatever the solver's speed: every run below is far longer
+# than any machine could finish before it is stopped, and where a stage
+# matters the wait is for what the run has done (rows written, a case kept),
+# not a fixed time. until_seen CONDITION...: polls every 20 ms, 60 s at most.
+until_seen() { for _ in $(seq 3000); do "$@" && return 0; sleep 0.02; done; return 1; }
+rows_streamed() { [ "$(cat "$1"/timeseries.csv.tmp.* 2>/dev/null | wc -l)" -gt 10 ]; }  # DIR
+# 1e6 s (the most a scenario may ask) over the class C road (flat beyond its
+# 200 m) at rtol 1e-8, on a 2 cm trajectory grid held in windows: hours at
+# any speed trackride has had.
 slow="$src/scenarios/examples/iso8608_c_60kmh.json"
-long=(--set duration_s=3000 --set trajectory_step_m=0.02 --set solver.rtol=1e-8 --set solver.atol=1e-10)
-# SIGINT during a run: exit 130, the samples so far written, "complete": false.
+long=(--set duration_s=1e6 --set trajectory_step_m=0.02 --set solver.rtol=1e-8 --set solver.atol=1e-10)
+# SIGINT once rows are streaming: exit 130, the samples so far written,
+# "complete": false.
 "$exe" run "$slow" "${long[@]}" --out "$tmp/int" >/dev/null 2>"$tmp/err" & pid=$!
-sleep 3; kill -INT $pid; wait $pid; rc=$?
+until_seen rows_streamed "$tmp/int" || { echo "FAIL SIGINT: no rows streamed in 60 s"; fail=1; }
+kill -INT $pid; wait $pid; rc=$?
 [ $rc -eq 130 ] || { echo "FAIL SIGINT exit $rc"; fail=1; }
 grep -q 'interrupted by SIGINT' "$tmp/err" || { echo "FAIL SIGINT message: $(cat "$tmp/err")"; fail=1; }
 grep -q '"complete": false' "$tmp/int/summary.json" || { echo "FAIL SIGINT summary not marked incomplete"; fail=1; }
 [ "$(tail -n +2 "$tmp/int/timeseries.csv" | wc -l)" -gt 5 ] || { echo "FAIL SIGINT kept no samples"; fail=1; }
-ls "$tmp/int" | grep -q '\.tmp$' && { echo "FAIL temporary files left"; fail=1; }
+ls "$tmp/int" | grep -q '\.tmp' && { echo "FAIL temporary files left"; fail=1; }
 # A wall-clock limit: exit 3, same marking.
 "$exe" run "$slow" "${long[@]}" --max-wall-s 0.3 --out "$tmp/wall" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 3 ] || { echo "FAIL --max-wall-s exit $rc"; fail=1; }
 grep -q 'wall-clock limit of 0.3' "$tmp/err" || { echo "FAIL --max-wall-s message: $(cat "$tmp/err")"; fail=1; }
 grep -q '"complete": false' "$tmp/wall/summary.json" || { echo "FAIL --max-wall-s summary"; fail=1; }
-# One output interval over 300 s of flat road: SIGINT still stops it at once,
-# and a limit of 1e-9 s is a limit, not "0.000000" (none).
-cat >"$tmp/flat.json" <<JSON
-{"vehicle": "$src/vehicles/paper.json", "road": {"type": "flat"}, "speed_kmh": 60, "duration_s": 300,
- "output_interval_s": 300, "trajectory_step_m": 0.01}
-JSON
-"$exe" run "$tmp/flat.json" --out "$tmp/flat" >/dev/null 2>"$tmp/err" & pid=$!
-sleep 0.5; kill -INT $pid; wait $pid; rc=$?
-[ $rc -eq 130 ] && grep -q 'interrupted by SIGINT' "$tmp/err" || { echo "FAIL SIGINT between outputs: rc $rc $(cat "$tmp/err")"; fail=1; }
-"$exe" run "$tmp/flat.json" --max-wall-s 1e-9 --out "$tmp/flat" >/dev/null 2>"$tmp/err"; rc=$?
-[ $rc -eq 3 ] && grep -q 'wall-clock limit of 1e-09 s' "$tmp/err" || { echo "FAIL --max-wall-s 1e-9: rc $rc $(cat "$tmp/err")"; fail=1; }
-# Every long command stops within half a second of SIGINT: the trajectory
-# command over 20 km (its build and its writing), validate, and a run while it
-# settles at start-up or builds its trajectory. Nothing is left half-written.
+# Every long command stops within half a second of SIGINT, 0.7 s after it
+# started: a run with one output interval over 1e6 s of flat road (rows at
+# its start and end only, so the stop comes from inside the integration),
+# the trajectory command over 20 km (its build and its writing; 10 s on this
+# project's machines), and validate. Nothing is left half-written.
 stops_quickly() {  # name, then the command
   local name=$1; shift
   "$@" >/dev/null 2>"$tmp/err" & local pid=$!
@@ -46,6 +44,16 @@ stops_quickly() {  # name, then the command
   [ $rc -eq 130 ] || { echo "FAIL $name: SIGINT exit $rc $(cat "$tmp/err")"; fail=1; }
   [ $ms -lt 500 ] || { echo "FAIL $name: took $ms ms to stop"; fail=1; }
 }
+cat >"$tmp/flat.json" <<JSON
+{"vehicle": "$src/vehicles/paper.json", "road": {"type": "flat"}, "speed_kmh": 60, "duration_s": 1e6,
+ "output_interval_s": 1e6, "trajectory_step_m": 0.01}
+JSON
+stops_quickly "run between outputs" "$exe" run "$tmp/flat.json" --out "$tmp/flat"
+grep -q 'interrupted by SIGINT' "$tmp/err" && grep -q '"complete": false' "$tmp/flat/summary.json" \
+  || { echo "FAIL run between outputs: $(cat "$tmp/err")"; fail=1; }
+# A limit of 1e-9 s is a limit, not "0.000000" (none).
+"$exe" run "$tmp/flat.json" --max-wall-s 1e-9 --out "$tmp/flat" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 3 ] && grep -q 'wall-clock limit of 1e-09 s' "$tmp/err" || { echo "FAIL --max-wall-s 1e-9: rc $rc $(cat "$tmp/err")"; fail=1; }
 stops_quickly trajectory "$exe" trajectory "$tmp/flat.json" --from-m 0 --to-m 20000 --out "$tmp/traj.csv"
 [ -e "$tmp/traj.csv" ] && { echo "FAIL an interrupted trajectory was written"; fail=1; }
 ls "$tmp" | grep -q 'traj.csv.tmp' && { echo "FAIL the trajectory's temporary file was left"; fail=1; }
@@ -78,14 +86,17 @@ grep -q '"complete": false' "$tmp/steps/summary.json" || { echo "FAIL max_steps 
 "$exe" run "$slow" --set solver.max_steps=10 --out "$tmp/steps2" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 3 ] || { echo "FAIL dopri max_steps exit $rc: $(cat "$tmp/err")"; fail=1; }
 grep -q 'solver.max_steps (10) reached' "$tmp/err" || { echo "FAIL dopri max_steps message: $(cat "$tmp/err")"; fail=1; }
-# SIGTERM during a sweep: finished cases kept in the partial table, the rest
-# listed as not run, and --resume completes it with the same rows.
+# SIGTERM during a sweep, once its first case is kept: finished cases kept in
+# the partial table, the rest listed as not run, and --resume completes it
+# with the same rows. (21 cases of 30 s on one thread: 2 s here.)
 cat >"$tmp/s.json" <<JSON
 {"vehicle": "$src/vehicles/paper.json", "road": {"type": "sine", "amplitude_m": 0.05, "frequency_per_m": 0.2},
- "speed_kmh": 30, "duration_s": 15, "sweep": [{"key": "road.frequency_per_m", "from": 0.1, "to": 0.5, "step": 0.02}]}
+ "speed_kmh": 30, "duration_s": 30, "sweep": [{"key": "road.frequency_per_m", "from": 0.1, "to": 0.5, "step": 0.02}]}
 JSON
+more_than_1_line() { [ "$(cat "$@" 2>/dev/null | wc -l)" -gt 1 ]; }
 "$exe" sweep "$tmp/s.json" --out "$tmp/sw" --jobs 1 >/dev/null 2>"$tmp/err" & pid=$!
-sleep 0.8; kill -TERM $pid; wait $pid; rc=$?
+until_seen more_than_1_line "$tmp/sw/sweep.partial.csv" || { echo "FAIL sweep: no case kept in 60 s"; fail=1; }
+kill -TERM $pid; wait $pid; rc=$?
 [ $rc -eq 143 ] || { echo "FAIL sweep SIGTERM exit $rc"; fail=1; }
 grep -q 'sweep interrupted by signal 15' "$tmp/err" || { echo "FAIL sweep SIGTERM message: $(tail -1 "$tmp/err")"; fail=1; }
 [ -e "$tmp/sw/sweep.csv" ] && { echo "FAIL an interrupted sweep wrote sweep.csv"; fail=1; }

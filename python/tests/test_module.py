@@ -165,7 +165,11 @@ def test_the_gil_is_released_while_a_run_computes():
     # not run at all until the call returned.
     source, first = inspect.getsourcelines(trackride.run)
     call_line = first + next(k for k, line in enumerate(source) if "_trackride.run(" in line)
-    worker = threading.Thread(target=trackride.run, args=(FIG4, {"duration_s": 60, "amplitude_after_s": 1}))
+    # The run is far longer than any machine computes in a second; its
+    # wall-clock limit ends it after one second, whatever the speed.
+    worker = threading.Thread(target=trackride.run, args=(FIG4, {"duration_s": 1e5, "amplitude_after_s": 1,
+                                                                  "solver.max_wall_s": 1}),
+                              kwargs={"allow_incomplete": True})
     worker.start()
 
     def inside_the_call():
@@ -187,9 +191,9 @@ def test_ctrl_c_stops_a_run_and_raises_keyboard_interrupt():
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            # 600 s of simulated time would take a minute or more; the safety limit
-            # turns a missed interrupt into a SolverError instead of a hang.
-            trackride.run(FIG4, {"duration_s": 600, "solver.max_wall_s": 30})
+            # 1e5 s of simulated time take minutes on any machine; the safety
+            # limit turns a missed interrupt into a SolverError instead of a hang.
+            trackride.run(FIG4, {"duration_s": 1e5, "solver.max_wall_s": 30})
     finally:
         timer.cancel()
 
