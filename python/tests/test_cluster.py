@@ -87,7 +87,7 @@ def test_no_scheduler_is_one_line_and_exit_2(cli_sweep, tmp_path):
 
 def test_a_worker_killed_mid_sweep_loses_and_duplicates_no_row(client, tmp_path):
     scenario = write_sweep_scenario(tmp_path / "s.json", speeds=(20, 30, 40, 50), frequencies=(0.1, 0.2, 0.3, 0.4),
-                                    duration_s=1.5)
+                                    duration_s=6)
     header, text, cases = _trackride.plan(os.path.abspath(scenario), True, os.path.abspath(scenario),
                                           os.path.dirname(os.path.abspath(scenario)), [])
     pids = client.run(os.getpid)
@@ -98,8 +98,9 @@ def test_a_worker_killed_mid_sweep_loses_and_duplicates_no_row(client, tmp_path)
         lines[index] = line
         if not killed:  # kill a worker that is running a case right now
             busy = [w for w, keys in client.processing().items() if keys]
-            os.kill(pids[busy[0]], signal.SIGKILL)
-            killed.append(busy[0])
+            if busy:  # 16 cases of 6 s simulated: work is left queued after the first row
+                os.kill(pids[busy[0]], signal.SIGKILL)
+                killed.append(busy[0])
 
     path = os.path.abspath(scenario)
     _cluster.gather(client, text, path, os.path.dirname(path), [], cases, on_line, progress=False)
