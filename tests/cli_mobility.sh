@@ -27,9 +27,9 @@ check "$tmp/m/obstacle_speed.csv" peak_accel_g 2.5
 # rest and gives the uninterrupted tables; other settings are refused.
 "$exe" mobility "$src/vehicles/m113.json" --roughness-in 0.5 --obstacles-in 8 --window-m 200 --jobs 1 --out "$tmp/i" >/dev/null 2>"$tmp/err" & pid=$!
 # SIGINT once the first course is kept, whatever this machine's speed.
-for _ in $(seq 600); do
+for _ in $(seq 3000); do
   compgen -G "$tmp/i/rows/*.json" >/dev/null && break
-  sleep 0.1
+  sleep 0.02
 done
 kill -INT $pid; wait $pid; rc=$?
 [ $rc -eq 130 ] && grep -q 'mobility interrupted by signal 2' "$tmp/err" || { echo "FAIL interrupted mobility: rc $rc $(cat "$tmp/err")"; fail=1; }
