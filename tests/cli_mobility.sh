@@ -6,6 +6,7 @@ set -u
 exe=$1; src=$(realpath "$2")
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0
+source "$src/tests/poll.sh"
 "$exe" mobility "$src/vehicles/m113.json" --roughness-in 0.5 --obstacles-in 8 --window-m 200 --jobs 2 --out "$tmp/m" >/dev/null 2>"$tmp/err" \
   || { echo "FAIL mobility: $(cat "$tmp/err")"; fail=1; }
 head -1 "$tmp/m/ride_limited_speed.csv" | grep -qx 'roughness_rms_in,speed_6W_kmh,absorbed_power_W,runs,scenario' || { echo "FAIL ride header"; fail=1; }
@@ -27,10 +28,7 @@ check "$tmp/m/obstacle_speed.csv" peak_accel_g 2.5
 # rest and gives the uninterrupted tables; other settings are refused.
 "$exe" mobility "$src/vehicles/m113.json" --roughness-in 0.5 --obstacles-in 8 --window-m 200 --jobs 1 --out "$tmp/i" >/dev/null 2>"$tmp/err" & pid=$!
 # SIGINT once the first course is kept, whatever this machine's speed.
-for _ in $(seq 3000); do
-  compgen -G "$tmp/i/rows/*.json" >/dev/null && break
-  sleep 0.02
-done
+until_seen compgen -G "$tmp/i/rows/*.json" >/dev/null || { echo "FAIL no course kept in 60 s"; fail=1; }
 kill -INT $pid; wait $pid; rc=$?
 [ $rc -eq 130 ] && grep -q 'mobility interrupted by signal 2' "$tmp/err" || { echo "FAIL interrupted mobility: rc $rc $(cat "$tmp/err")"; fail=1; }
 [ -e "$tmp/i/ride_limited_speed.csv" ] && { echo "FAIL an interrupted mobility wrote a table"; fail=1; }

@@ -7,15 +7,13 @@ set -u
 exe=$1; src=$(realpath "$2")
 tmp=$(mktemp -d); trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
 fail=0
+source "$src/tests/poll.sh"
 pit="$src/scenarios/paper/pit_30kmh.json"
 # Two runs, one directory: the second is refused at once (exit 2), the first
 # writes its own set. The first is 1e6 s long (it is stopped) and the second
 # starts once the first streams rows, whatever the machine's speed.
 "$exe" run "$src/scenarios/examples/iso8608_c_60kmh.json" --set duration_s=1e6 --out "$tmp/a" >/dev/null 2>&1 & pid=$!
-for _ in $(seq 3000); do
-  [ "$(cat "$tmp"/a/timeseries.csv.tmp.* 2>/dev/null | wc -l)" -gt 10 ] && break
-  sleep 0.02
-done
+until_seen lines_over 10 "$tmp/a/timeseries.csv.tmp.*" || { echo "FAIL the first run streamed no rows in 60 s"; fail=1; }
 "$exe" run "$pit" --out "$tmp/a" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] || { echo "FAIL second run on a busy --out: exit $rc"; fail=1; }
 grep -q 'another trackride run is writing its outputs here' "$tmp/err" || { echo "FAIL busy message: $(cat "$tmp/err")"; fail=1; }

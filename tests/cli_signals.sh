@@ -7,10 +7,8 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0
 # The test holds whatever the solver's speed: every run below is far longer
 # than any machine could finish before it is stopped, and where a stage
-# matters the wait is for what the run has done (rows written, a case kept),
-# not a fixed time. until_seen CONDITION...: polls every 20 ms, 60 s at most.
-until_seen() { for _ in $(seq 3000); do "$@" && return 0; sleep 0.02; done; return 1; }
-rows_streamed() { [ "$(cat "$1"/timeseries.csv.tmp.* 2>/dev/null | wc -l)" -gt 10 ]; }  # DIR
+# matters the wait is for what the run has done (rows written, a case kept).
+source "$src/tests/poll.sh"
 # 1e6 s (the most a scenario may ask) over the class C road (flat beyond its
 # 200 m) at rtol 1e-8, on a 2 cm trajectory grid held in windows: hours at
 # any speed trackride has had.
@@ -19,7 +17,7 @@ long=(--set duration_s=1e6 --set trajectory_step_m=0.02 --set solver.rtol=1e-8 -
 # SIGINT once rows are streaming: exit 130, the samples so far written,
 # "complete": false.
 "$exe" run "$slow" "${long[@]}" --out "$tmp/int" >/dev/null 2>"$tmp/err" & pid=$!
-until_seen rows_streamed "$tmp/int" || { echo "FAIL SIGINT: no rows streamed in 60 s"; fail=1; }
+until_seen lines_over 10 "$tmp/int/timeseries.csv.tmp.*" || { echo "FAIL SIGINT: no rows streamed in 60 s"; fail=1; }
 kill -INT $pid; wait $pid; rc=$?
 [ $rc -eq 130 ] || { echo "FAIL SIGINT exit $rc"; fail=1; }
 grep -q 'interrupted by SIGINT' "$tmp/err" || { echo "FAIL SIGINT message: $(cat "$tmp/err")"; fail=1; }
@@ -93,9 +91,8 @@ cat >"$tmp/s.json" <<JSON
 {"vehicle": "$src/vehicles/paper.json", "road": {"type": "sine", "amplitude_m": 0.05, "frequency_per_m": 0.2},
  "speed_kmh": 30, "duration_s": 30, "sweep": [{"key": "road.frequency_per_m", "from": 0.1, "to": 0.5, "step": 0.02}]}
 JSON
-more_than_1_line() { [ "$(cat "$@" 2>/dev/null | wc -l)" -gt 1 ]; }
 "$exe" sweep "$tmp/s.json" --out "$tmp/sw" --jobs 1 >/dev/null 2>"$tmp/err" & pid=$!
-until_seen more_than_1_line "$tmp/sw/sweep.partial.csv" || { echo "FAIL sweep: no case kept in 60 s"; fail=1; }
+until_seen lines_over 1 "$tmp/sw/sweep.partial.csv" || { echo "FAIL sweep: no case kept in 60 s"; fail=1; }
 kill -TERM $pid; wait $pid; rc=$?
 [ $rc -eq 143 ] || { echo "FAIL sweep SIGTERM exit $rc"; fail=1; }
 grep -q 'sweep interrupted by signal 15' "$tmp/err" || { echo "FAIL sweep SIGTERM message: $(tail -1 "$tmp/err")"; fail=1; }
