@@ -198,7 +198,14 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
     w.tangent = Vec2{n_y, at_w.slope * n_y};
     w.p_G = w.p_W - p.wheel_radius_m * w.normal;
     w.slip_speed_mps = chassis.slip_speed(w.p_G, w.tangent);
-    if (modes[i] == WheelMode::kAirborne) continue;  // no load: no friction, no road moment
+  }
+  // The friction in a second pass over the wheels: each wheel's chain of
+  // latencies (a square root, a division, an exp) is then short enough for
+  // the processor to run the wheels' chains side by side.
+  for (int i = 0; i < wheel_count(); ++i) {
+    if (modes[i] == WheelMode::kPenalty || modes[i] == WheelMode::kAirborne) continue;  // airborne: no load
+    const WheelState& w = ev.wheels[i];
+    WheelLoadTerms& t = ev.terms[i];
     // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
     t.phi = -p.road_friction_coefficient * friction_tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
     t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton
