@@ -56,9 +56,13 @@ double end_wrap(double s, double c) {
 bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
   const std::size_t k_count = circles.size();
   path.resize(k_count);
+  // Neighbours round the loop without `%`: an integer division each, which
+  // the loads of the next circle waited on.
+  auto next_of = [k_count](std::size_t k) { return k + 1 == k_count ? 0 : k + 1; };
+  auto previous_of = [k_count](std::size_t k) { return k == 0 ? k_count - 1 : k - 1; };
   for (std::size_t j = 0; j < k_count; ++j) {
     const Circle& a = circles[j];
-    const Circle& b = circles[(j + 1) % k_count];
+    const Circle& b = circles[next_of(j)];
     const Vec2 d = b.centre_m - a.centre_m;
     const double dist = d.norm();
     const double inv_dist = 1.0 / dist;
@@ -84,7 +88,7 @@ bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
   // can differ from the atan2 only by a multiple of 2 pi, so it is the same).
   // The wrap on circle k by `angle`(sin, cos) of its normals' turn.
   auto wrap_on = [&](std::size_t k, auto angle) {
-    const Vec2& m_in = path.normal[(k + k_count - 1) % k_count];
+    const Vec2& m_in = path.normal[previous_of(k)];
     const Vec2& m_out = path.normal[k];
     return angle(cross(m_in, m_out), m_in.dot(m_out));
   };
@@ -99,7 +103,7 @@ bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
   path.total_m = 0.0;
   for (std::size_t k = 0; k < k_count; ++k) path.total_m += path.span_m[k] + circles[k].radius_m * path.wrap_rad[k];
   for (std::size_t j = 0; j < k_count; ++j) {
-    const std::size_t next = (j + 1) % k_count;
+    const std::size_t next = next_of(j);
     path.segment_m[j] = path.span_m[j] + 0.5 * (circles[j].radius_m * path.wrap_rad[j] +
                                                 circles[next].radius_m * path.wrap_rad[next]);
   }
