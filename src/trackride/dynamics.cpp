@@ -203,7 +203,9 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
   // latencies (a square root, a division, an exp) is then short enough for
   // the processor to run the wheels' chains side by side.
   for (int i = 0; i < wheel_count(); ++i) {
-    if (modes[i] == WheelMode::kPenalty || modes[i] == WheelMode::kAirborne) continue;  // airborne: no load
+    // Penalty wheels have their friction from penalty_forces; airborne ones
+    // carry no load, so no friction and no road moment.
+    if (modes[i] == WheelMode::kPenalty || modes[i] == WheelMode::kAirborne) continue;
     const WheelState& w = ev.wheels[i];
     WheelLoadTerms& t = ev.terms[i];
     // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
