@@ -30,7 +30,7 @@ extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
 int run_command(const std::string& scenario_path, const std::vector<std::string>& sets,
                 const std::string& out_dir, const std::string& animate_html,
                 const std::string& scene_file) {
-  trackride::Scenario s = trackride::load_scenario(scenario_path, sets);
+  trackride::Scenario s = trackride::load_scenario(scenario_path, sets, &g_stop_signal);
   s.solver.stop_signal = &g_stop_signal;
   // Every output path is checked, and the directory locked, before the run.
   trackride::RunWriter writer({out_dir, scene_file, animate_html,
@@ -65,7 +65,7 @@ trackride::ListingRequest listing_request(double step_m, const double* from_m, c
 int trajectory_command(const std::string& scenario_path, const std::vector<std::string>& sets,
                        const std::string& out_file, double step_m, const double* from_m,
                        const double* to_m) {
-  trackride::Scenario s = trackride::load_scenario(scenario_path, sets);
+  trackride::Scenario s = trackride::load_scenario(scenario_path, sets, &g_stop_signal);
   const trackride::ListingRequest request = listing_request(step_m, from_m, to_m);
   const trackride::ListingGrid g = trackride::listing_grid(s, request, HUGE_VAL);
   try {
@@ -75,7 +75,7 @@ int trajectory_command(const std::string& scenario_path, const std::vector<std::
     std::printf("%s: %zu points, x in [%g, %g] m, step %g m, wheel radius %g m -> %s\n",
                 scenario_path.c_str(), t.size(), t.x_begin_m(), t.x_end_m(), step_m,
                 s.vehicle.wheel_radius_m, out_file.c_str());
-  } catch (const trackride::TrajectoryInterrupted& e) {
+  } catch (const trackride::Interrupted& e) {
     std::fprintf(stderr, "trackride: trajectory interrupted; %s not written\n", out_file.c_str());
     return 128 + e.signal();
   }
@@ -85,7 +85,7 @@ int trajectory_command(const std::string& scenario_path, const std::vector<std::
 // `trackride road`: the scenario's road f(x) as x_m,y_m, streamed.
 int road_command(const std::string& scenario_path, const std::vector<std::string>& sets,
                  const std::string& out_file, double step_m, const double* from_m, const double* to_m) {
-  trackride::Scenario s = trackride::load_scenario(scenario_path, sets);
+  trackride::Scenario s = trackride::load_scenario(scenario_path, sets, &g_stop_signal);
   const trackride::ListingGrid g = trackride::listing_grid(s, listing_request(step_m, from_m, to_m), 1e8);
   trackride::AtomicFile file(out_file);
   std::FILE* f = file.handle();
@@ -169,6 +169,8 @@ int main(int argc, char** argv) {
   ride->add_option("signal", ro.signal_file, "CSV with t_s,az_mps2[,ax_mps2], uniformly sampled")->required();
   ride->add_option("--point", ro.point, "read <point>_az_mps2 and <point>_ax_mps2 (a trackride timeseries.csv)");
   ride->add_option("--out", ro.out_file, "output JSON file")->required();
+  ride->add_option("--settle-s", ro.settle_s, "let the filters settle this long before the metrics' window opens, s "
+                   "(ISO 2631-1 measures a steady signal)")->check(CLI::NonNegativeNumber)->capture_default_str();
 
   MobilityOptions mo;
   mo.settings.jobs = 0;  // every core
@@ -219,6 +221,9 @@ int main(int argc, char** argv) {
       return road_command(scenario, sets, out, road_step_m, *road_from ? &from_m : nullptr, *road_to ? &to_m : nullptr);
     return trajectory_command(scenario, sets, out, step_m, *from_opt ? &from_m : nullptr,
                               *to_opt ? &to_m : nullptr);
+  } catch (const trackride::Interrupted& e) {  // while a scenario was read (a long random road)
+    std::fprintf(stderr, "trackride: interrupted by signal %d while reading the input; nothing written\n", e.signal());
+    return 128 + e.signal();
   } catch (const trackride::SolverError& e) {
     std::fprintf(stderr, "trackride: %s\n", e.what());
     const int sig = g_stop_signal.load();

@@ -23,13 +23,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A level's part of a file name: its shortest exact text, '.' as 'p', so that
+// two levels never share a file (6 and 6.0000001 in once did).
 std::string level_name(double level) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", level);
-  std::string s = text;
+  std::string s = trackride::mobility_level_text(level);
   for (char& c : s)
     if (c == '.') c = 'p';
   return s;
+}
+
+// A CSV field as the tables write it: quoted, inner quotes doubled, one line.
+std::string csv_quoted(const std::string& text) {
+  std::string q = "\"";
+  for (char c : text) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return q + "\"";
 }
 
 // The table: one row per course; "above <top>" where the limit is not reached.
@@ -38,11 +45,12 @@ std::string table(const std::vector<trackride::MobilityRow>& rows, bool obstacle
                   double top_speed_kmh) {
   std::string out = obstacle ? "obstacle_height_in,speed_2p5g_kmh,peak_accel_g,runs,scenario\n"
                              : "roughness_rms_in,speed_6W_kmh,absorbed_power_W,runs,scenario\n";
-  char line[512];
+  char line[1024];
   for (const auto& r : rows) {
     const std::string name = std::string(obstacle ? "obstacle_" : "roughness_") + level_name(r.level) + "in.json";
+    const std::string level = trackride::mobility_level_text(r.level);
     if (!r.ok) {
-      std::snprintf(line, sizeof line, "%g,failed,,%d,\"%s\"\n", r.level, r.runs, r.error.substr(0, 300).c_str());
+      std::snprintf(line, sizeof line, "%s,failed,,%d,%s\n", level.c_str(), r.runs, csv_quoted(r.error.substr(0, 300)).c_str());
     } else {
       trackride::write_text_file((dir / "scenarios" / name).string(), r.scenario_json);
       char speed[32];
@@ -52,7 +60,7 @@ std::string table(const std::vector<trackride::MobilityRow>& rows, bool obstacle
         std::snprintf(speed, sizeof speed, "%.2f", r.speed_kmh);
       else
         std::snprintf(speed, sizeof speed, "above %g", top_speed_kmh);
-      std::snprintf(line, sizeof line, "%g,%s,%.6g,%d,scenarios/%s\n", r.level, speed, r.metric, r.runs, name.c_str());
+      std::snprintf(line, sizeof line, "%s,%s,%.6g,%d,scenarios/%s\n", level.c_str(), speed, r.metric, r.runs, name.c_str());
     }
     out += line;
   }
@@ -111,12 +119,25 @@ bool load_row(const fs::path& path, const std::string& print, trackride::Mobilit
 
 int mobility_command(const MobilityOptions& o) {
   const fs::path dir(o.out_dir);
+  // Every input is checked before the output directory is touched: a bad
+  // setting or vehicle file leaves an earlier run's results as they were.
+  trackride::check_mobility_inputs(o.vehicle_file, o.settings);
   const trackride::DirectoryLock lock(dir.string());
   // Each finished course is kept in DIR/rows/ as it ends, so that --resume
-  // runs only the rest; a run without --resume starts afresh.
-  if (!o.resume) fs::remove_all(dir / "rows");
-  fs::create_directories(dir / "scenarios");
-  fs::create_directories(dir / "rows");
+  // runs only the rest; a run without --resume starts afresh. The tables are
+  // written when every course is done: until then none is left from before.
+  try {
+    for (const char* table : {"ride_limited_speed.csv", "obstacle_speed.csv"}) fs::remove(dir / table);
+    if (!o.resume) {
+      fs::remove_all(dir / "rows");
+      fs::remove_all(dir / "scenarios");
+    }
+    fs::create_directories(dir / "scenarios");
+    fs::create_directories(dir / "rows");
+  } catch (const fs::filesystem_error& e) {
+    throw trackride::InputError(e.path1().string(), "", std::string("cannot prepare the output directory (") +
+                                                            e.code().message() + ")");
+  }
   trackride::MobilitySettings s = o.settings;
   if (s.jobs <= 0) s.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const nlohmann::json vehicle = trackride::parse_json_file(o.vehicle_file);

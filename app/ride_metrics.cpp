@@ -51,6 +51,8 @@ Signal read_signal(const RideMetricsOptions& o) {
   std::vector<std::string> header;
   while (std::getline(in, line)) {
     ++line_no;
+    // A spreadsheet's UTF-8 byte-order mark before the header is not part of it.
+    if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     if (!line.empty() && line[0] != '#') {
       header = split(line);
       break;
@@ -103,7 +105,13 @@ int ride_metrics_command(const RideMetricsOptions& o) {
   }
   const double rate = static_cast<double>(s.t.size() - 1) / (s.t.back() - s.t.front());
   const std::vector<double> no_ax;
-  nlohmann::json j = trackride::ride_metrics_to_json(trackride::ride_metrics(s.t, s.az, s.has_ax ? s.ax : no_ax));
+  trackride::RideMetrics metrics;
+  try {
+    metrics = trackride::ride_metrics(s.t, s.az, s.has_ax ? s.ax : no_ax, o.settle_s);
+  } catch (const std::invalid_argument& e) {  // too short for the settling, or values the filters overflow on
+    throw trackride::InputError(o.signal_file, "--settle-s", e.what());
+  }
+  nlohmann::json j = trackride::ride_metrics_to_json(metrics);
   if (!s.has_ax) j.erase("longitudinal");
   trackride::write_text_file(o.out_file, j.dump(2) + "\n");
   std::printf("%s: %zu samples at %.6g Hz: a_w %.4g m/s^2, absorbed power %.4g W, peak %.4g g -> %s\n",

@@ -8,6 +8,7 @@ struct RideMetricsOptions {
   std::string signal_file;  ///< CSV with t_s, az_mps2 and optionally ax_mps2
   std::string point;        ///< if set, read <point>_az_mps2 and <point>_ax_mps2 (a trackride time series)
   std::string out_file;     ///< METRICS.json
+  double settle_s = 5.0;    ///< the filters settle this long before the window opens (kRideSettle_s)
   const std::atomic<int>* stop = nullptr;  ///< set by a signal: reading stops, nothing is written
 };
 

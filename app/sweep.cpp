@@ -41,7 +41,7 @@ int sweep_command(const SweepOptions& o, const std::atomic<int>& stop_signal) {
   trackride::run_sweep(plan.scenario, plan.sets, todo, jobs, o.keep_runs ? (dir / "cases").string() : "",
                        [&](const trackride::SweepCase& c, const trackride::CaseOutcome& out) {
                          if (!out.ok && stop_signal.load() != 0) return;  // cut short: not done
-                         store.record(c.index, trackride::sweep_table_row(c, out));
+                         store.record(c.index, trackride::sweep_table_row(c, out, plan.fingerprints[static_cast<std::size_t>(c.index)]));
                          std::string values;
                          for (std::size_t a = 0; a < plan.keys.size(); ++a)
                            values += " " + plan.keys[a] + "=" + c.values[a];

@@ -26,7 +26,7 @@ std::string fmt(const char* f, double v) {
 
 // A scenario of the study, stopped by the command's stop flag like a run.
 Scenario load(const ValidateOptions& o, const std::string& path) {
-  Scenario s = trackride::load_scenario(path, o.sets);
+  Scenario s = trackride::load_scenario(path, o.sets, o.stop);
   s.solver.stop_signal = o.stop;
   return s;
 }

@@ -171,7 +171,7 @@ py::dict trajectory(const std::string& source, bool is_path, const std::string& 
         y.push_back(yk);
         angle.push_back(ak);
       }, &stop);
-    } catch (const trackride::TrajectoryInterrupted&) {
+    } catch (const trackride::Interrupted&) {
       return false;  // the KeyboardInterrupt is raised by without_gil
     }
     return true;
@@ -191,7 +191,8 @@ std::vector<double> as_vector(const py::array_t<double, py::array::c_style | py:
 
 std::string ride_metrics(const py::array_t<double, py::array::c_style | py::array::forcecast>& t_in,
                          const py::array_t<double, py::array::c_style | py::array::forcecast>& az_in,
-                         const std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>& ax_in) {
+                         const std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>& ax_in,
+                         double settle_s) {
   const std::vector<double> t = as_vector(t_in), az = as_vector(az_in),
                             ax = ax_in ? as_vector(*ax_in) : std::vector<double>();
   if (az.size() != t.size()) throw trackride::InputError("arguments", "az_mps2", "must have as many samples as t_s");
@@ -205,7 +206,15 @@ std::string ride_metrics(const py::array_t<double, py::array::c_style | py::arra
   if (const auto p = trackride::ride_signal_problem(t))
     throw trackride::InputError("arguments", p->sample == trackride::RideSignalProblem::kWholeSignal
                                                  ? "t_s" : "t_s[" + std::to_string(p->sample) + "]", p->problem);
-  nlohmann::json j = trackride::ride_metrics_to_json(trackride::ride_metrics(t, az, ax));
+  if (!(settle_s >= 0.0) || !std::isfinite(settle_s))
+    throw trackride::InputError("arguments", "settle_s", "must be a number >= 0");
+  trackride::RideMetrics metrics;
+  try {
+    metrics = trackride::ride_metrics(t, az, ax, settle_s);
+  } catch (const std::invalid_argument& e) {
+    throw trackride::InputError("arguments", "settle_s", e.what());
+  }
+  nlohmann::json j = trackride::ride_metrics_to_json(metrics);
   if (!ax_in) j.erase("longitudinal");
   return j.dump();
 }
@@ -237,7 +246,8 @@ std::pair<std::string, std::vector<std::string>> sweep(const std::string& source
     if (progress) bar.emplace(plan.cases.size(), 0, "cases");
     trackride::run_sweep(scenario, sets, plan.cases, jobs, "",
                          [&](const trackride::SweepCase& c, const trackride::CaseOutcome& out) {
-                           rows[static_cast<std::size_t>(c.index)] = trackride::sweep_table_row(c, out);
+                           rows[static_cast<std::size_t>(c.index)] =
+                               trackride::sweep_table_row(c, out, plan.fingerprints[static_cast<std::size_t>(c.index)]);
                            if (bar) bar->update(out.ok, "case " + std::to_string(c.index), out.ok ? "ok" : out.error);
                          },
                          &stop);
@@ -258,7 +268,7 @@ std::string sweep_case_row(const std::string& text, const std::string& name, con
       throw std::runtime_error("case " + std::to_string(index) + " computes something else here than where the sweep "
                                "was planned (fingerprint " + here + ", planned " + fingerprint +
                                "): another trackride version, or files that differ on this machine");
-    return trackride::sweep_table_row(c, trackride::run_sweep_case(scenario, sets, c, "", &stop));
+    return trackride::sweep_table_row(c, trackride::run_sweep_case(scenario, sets, c, "", &stop), fingerprint);
   });
 }
 

@@ -44,4 +44,36 @@ done
 [ $rc -eq 2 ] && grep -q 'ride_points: has no point named "gunner"' "$tmp/err" || { echo "FAIL no such point: rc $rc $(cat "$tmp/err")"; fail=1; }
 "$exe" mobility "$src/vehicles/m113.json" --window-m 10 --out "$tmp/bad" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q 'command line: --window-m: must be from 50 m to 10 km' "$tmp/err" || { echo "FAIL short window: rc $rc $(cat "$tmp/err")"; fail=1; }
+# Every input is checked before the output directory is touched (issue 23):
+# a bad setting keeps an earlier run's rows, a missing vehicle creates nothing.
+mkdir -p "$tmp/keep/rows"; echo '{}' >"$tmp/keep/rows/x.json"
+"$exe" mobility "$src/vehicles/m113.json" --window-m 10 --out "$tmp/keep" >/dev/null 2>&1
+[ -e "$tmp/keep/rows/x.json" ] || { echo "FAIL a bad setting emptied the earlier rows"; fail=1; }
+"$exe" mobility "$tmp/no-such-vehicle.json" --out "$tmp/none" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && [ ! -e "$tmp/none" ] || { echo "FAIL a missing vehicle: rc $rc, $(ls "$tmp/none" 2>&1)"; fail=1; }
+"$exe" mobility "$src/vehicles/m113.json" --obstacles-in 6,6 --out "$tmp/none" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q 'command line: --obstacles-in: lists 6 in twice' "$tmp/err" || { echo "FAIL a level twice: rc $rc $(cat "$tmp/err")"; fail=1; }
+rm -rf "$tmp/keep/rows"; echo x >"$tmp/keep/rows"
+"$exe" mobility "$src/vehicles/m113.json" --roughness-in 0.5 --resume --out "$tmp/keep" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "keep/rows: cannot prepare the output directory" "$tmp/err" && [ "$(wc -l <"$tmp/err")" -eq 1 ] \
+  || { echo "FAIL rows a file: rc $rc $(cat "$tmp/err")"; fail=1; }
+# Levels that differ beyond 6 digits have files of their own, so a resume finds both.
+quick=(--roughness-in 0.5 --window-m 50 --top-speed-kmh 10)
+"$exe" mobility "$src/vehicles/m113.json" "${quick[@]}" --obstacles-in 6,6.0000001 --out "$tmp/close" >/dev/null 2>&1
+[ -e "$tmp/close/rows/obstacle_6in.json" ] && [ -e "$tmp/close/rows/obstacle_6p0000001in.json" ] \
+  || { echo "FAIL close levels share a file: $(ls "$tmp/close/rows")"; fail=1; }
+"$exe" mobility "$src/vehicles/m113.json" "${quick[@]}" --obstacles-in 6,6.0000001 --resume --out "$tmp/close" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 0 ] && grep -q '3 courses (3 done before)' "$tmp/err" || { echo "FAIL resume of close levels: rc $rc $(cat "$tmp/err")"; fail=1; }
+grep -q '^6.0000001,' "$tmp/close/obstacle_speed.csv" || { echo "FAIL the table names 6.0000001 in: $(cat "$tmp/close/obstacle_speed.csv")"; fail=1; }
+# A course that fails is a row with its reason; the others go on and the tables are written (exit 1).
+"$exe" mobility "$src/vehicles/m113.json" "${quick[@]}" --obstacles-in 39,4 --out "$tmp/failing" >/dev/null 2>&1; rc=$?
+[ $rc -eq 1 ] && grep -q '^39,failed,,1,"the run at 5' "$tmp/failing/obstacle_speed.csv" \
+  && grep -q '^4,above 10,' "$tmp/failing/obstacle_speed.csv" && grep -q '^0.5,' "$tmp/failing/ride_limited_speed.csv" \
+  || { echo "FAIL a failing course: rc $rc $(cat "$tmp/failing/obstacle_speed.csv")"; fail=1; }
+# A fresh run stopped before it ends leaves no table of the run before it.
+"$exe" mobility "$src/vehicles/m113.json" "${quick[@]}" --obstacles-in 4,6,8 --jobs 1 --out "$tmp/close" >/dev/null 2>&1 & pid=$!
+until_seen test -e "$tmp/close/rows/obstacle_4in.json" || { echo "FAIL no course kept in 60 s"; fail=1; }
+kill -INT $pid; wait $pid
+[ -e "$tmp/close/obstacle_speed.csv" ] || [ -e "$tmp/close/ride_limited_speed.csv" ] \
+  && { echo "FAIL an interrupted fresh run left the earlier run's tables"; fail=1; }
 exit $fail

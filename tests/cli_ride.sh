@@ -9,7 +9,7 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0
 "$exe" run "$src/scenarios/paper/pit_30kmh.json" --set output_interval_s=0.001 --out "$tmp/run" >/dev/null \
   || { echo "FAIL run"; fail=1; }
-"$exe" ride-metrics "$tmp/run/timeseries.csv" --point driver --out "$tmp/m.json" >/dev/null \
+"$exe" ride-metrics "$tmp/run/timeseries.csv" --point driver --settle-s 0 --out "$tmp/m.json" >/dev/null \
   || { echo "FAIL ride-metrics on a time series"; fail=1; }
 /usr/bin/python3 - "$tmp/m.json" "$tmp/run/summary.json" <<'PY' || fail=1
 import json, sys
@@ -30,6 +30,27 @@ import json, sys; v = json.load(open('$tmp/sine.json'))
 p = v['vertical']['absorbed_power_W']
 sys.exit(0 if abs(p - 2.109) < 0.02 and 'longitudinal' not in v and v['sample_rate_hz'] == 1000 else 1)" \
   || { echo "FAIL sine absorbed power: $(cat "$tmp/sine.json")"; fail=1; }
+# A steady sine is taken as ISO 2631-1 measures it: once the filters have
+# settled its crest factor is sqrt 2 whatever its phase (from rest it was
+# 1.457 with sin phase, 1.422 with cos).
+for phase in 0 1.5707963267948966; do
+  awk -v p=$phase 'BEGIN { print "t_s,az_mps2"; for (k = 0; k <= 60000; k++) { t = k / 1000; printf "%.3f,%.12g\n", t, sin(2 * 3.141592653589793 * 5 * t + p) } }' >"$tmp/steady.csv"
+  "$exe" ride-metrics "$tmp/steady.csv" --out "$tmp/steady.json" >/dev/null || { echo "FAIL steady sine"; fail=1; }
+  /usr/bin/python3 -c "
+import json, math, sys; c = json.load(open('$tmp/steady.json'))['vertical']['crest_factor']
+sys.exit(0 if abs(c - math.sqrt(2)) < 1e-3 else 1)" || { echo "FAIL steady sine's crest factor (phase $phase): $(cat "$tmp/steady.json")"; fail=1; }
+done
+# One huge but finite sample: every metric finite (the VDV was null), exit 0.
+{ head -10000 "$tmp/sine.csv"; echo "9.999,1e80"; sed -n '10002,20002p' "$tmp/sine.csv"; } >"$tmp/huge.csv"
+"$exe" ride-metrics "$tmp/huge.csv" --out "$tmp/huge.json" >/dev/null || { echo "FAIL huge sample: exit $?"; fail=1; }
+/usr/bin/python3 -c "
+import json, math, sys; v = json.load(open('$tmp/huge.json'))['vertical']
+sys.exit(0 if all(isinstance(x, float) and math.isfinite(x) for x in v.values()) and v['vdv_mps175'] > 1e76 else 1)" \
+  || { echo "FAIL huge sample's metrics: $(cat "$tmp/huge.json")"; fail=1; }
+# A spreadsheet's byte-order mark before the header is read past.
+{ printf '\xef\xbb\xbf'; cat "$tmp/sine.csv"; } >"$tmp/bom.csv"
+"$exe" ride-metrics "$tmp/bom.csv" --out "$tmp/bom.json" >/dev/null 2>"$tmp/err" && cmp -s "$tmp/bom.json" "$tmp/sine.json" \
+  || { echo "FAIL byte-order mark: $(cat "$tmp/err")"; fail=1; }
 bad() {  # name, expected text, file contents
   printf '%b' "$3" >"$tmp/$1.csv"
   "$exe" ride-metrics "$tmp/$1.csv" --out "$tmp/bad.json" >/dev/null 2>"$tmp/err"; local rc=$?
@@ -44,6 +65,9 @@ bad not-a-number "not-a-number.csv: line 4: az_mps2 'x1' is not a finite number"
 bad not-increasing "line 3: t_s does not increase" "t_s,az_mps2\n0,1\n0,2\n"
 bad not-uniform "line 4: t_s is not uniformly sampled" "t_s,az_mps2\n0,1\n0.001,2\n0.0025,3\n"
 bad few "too few samples: 1" "t_s,az_mps2\n0,1\n"
+# At Unix-time stamps a 1 s gap in a 1 kHz signal is a gap (the tolerance used to grow with |t|).
+bad unix-gap "line 3004: t_s is not uniformly sampled" "$(awk 'BEGIN { print "t_s,az_mps2"; for (k = 0; k <= 6000; k++) printf "%.17g,0\n", 1.7e9 + k / 1000 + (k >= 3002 ? 1 : 0) }' | sed 's/$/\\n/' | tr -d '\n')"
+bad settle "leave less than the 1 s the running RMS needs after the 5" "$(head -3000 "$tmp/sine.csv" | sed 's/$/\\n/' | tr -d '\n')"
 bad short "cover less than the 1 s" "$(head -500 "$tmp/sine.csv" | sed 's/$/\\n/' | tr -d '\n')"
 bad slow "sampled at 100.000000 Hz, below the 400 Hz" "$(awk 'BEGIN { print "t_s,az_mps2"; for (k = 0; k <= 300; k++) printf "%.2f,0\n", k / 100 }' | sed 's/$/\\n/' | tr -d '\n')"
 # `trackride road` writes a scenario's road: a half-round's crest is its height.
@@ -65,7 +89,9 @@ awk -F, 'NR > 1 && $1 > 40 && $1 < 100 && ($2 > 0.001 || $2 < -0.001) { rough = 
 for spec in '{"type":"iso8608","class":"Z","seed":1,"length_m":100}|road.class: must be one of A to H' \
             '{"type":"iso8608","seed":1,"length_m":100}|road.class: give either' \
             '{"type":"iso8608","class":"C","seed":1.5,"length_m":100}|road.seed: must be a whole number' \
-            '{"type":"half_round","height_m":-1,"center_m":3}|road.height_m: must be > 0'; do
+            '{"type":"half_round","height_m":-1,"center_m":3}|road.height_m: must be > 0' \
+            '{"type":"iso8608","class":"C","seed":1,"length_m":100,"start_m":1e17}|hr.json: road.start_m: must be within +-1e8 m' \
+            '{"type":"rms_course","rms_in":1,"seed":1,"length_m":100,"shortest_wave_m":0.1,"longest_wave_m":0.1000001}|hr.json: road.longest_wave_m: the band of waves'; do
   "$exe" road "$tmp/hr.json" --set road="${spec%%|*}" --out "$tmp/bad.csv" >/dev/null 2>"$tmp/err"; rc=$?
   [ $rc -eq 2 ] && grep -qF -- "${spec#*|}" "$tmp/err" || { echo "FAIL bad road ${spec%%|*}: rc $rc $(cat "$tmp/err")"; fail=1; }
 done

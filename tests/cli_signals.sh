@@ -56,6 +56,16 @@ stops_quickly trajectory "$exe" trajectory "$tmp/flat.json" --from-m 0 --to-m 20
 [ -e "$tmp/traj.csv" ] && { echo "FAIL an interrupted trajectory was written"; fail=1; }
 ls "$tmp" | grep -q 'traj.csv.tmp' && { echo "FAIL the trajectory's temporary file was left"; fail=1; }
 stops_quickly validate "$exe" validate --scenarios "$src/scenarios/paper" --out "$tmp/val" --repeats 1
+# The generation of a long random road looks at the flag too (a 100 km ISO
+# 8608 road takes about 1.5 s here; a 50 km one used not to finish at all),
+# and so does the writing of its 5e7 points, should a faster machine finish
+# the generation before the SIGINT.
+cat >"$tmp/iso.json" <<JSON
+{"vehicle": "$src/vehicles/paper.json", "road": {"type": "iso8608", "class": "C", "seed": 1, "length_m": 100000},
+ "speed_kmh": 60, "duration_s": 1}
+JSON
+stops_quickly "random road" "$exe" road "$tmp/iso.json" --from-m 0 --to-m 100000 --step-m 0.002 --out "$tmp/iso.csv"
+[ -e "$tmp/iso.csv" ] && { echo "FAIL an interrupted road was written"; fail=1; }
 # One hour-long run's worth of memory: a 600 s run at 60 km/h (10 km, a
 # windowed trajectory, the time series streamed) peaks within 40 MB of a 60 s
 # run's (held whole, its trajectory would add 160 MB). The sanitizers'

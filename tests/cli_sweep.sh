@@ -7,6 +7,7 @@ exe=$1; src=$(realpath "$2")
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0
 . "$(dirname "$0")/sweep_scenario.sh"
+. "$(dirname "$0")/poll.sh"
 sweep_scenario "$tmp/s.json" 0.5 0.3
 "$exe" sweep "$tmp/s.json" --out "$tmp/a" --jobs 2 >"$tmp/out" 2>"$tmp/err"
 [ $? -eq 1 ] || { echo "FAIL exit status with failed cases should be 1"; fail=1; }
@@ -62,6 +63,31 @@ sed -i 's/"values": \[20, "fast", 40\]/"values": [20, 40]/; s/"key": "speed_kmh"
 sed -i 's/{"key": "road.frequency_per_m"/{"key": "duration_s", "values": [0.5]}, {"key": "road.frequency_per_m"/' "$tmp/s.json"
 "$exe" sweep "$tmp/s.json" --out "$tmp/b" --resume >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q 'sweep.csv: made by a different sweep' "$tmp/err" || { echo "FAIL mixed sweeps: rc $rc $(cat "$tmp/err")"; fail=1; }
+# A fresh sweep into a directory that holds a finished one, then stopped: its
+# --resume must not take the old table's rows for its own (issue 23). The
+# fresh sweep drops the old table at once, and every row carries its case's
+# fingerprint, so an old table put back is refused.
+sweep_scenario "$tmp/old.json" 0.5 0.3
+"$exe" sweep "$tmp/old.json" --out "$tmp/f" >/dev/null 2>&1
+cp "$tmp/f/sweep.csv" "$tmp/old_sweep.csv"
+sweep_scenario "$tmp/new.json" 1e6 0.3  # cases of 1e6 s, cut at 0.5 s of wall time: stopped before one ends
+"$exe" sweep "$tmp/new.json" --out "$tmp/f" --jobs 1 --max-wall-s 0.5 >/dev/null 2>&1 & pid=$!
+until_seen grep -q '1000000' "$tmp/f/sweep.manifest.json" || { echo "FAIL the fresh sweep wrote no manifest"; fail=1; }
+kill -TERM $pid; wait $pid
+[ -e "$tmp/f/sweep.csv" ] && { echo "FAIL a fresh sweep left the old sweep.csv beside its manifest"; fail=1; }
+cp "$tmp/old_sweep.csv" "$tmp/f/sweep.csv"
+"$exe" sweep "$tmp/new.json" --out "$tmp/f" --resume --max-wall-s 0.5 >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q 'sweep.csv: case 0 was computed by another sweep' "$tmp/err" \
+  || { echo "FAIL old rows taken for the new sweep's: rc $rc $(cat "$tmp/err")"; fail=1; }
+rm "$tmp/f/sweep.csv"
+"$exe" sweep "$tmp/new.json" --out "$tmp/f" --resume --max-wall-s 0.5 >"$tmp/out" 2>/dev/null
+grep -q '9 cases (9 run now, 9 failed)' "$tmp/out" || { echo "FAIL resumed fresh sweep: $(cat "$tmp/out")"; fail=1; }
+# A tampered manifest: one line naming the file and the key, not a raw JSON error.
+mkdir -p "$tmp/g"; cp "$tmp/a/sweep.csv" "$tmp/g/"
+sed 's/"fingerprint": "[0-9a-f]*"/"fingerprint": 7/' "$tmp/a/sweep.manifest.json" >"$tmp/g/sweep.manifest.json"
+"$exe" sweep-merge "$tmp/g" --out "$tmp/h" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "g/sweep.manifest.json: cases\[0\].fingerprint: must be a string" "$tmp/err" \
+  && [ "$(wc -l <"$tmp/err")" -eq 1 ] || { echo "FAIL tampered manifest: rc $rc $(cat "$tmp/err")"; fail=1; }
 # No sweep list: a clear error.
 "$exe" sweep "$src/scenarios/paper/pit_30kmh.json" --out "$tmp/c" 2>"$tmp/err" >/dev/null
 [ $? -eq 2 ] && grep -q 'pit_30kmh.json: sweep: missing: nothing to sweep' "$tmp/err" || { echo "FAIL no-sweep: $(cat "$tmp/err")"; fail=1; }

@@ -232,36 +232,67 @@ MOBILITY_VEHICLES = [("paper", "Table 1's vehicle"), ("m113", "M113")]
 
 
 def mobility_rows(r, vehicle, table):
-    """(level, speed or None, text) of a mobility table; None where no limit was found."""
+    """(level, kind, speed, text) of each row of a mobility table: kind "limit" (speed is where
+    the limit is reached), "above" or "at most" (speed is the bound: the top speed, or the
+    slowest tried) or "failed" (speed None; text gives the reason)."""
     rows = []
     for row in read_csv(r.out / "mobility" / vehicle / table):
         level = float(row[next(iter(row))])
         text = row["speed_6W_kmh" if "speed_6W_kmh" in row else "speed_2p5g_kmh"]
-        try:
-            speed = float(text)
-        except ValueError:
-            speed = None  # "above 70", "at most 5", "failed"
-        rows.append((level, speed, text))
+        if text == "failed":
+            rows.append((level, "failed", None, "failed: " + row["scenario"]))
+            continue
+        for kind in ("above", "at most"):
+            if text.startswith(kind + " "):
+                metric = row["absorbed_power_W" if "absorbed_power_W" in row else "peak_accel_g"]
+                unit = "W" if "absorbed_power_W" in row else "g"
+                rows.append((level, kind, float(text[len(kind) + 1:]), f"{text} ({float(metric):.3g} {unit})"))
+                break
+        else:
+            rows.append((level, "limit", float(text), text))
     return rows
 
 
+# How each kind of row is drawn: a limit found as a line with dots; a bound as
+# a triangle at the bound, pointing the way the limit lies; a failure as a
+# cross on the axis.
+MOBILITY_MARKERS = {"above": ("^", "limit above the top speed"), "at most": ("v", "limit at or below the slowest speed"),
+                    "failed": ("x", "course failed (see the table)")}
+
+
 def mobility(r):
-    """Speed at 6 W against RMS roughness, and at 2.5 g against half-round height."""
+    """Speed at 6 W against RMS roughness, and at 2.5 g against half-round height, every row drawn."""
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     for k, (table, xlabel, title) in enumerate([
             ("ride_limited_speed.csv", "RMS roughness (in)", "Ride-limited speed (6 W at the driver)"),
             ("obstacle_speed.csv", "half-round height (in)", "Obstacle speed (2.5 g at the driver)")]):
-        for vehicle, label in MOBILITY_VEHICLES:
-            rows = [(x, v) for x, v, _ in mobility_rows(r, vehicle, table) if v is not None]
-            if rows:
-                ax[k].plot(*zip(*rows), "o-", label=label)
+        for n, (vehicle, label) in enumerate(MOBILITY_VEHICLES):
+            colour = f"C{n}"
+            rows = sorted(mobility_rows(r, vehicle, table))
+            # A line joins neighbouring levels whose limit was found, never across a bounded or failed row.
+            segment, labelled = [], False
+            for x, kind, v, _ in rows + [(None, "end", None, "")]:
+                if kind == "limit":
+                    segment.append((x, v))
+                    continue
+                if segment:
+                    ax[k].plot(*zip(*segment), "o-", color=colour, label=None if labelled else label)
+                    segment, labelled = [], True
+            for kind, (marker, meaning) in MOBILITY_MARKERS.items():
+                points = [(x, 0.0 if v is None else v) for x, kd, v, _ in rows if kd == kind]
+                if points:  # the second vehicle's hollow, so that both show where they coincide
+                    ax[k].plot(*zip(*points), marker, color=colour, markersize=10 - 3 * n, linestyle="none",
+                               markerfacecolor=colour if n == 0 else "none", markeredgewidth=1.5,
+                               label=f"{label}: {meaning}")
         ax[k].set_xlabel(xlabel)
         ax[k].set_ylabel("speed (km/h)")
+        ax[k].set_ylim(bottom=0)
         ax[k].set_title(title)
         ax[k].grid(alpha=0.3)
-        ax[k].legend()
-    r.save(fig, "mobility", "NRMM-style ride limits from `trackride mobility` (reduced model; rows without a "
-           "limit in the range tried are listed in the tables).")
+        ax[k].legend(fontsize=7)
+    r.save(fig, "mobility", "NRMM-style ride limits from `trackride mobility` (reduced model). Dots: the speed where "
+           "the limit is reached; triangles: bounded rows drawn at their bound (up: not reached below the top speed; "
+           "down: reached at the slowest speed tried already); crosses: failed courses (the table gives the reason).")
 
 
 def result_tables(r, t_start):
@@ -298,8 +329,8 @@ def result_tables(r, t_start):
                           f"{math.degrees(sm['full']['pitch_amplitude_rad']):.2f}"])
     mobility_tables = []
     for table, head in [("ride_limited_speed.csv", "6 W speed (km/h)"), ("obstacle_speed.csv", "2.5 g speed (km/h)")]:
-        levels = sorted({x for v, _ in MOBILITY_VEHICLES for x, _, _ in mobility_rows(r, v, table)})
-        by_vehicle = {v: {x: t for x, _, t in mobility_rows(r, v, table)} for v, _ in MOBILITY_VEHICLES}
+        levels = sorted({row[0] for v, _ in MOBILITY_VEHICLES for row in mobility_rows(r, v, table)})
+        by_vehicle = {v: {x: t for x, _, _, t in mobility_rows(r, v, table)} for v, _ in MOBILITY_VEHICLES}
         mobility_tables.append(([("RMS roughness (in)" if "ride" in table else "half-round (in)")] +
                                 [f"{label}: {head}" for _, label in MOBILITY_VEHICLES],
                                 [[f"{x:g}"] + [by_vehicle[v].get(x, "") for v, _ in MOBILITY_VEHICLES] for x in levels]))

@@ -9,6 +9,7 @@ exe=$(realpath "$1"); out=$2; quick=${3:-}
 src=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out"
 timings="$out/timings.csv.tmp"
+trap 'rm -f "$timings"' EXIT  # a study that stops the demo leaves no half-written table
 echo "study,seconds" >"$timings"
 timed() {  # timed NAME COMMAND...: runs it and records its wall time
   local name=$1; shift
@@ -59,9 +60,13 @@ timed "Fig 5 sweep (parallel)" "$exe" sweep "$sweep" --out "$out/fig5"
 mobility_limits=()
 [ "$quick" = quick ] && mobility_limits=(--roughness-in 0.5,1 --obstacles-in 6 --top-speed-kmh 40 --window-m 200)
 mobility_runs() {
-  local v
+  local v rc
   for v in paper m113; do
-    "$exe" mobility "$src/vehicles/$v.json" "${mobility_limits[@]}" --out "$out/mobility/$v"
+    # Exit 1: some course failed. That is a result (its row says why, and the
+    # page shows it), not a failure of the demo; any other status is.
+    rc=0
+    "$exe" mobility "$src/vehicles/$v.json" "${mobility_limits[@]}" --out "$out/mobility/$v" || rc=$?
+    [ "$rc" -eq 0 ] || [ "$rc" -eq 1 ] || return "$rc"
   done
 }
 timed "mobility: 6 W and 2.5 g speeds, both vehicles (parallel)" mobility_runs

@@ -10,7 +10,7 @@ values, as the CLI's ``--set`` (``{"speed_kmh": 40, "road.amplitude_m":
     run(scenario, overrides=None)            -> Result (summary, timeseries)
     sweep(scenario, overrides=None, jobs=None, client=None) -> list of rows
     road(scenario, ...), trajectory(scenario, ...)          -> dict of arrays
-    ride_metrics(t_s, az_mps2, ax_mps2=None)                -> dict
+    ride_metrics(t_s, az_mps2, ax_mps2=None, settle_s=5.0)  -> dict
 
 Errors: InputError (a ValueError) for bad input, SolverError (a
 RuntimeError) for a run that could not finish, with the CLI's one-line
@@ -185,15 +185,18 @@ def trajectory(scenario, overrides=None, *, step_m=0.001, from_m=None, to_m=None
     return _trackride.trajectory(*_source(scenario, base_dir), _overrides(overrides), float(step_m), from_m, to_m)
 
 
-def ride_metrics(t_s, az_mps2, ax_mps2=None):
+def ride_metrics(t_s, az_mps2, ax_mps2=None, settle_s=5.0):
     """ISO 2631-1 ride metrics of a uniformly sampled acceleration signal.
 
-    t_s: times, s (uniform, at least 400 Hz, at least 1 s); az_mps2 (and
-    optionally ax_mps2): accelerations, m/s^2. Returns the dict
+    t_s: times, s (uniform, at least 400 Hz, at least settle_s + 1 s); az_mps2
+    (and optionally ax_mps2): accelerations, m/s^2; settle_s: how long the
+    filters run on the signal before the metrics' window opens (ISO 2631-1
+    measures a steady signal; ``--settle-s`` of the CLI). Returns the dict
     ``trackride ride-metrics`` writes: {"vertical": {"aw_rms_mps2",
     "vdv_mps175", "mtvv_mps2", "crest_factor", "absorbed_power_W",
     "peak_accel_g"}, "longitudinal": {...} (with ax_mps2), "duration_s",
     "sample_rate_hz"}. docs/RIDE.md defines each.
     """
     return json.loads(_trackride.ride_metrics(np.asarray(t_s, dtype=np.float64), np.asarray(az_mps2, dtype=np.float64),
-                                              None if ax_mps2 is None else np.asarray(ax_mps2, dtype=np.float64)))
+                                              None if ax_mps2 is None else np.asarray(ax_mps2, dtype=np.float64),
+                                              float(settle_s)))

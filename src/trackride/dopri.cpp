@@ -28,8 +28,6 @@ constexpr double d1 = -12715105075.0 / 11282082432, d3 = 87487479700.0 / 3270041
                  d6 = -1453857185.0 / 822651844, d7 = 69997945.0 / 29380423;
 // Step-size control: safety factor and the bounds of one change.
 constexpr double kSafety = 0.9, kMinFactor = 0.2, kMaxFactor = 5.0;
-// Consecutive failed tries of one step before the run is given up.
-constexpr int kMaxTries = 60;
 
 }  // namespace
 
@@ -231,7 +229,7 @@ Dopri5::Outcome Dopri5::advance(double t_out, double t_stop, double* y, double& 
       double h = std::min(h_, o_.max_step_s);
       const bool to_stop = t_ + h >= t_stop - 1e-12 * std::max(1.0, std::abs(t_stop));
       if (to_stop) h = t_stop - t_;
-      if (h <= 1e-14 * std::max(1.0, std::abs(t_)) || tries > kMaxTries)
+      if (h <= 1e-14 * std::max(1.0, std::abs(t_)) || tries > kMaxErrorTestFailures)  // as SUNDIALS
         throw SolverError(t_, "the step size fell to " + std::to_string(h) + " s: the error test or the "
                                   "right-hand side failed repeatedly");
       if (step(h)) {

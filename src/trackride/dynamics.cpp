@@ -105,9 +105,9 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   const ChassisMotion chassis = chassis_motion(y);
   ev.unreachable_wheel = -1;
   if (!arm_kinematics_stage(y, chassis, modes, ev)) return false;
+  if (!band_stage(ev)) return false;
   if (!road_contact_stage(chassis, modes, ev)) return false;
   suspension_stage(ev);
-  if (!band_stage(ev)) return false;
   if (!tension_stage(chassis, modes, ev)) return false;
   force_stage(chassis, modes, ev);
   arm_acceleration_stage(chassis, modes, ev);
@@ -202,6 +202,7 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
   // The friction in a second pass over the wheels: each wheel's chain of
   // latencies (a square root, a division, an exp) is then short enough for
   // the processor to run the wheels' chains side by side.
+  ev.friction_held = 0;
   for (int i = 0; i < wheel_count(); ++i) {
     // Penalty wheels have their friction from penalty_forces; airborne ones
     // carry no load, so no friction and no road moment.
@@ -210,7 +211,20 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
     WheelLoadTerms& t = ev.terms[i];
     // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
     t.phi = -p.road_friction_coefficient * friction_tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
-    t.a = cross(w.p_G - w.p_B, w.normal + t.phi * w.tangent);  // eq 11 per newton
+    // Eq 19's lever (MODEL.md s7c): a newton of load turns the arm by
+    // d = a - c phi = d0 + phi X, the road force's moment less that of the
+    // friction it takes out of the span ahead. Where the friction would
+    // bring d below kMinLoadLever of its frictionless d0, no finite load
+    // balances the arm (Painleve's paradox of a massless wheel on rigid
+    // ground); the friction is held at the value that leaves that fraction.
+    const Vec2 r_BG = w.p_G - w.p_B;
+    const double d0 = cross(r_BG, w.normal);
+    const double x = cross(r_BG, w.tangent) - t.c;
+    if (t.phi * x * d0 < (kMinLoadLever - 1.0) * d0 * d0) {
+      t.phi = (kMinLoadLever - 1.0) * d0 / x;
+      ++ev.friction_held;
+    }
+    t.a = cross(r_BG, w.normal + t.phi * w.tangent);  // eq 11 per newton
   }
   return true;
 }

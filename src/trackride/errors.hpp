@@ -8,6 +8,18 @@
 
 namespace trackride {
 
+/// Thrown by a long computation (a trajectory build, a random road's
+/// generation) once the stop flag it was given is set: a signal asked the
+/// program to stop.
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(int signal) : std::runtime_error("interrupted"), signal_(signal) {}
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
 class InputError : public std::runtime_error {
  public:
   InputError(const std::string& file, const std::string& key, const std::string& problem)

@@ -50,6 +50,7 @@ struct Callbacks {
   long reused = 0;         // root calls answered from `ev` (ERK's FSAL stage)
   std::string last_error;  // SUNDIALS' own message, folded into SolverError
   BandSlack last_slack;    // the band's slack at the latest successful right-hand side
+  int last_friction_held = 0;  // and its wheels with their friction held (MODEL.md s7c)
 };
 
 // SUNDIALS reports through this instead of printing to stderr, so that a
@@ -70,6 +71,7 @@ int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
   if (!cb->model->evaluate(yv, cb->modes, cb->ev)) return 1;  // recoverable: the step is cut
   cb->evaluated_y.assign(yv, yv + N_VGetLength(y));
   cb->last_slack = cb->ev.slack;
+  cb->last_friction_held = cb->ev.friction_held;
   double* dv = N_VGetArrayPointer(ydot);
   cb->model->derivatives(yv, cb->modes, cb->ev, dv);
   // Non-finite rates: recoverable, the step is cut (and fails if it persists).
@@ -227,6 +229,7 @@ class CvodeStepper final : public Stepper {
     check(CVodeSetMaxNumSteps(mem_, o.max_steps), 0, "CVodeSetMaxNumSteps", cvode_name);
     if (o.max_order > 0) check(CVodeSetMaxOrd(mem_, o.max_order), 0, "CVodeSetMaxOrd", cvode_name);
     check(CVodeSetMaxStep(mem_, o.max_step_s), 0, "CVodeSetMaxStep", cvode_name);
+    check(CVodeSetMaxErrTestFails(mem_, kMaxErrorTestFailures), 0, "CVodeSetMaxErrTestFails", cvode_name);
     check(CVodeSetStopTime(mem_, duration_s), 0, "CVodeSetStopTime", cvode_name);
     if (roots > 0) {
       check(CVodeRootInit(mem_, roots, root_fn), 0, "CVodeRootInit", cvode_name);
@@ -289,6 +292,7 @@ class ErkStepper final : public Stepper {
     check(ERKStepSetErrHandlerFn(mem_, on_sundials_message, &cb), 0, "ERKStepSetErrHandlerFn", erk_name);
     check(ERKStepSetMaxNumSteps(mem_, o.max_steps), 0, "ERKStepSetMaxNumSteps", erk_name);
     check(ERKStepSetMaxStep(mem_, o.max_step_s), 0, "ERKStepSetMaxStep", erk_name);
+    check(ERKStepSetMaxErrTestFails(mem_, kMaxErrorTestFailures), 0, "ERKStepSetMaxErrTestFails", erk_name);
     check(ERKStepSetStopTime(mem_, duration_s), 0, "ERKStepSetStopTime", erk_name);
     if (roots > 0) {
       check(ERKStepRootInit(mem_, roots, root_fn), 0, "ERKStepRootInit", erk_name);
@@ -361,6 +365,7 @@ class DopriStepper final : public Stepper, private Dopri5::System {
     ++cb_.rhs_calls;
     if (!cb_.model->evaluate(y, cb_.modes, cb_.ev)) return false;
     cb_.last_slack = cb_.ev.slack;
+    cb_.last_friction_held = cb_.ev.friction_held;
     cb_.model->derivatives(y, cb_.modes, cb_.ev, ydot);
     return true;
   }
@@ -538,6 +543,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         result.band.slack_time_s += t - t_before;
         result.band.max_slack_m = std::max(result.band.max_slack_m, cb.last_slack.length_m);
       }
+      if (cb.last_friction_held > 0) result.friction_held_time_s += t - t_before;
       // solver.max_steps holds over the run (SUNDIALS counts per call).
       if (options.method != SolverMethod::kDopri) {
         const Counters now = stepper->counters();

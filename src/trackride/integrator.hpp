@@ -39,6 +39,13 @@ const char* solver_method_name(SolverMethod method);
 /// The method of that name, or nullopt.
 std::optional<SolverMethod> solver_method_named(const std::string& name);
 
+/// Error-test failures allowed within one step, in every method. A step
+/// across a jump of the right-hand side (with the wheel inertia kept, a jump
+/// of the road's curvature) is cut from milliseconds to nanoseconds, some 15
+/// cuts of 0.2-0.3; SUNDIALS' default of 7 stopped ERK on the ISO road
+/// (ARK_ERR_FAILURE) where dopri, which allowed 60, ran on.
+constexpr int kMaxErrorTestFailures = 60;
+
 struct SolverOptions {
   SolverMethod method = SolverMethod::kDopri;
   double rtol = 1e-6;          ///< relative tolerance, > 0
@@ -104,6 +111,9 @@ struct RunResult {
   RunStats stats;
   ChassisExtremes extremes;
   BandSlackHistory band;
+  /// Time with some wheel's friction held to keep eq 19's lever (s, read
+  /// like the slack: to within one step), docs/MODEL.md s7c.
+  double friction_held_time_s = 0;
 };
 
 /// Thrown when the integration cannot go on; says when and why. From

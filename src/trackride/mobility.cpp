@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -32,7 +34,7 @@ std::string scenario_text(const std::string& vehicle_json, const nlohmann::json&
 
 // One run of a course; the metric of its ride point.
 double course_metric(const std::string& text, const MobilitySettings& s, bool obstacle) {
-  Scenario scen = scenario_from_text(text, "mobility course", ".", {});
+  Scenario scen = scenario_from_text(text, "mobility course", ".", {}, s.stop);
   scen.solver.stop_signal = s.stop;
   const RunArtifacts run = run_scenario(scen);
   if (!run.failure.empty())
@@ -119,18 +121,52 @@ std::string obstacle_course_scenario(const std::string& vehicle_json, double hal
   return scenario_text(vehicle_json, road, speed_kmh, duration_s, after_s);
 }
 
-MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& s,
-                               const std::function<void(const MobilityRow&, bool)>& on_row,
-                               const std::function<bool(bool, double, MobilityRow&)>& finished) {
+namespace {
+
+// The vehicle file, read and checked with the settings.
+VehicleParams checked_inputs(const std::string& vehicle_file, const MobilitySettings& s, nlohmann::json& vehicle) {
   if (!(s.low_speed_kmh > 0.0) || !(s.top_speed_kmh > s.low_speed_kmh) || !(s.top_speed_kmh <= 1000.0))
     throw InputError("command line", "--top-speed-kmh", "must exceed the low speed and be at most 1000 km/h");
   if (!(s.roughness_window_m >= 50.0 && s.roughness_window_m <= 1e4))
     throw InputError("command line", "--window-m", "must be from 50 m to 10 km");
-  const nlohmann::json vehicle = parse_json_file(vehicle_file);
-  const VehicleParams params = read_vehicle(vehicle, vehicle_file, "");
+  for (const auto& [levels, option] : {std::pair{&s.roughness_rms_in, "--roughness-in"},
+                                       std::pair{&s.obstacle_height_in, "--obstacles-in"}})
+    for (std::size_t k = 0; k < levels->size(); ++k) {
+      if (!((*levels)[k] > 0.0 && (*levels)[k] <= 39.0))
+        throw InputError("command line", option, "values must be in (0, 39] in");
+      if (std::find(levels->begin(), levels->begin() + static_cast<std::ptrdiff_t>(k), (*levels)[k]) !=
+          levels->begin() + static_cast<std::ptrdiff_t>(k))
+        throw InputError("command line", option, "lists " + mobility_level_text((*levels)[k]) + " in twice");
+    }
+  vehicle = parse_json_file(vehicle_file);
+  VehicleParams params = read_vehicle(vehicle, vehicle_file, "");
   if (std::none_of(params.ride_points.begin(), params.ride_points.end(),
                    [&](const RidePoint& p) { return p.name == s.ride_point; }))
     throw InputError(vehicle_file, "ride_points", "has no point named \"" + s.ride_point + "\"");
+  return params;
+}
+
+}  // namespace
+
+std::string mobility_level_text(double level) {
+  char text[32];
+  for (int digits = 6; digits <= 17; ++digits) {  // the shortest text that reads back as `level`
+    std::snprintf(text, sizeof text, "%.*g", digits, level);
+    if (std::strtod(text, nullptr) == level) break;
+  }
+  return text;
+}
+
+void check_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& s) {
+  nlohmann::json vehicle;
+  checked_inputs(vehicle_file, s, vehicle);
+}
+
+MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& s,
+                               const std::function<void(const MobilityRow&, bool)>& on_row,
+                               const std::function<bool(bool, double, MobilityRow&)>& finished) {
+  nlohmann::json vehicle;
+  const VehicleParams params = checked_inputs(vehicle_file, s, vehicle);
   const std::string vehicle_json = vehicle.dump();
   const double half = params.half_length_m();
   struct Task {
@@ -144,9 +180,6 @@ MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySe
   out.obstacle.resize(s.obstacle_height_in.size());
   for (std::size_t k = 0; k < s.roughness_rms_in.size(); ++k) tasks.push_back({false, s.roughness_rms_in[k], k});
   for (std::size_t k = 0; k < s.obstacle_height_in.size(); ++k) tasks.push_back({true, s.obstacle_height_in[k], k});
-  for (const Task& t : tasks)
-    if (!(t.level > 0.0 && t.level <= 39.0))
-      throw InputError("command line", t.obstacle ? "--obstacles-in" : "--roughness-in", "values must be in (0, 39] in");
   // Courses done before (a resumed run) are not run again.
   std::vector<Task> todo;
   for (const Task& t : tasks) {

@@ -46,6 +46,11 @@ struct MobilityTables {
   std::vector<MobilityRow> ride, obstacle;
 };
 
+/// A level (inches) as the shortest text that reads back as the same number
+/// ("6", "0.5", "6.0000001"): how rows, files and messages name it, so that
+/// two levels never share a name.
+std::string mobility_level_text(double level);
+
 /// The scenario (JSON text) of a course at a speed (a roughness course
 /// measured over `window_m` of travel, at least 20 s), for the vehicle file's
 /// JSON object `vehicle_json` (inlined, so that the file stands alone).
@@ -53,6 +58,13 @@ std::string roughness_course_scenario(const std::string& vehicle_json, double ha
                                       double speed_kmh, double window_m);
 std::string obstacle_course_scenario(const std::string& vehicle_json, double half_length_m, double height_in,
                                      double speed_kmh);
+
+/// Checks the settings and the vehicle file, as mobility_tables does before
+/// it runs anything: throws InputError naming the option (a level out of
+/// range or listed twice, the speeds, the window) or the file and key (the
+/// vehicle, its ride point), so that a caller can refuse bad input before it
+/// touches its outputs.
+void check_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& settings);
 
 /// Runs both searches for the vehicle in `vehicle_file`. `on_row` is called
 /// once per row the call computes (one call at a time), not for the rows

@@ -9,6 +9,8 @@
 
 #include "trackride/equilibrium.hpp"
 #include "trackride/json_input.hpp"
+#include "trackride/mobility.hpp"
+#include "trackride/vehicle_input.hpp"
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/scenario_json.hpp"
@@ -111,6 +113,52 @@ TEST(Reliability, DrivingOffACliffLandsTheSameInBothModels) {
   EXPECT_NEAR(reduced.rows.back()[2] - reduced.rows.front()[2], -3.0, 0.02);
   EXPECT_NEAR(reduced.summary.min_y_m, full.summary.min_y_m, 0.05);
   EXPECT_NEAR(reduced.rows.back()[1], full.rows.back()[1], 0.2);
+}
+
+// The M113 (the paper's model: no wheel inertia on the road) at 2 km/h over
+// the 8 and 12 in half-rounds of `trackride mobility`: climbing off the back
+// of the obstacle with the band slipping at full friction, a middle wheel's
+// eq 19 lever a - c phi came within 0.2 % of zero and its load ran to 4e13 N
+// ("contact modes chatter" at t = 42.09 s; "the step size fell to 0" at
+// 42.23 s). With the friction held where the lever would fall below
+// kMinLoadLever of its frictionless value (MODEL.md s7c), both runs finish,
+// and at every output sample every loaded wheel keeps that lever.
+TEST(Reliability, TheM113ClimbsOffTallHalfRoundsAtWalkingPace) {
+  const std::string vehicle_file = kSource + "/vehicles/m113.json";
+  const nlohmann::json vehicle = parse_json_file(vehicle_file);
+  const double half = read_vehicle(vehicle, vehicle_file, "").half_length_m();
+  for (double height_in : {8.0, 12.0}) {
+    nlohmann::json j = nlohmann::json::parse(obstacle_course_scenario(vehicle.dump(), half, height_in, 2.0));
+    j["reduced"] = {{"wheel_inertia", false}};
+    const Scenario s = scenario_from_json(j, "m113 half-round", kSource, {});
+    const RunArtifacts run = run_scenario(s);
+    ASSERT_TRUE(run.failure.empty()) << height_in << " in: " << run.failure;
+    EXPECT_GT(run.summary.friction_held_time_s, 0.0) << height_in << " in: the rule was not needed";
+    Evaluation ev = run.model->make_evaluation();
+    double least = 1.0;
+    for (const Sample& smp : run.result.samples) {
+      ASSERT_TRUE(run.model->evaluate(smp.y.data(), smp.modes, ev));
+      for (int i = 0; i < run.model->wheel_count(); ++i) {
+        if (smp.modes[i] != WheelMode::kContact) continue;
+        const WheelState& w = ev.wheels[i];
+        const WheelLoadTerms& t = ev.terms[i];
+        const double d0 = cross(w.p_G - w.p_B, w.normal);
+        least = std::min(least, (t.a - t.c * t.phi) / d0);
+      }
+    }
+    EXPECT_GE(least, kMinLoadLever * (1.0 - 1e-12)) << height_in << " in";
+  }
+}
+
+// ARKODE's ERK with the wheel inertia on the road stopped at t = 1.38 s of
+// the shipped ISO road (ARK_ERR_FAILURE: the error test failed 7 times in a
+// step): a step across a jump of the road's curvature must be cut some 15
+// times, and SUNDIALS allows 7 by default (kMaxErrorTestFailures).
+TEST(Reliability, ErkRunsTheIsoRoadWithTheWheelInertia) {
+  const Scenario s = load_scenario(kSource + "/scenarios/examples/iso8608_c_60kmh.json",
+                                   {"duration_s=2", "reduced.wheel_inertia=true", "solver.method=erk"});
+  const RunArtifacts run = run_scenario(s);
+  EXPECT_TRUE(run.failure.empty()) << run.failure;
 }
 
 TEST(Reliability, AMillionPointProfileIsTheRoadItSamples) {

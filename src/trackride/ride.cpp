@@ -108,18 +108,51 @@ struct Cascade {
   }
 };
 
+// Sums of powers of a signal are kept in units of 2^exponent, so that no
+// finite signal overflows them (the VDV of a signal with one sample of 1e80
+// m/s^2 was infinite): the exponent grows once a value passes 2^100 units.
+// Below that it stays 0, and every sum is what it was without it, bit for bit.
+struct PowerScale {
+  int exponent = 0;
+  static constexpr int kHeadroom = 100;
+  // v in the current units, after raising the exponent if v needs it (the
+  // factor by which the squares held so far must then be multiplied: an
+  // exact power of 2, or 1).
+  double units(double v, double& square_factor) {
+    square_factor = 1.0;
+    const double a = std::abs(v);
+    if (std::isfinite(a) && a > std::ldexp(1.0, exponent + kHeadroom)) {
+      const int raised = std::ilogb(a);
+      square_factor = std::ldexp(1.0, 2 * (exponent - raised));
+      exponent = raised;
+    }
+    return exponent == 0 ? v : std::ldexp(v, -exponent);
+  }
+  double value(double in_units) const { return exponent == 0 ? in_units : std::ldexp(in_units, exponent); }
+};
+
 // Weighted-signal statistics over the window: RMS, VDV, the 1 s running RMS's
 // maximum and the peak.
 struct WeightedStats {
-  double sum2 = 0, sum4 = 0, peak = 0, mtvv2 = 0, running2 = 0;
+  double sum2 = 0, sum4 = 0, peak = 0, mtvv2 = 0, running2 = 0;  // sums in `scale`'s units
   std::deque<double> last_second;  // squares over the last 1 s
   std::size_t per_second = 1;
   long count = 0;
-  void add(double aw) {
+  PowerScale scale;
+  void add(double aw_mps2) {
+    peak = std::max(peak, std::abs(aw_mps2));
+    double f = 1.0;
+    const double aw = scale.units(aw_mps2, f);
+    if (f != 1.0) {
+      sum2 *= f;
+      sum4 *= f * f;
+      mtvv2 *= f;
+      running2 *= f;
+      for (double& s : last_second) s *= f;
+    }
     const double a2 = aw * aw;
     sum2 += a2;
     sum4 += a2 * a2;
-    peak = std::max(peak, std::abs(aw));
     ++count;
     last_second.push_back(a2);
     running2 += a2;
@@ -131,10 +164,10 @@ struct WeightedStats {
   }
   void into(AxisMetrics& m, double dt) const {
     if (count == 0) return;
-    m.aw_rms_mps2 = std::sqrt(sum2 / static_cast<double>(count));
-    m.vdv_mps175 = std::pow(sum4 * dt, 0.25);
+    m.aw_rms_mps2 = scale.value(std::sqrt(sum2 / static_cast<double>(count)));
+    m.vdv_mps175 = scale.value(std::pow(sum4 * dt, 0.25));
     // A window shorter than 1 s: its RMS.
-    m.mtvv_mps2 = last_second.size() < per_second ? m.aw_rms_mps2 : std::sqrt(mtvv2);
+    m.mtvv_mps2 = last_second.size() < per_second ? m.aw_rms_mps2 : scale.value(std::sqrt(mtvv2));
     m.crest_factor = m.aw_rms_mps2 > 0.0 ? peak / m.aw_rms_mps2 : 0.0;
   }
 };
@@ -169,7 +202,8 @@ struct RideMeter::Impl {
   double t0 = 0;
   Cascade wk, wd, power, legacy;
   WeightedStats vertical, longitudinal;
-  double power_sum = 0, legacy_peak = -std::numeric_limits<double>::infinity();
+  double power_sum = 0, legacy_peak = -std::numeric_limits<double>::infinity();  // power_sum in power_scale's units
+  PowerScale power_scale;
   long power_count = 0;
 
   Impl(double rate, double window)
@@ -198,7 +232,9 @@ struct RideMeter::Impl {
     if (t < window_start_s - 1e-9) return;
     vertical.add(awz);
     longitudinal.add(awx);
-    power_sum += p * p;
+    double f = 1.0;
+    const double pu = power_scale.units(p, f);
+    power_sum = power_sum * f + pu * pu;
     ++power_count;
     legacy_peak = std::max(legacy_peak, l);
   }
@@ -260,7 +296,9 @@ RideMetrics RideMeter::finish() const {
   done.vertical.into(m.vertical, done.internal_dt);
   done.longitudinal.into(m.longitudinal, done.internal_dt);
   if (done.power_count > 0) {
-    m.vertical.absorbed_power_W = done.power_sum / static_cast<double>(done.power_count);
+    // The mean square, back from the scale's units (squared: twice its exponent).
+    m.vertical.absorbed_power_W =
+        std::ldexp(done.power_sum / static_cast<double>(done.power_count), 2 * done.power_scale.exponent);
     m.vertical.peak_accel_g = done.legacy_peak / kStandardGravity_mps2;
   }
   return m;
@@ -272,13 +310,20 @@ std::optional<RideSignalProblem> ride_signal_problem(const std::vector<double>& 
   for (std::size_t k = 0; k < n; ++k) {
     if (!std::isfinite(t[k])) return RideSignalProblem{k, "t_s is not a finite number"};
     if (k >= 1 && !(t[k] > t[k - 1])) return RideSignalProblem{k, "t_s does not increase"};
-    if (k >= 2) {
-      const double dt0 = t[1] - t[0], dt = t[k] - t[k - 1];
-      if (std::abs(dt - dt0) > 1e-6 * dt0 + 1e-9 * std::abs(t[k]))
-        return RideSignalProblem{k, "t_s is not uniformly sampled (an interval of " + std::to_string(dt) +
-                                        " s after " + std::to_string(dt0) + " s)"};
-    }
   }
+  // Uniform: every interval within kUniformSampling of the median interval,
+  // relative to the interval alone (it used to allow 1e-9 |t| as well, so
+  // that at Unix-time stamps a 1 s gap in a 1 kHz signal passed).
+  std::vector<double> intervals(n - 1);
+  for (std::size_t k = 1; k < n; ++k) intervals[k - 1] = t[k] - t[k - 1];
+  std::vector<double> sorted = intervals;
+  const std::size_t middle = (sorted.size() - 1) / 2;  // the lower median
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(middle), sorted.end());
+  const double median_dt = sorted[middle];
+  for (std::size_t k = 1; k < n; ++k)
+    if (!(std::abs(intervals[k - 1] - median_dt) <= kUniformSampling * median_dt))
+      return RideSignalProblem{k, "t_s is not uniformly sampled (an interval of " + std::to_string(intervals[k - 1]) +
+                                      " s, the signal's " + std::to_string(median_dt) + " s)"};
   const double rate = static_cast<double>(n - 1) / (t.back() - t.front());
   if (!(rate >= kMinRideSampleRate_hz))
     return RideSignalProblem{RideSignalProblem::kWholeSignal,
@@ -291,13 +336,26 @@ std::optional<RideSignalProblem> ride_signal_problem(const std::vector<double>& 
 }
 
 RideMetrics ride_metrics(const std::vector<double>& t, const std::vector<double>& az,
-                         const std::vector<double>& ax) {
+                         const std::vector<double>& ax, double settle_s) {
   if (az.size() != t.size() || (!ax.empty() && ax.size() != t.size()))
     throw std::invalid_argument("the accelerations must have as many samples as t_s");
+  if (!(settle_s >= 0.0) || !std::isfinite(settle_s)) throw std::invalid_argument("the settling time must be >= 0 s");
   if (const auto p = ride_signal_problem(t)) throw std::invalid_argument(p->problem);
-  RideMeter meter(static_cast<double>(t.size() - 1) / (t.back() - t.front()), t.front());
+  if (t.back() - t.front() < settle_s + 1.0)
+    throw std::invalid_argument("the signal's " + std::to_string(t.back() - t.front()) + " s leave less than the 1 s "
+                                "the running RMS needs after the " + std::to_string(settle_s) + " s the filters settle for");
+  // The filters run from the first sample; the window opens once they have
+  // settled (half an internal step early, so that the rounding of times far
+  // from 0 cannot drop the sample on its edge).
+  const double dt = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  RideMeter meter(1.0 / dt, t.front() + settle_s - 0.25 * std::min(dt, 1.0 / kInternalRate_hz));
   for (std::size_t k = 0; k < t.size(); ++k) meter.add(t[k], az[k], ax.empty() ? 0.0 : ax[k]);
-  return meter.finish();
+  const RideMetrics m = meter.finish();
+  for (const AxisMetrics* a : {&m.vertical, &m.longitudinal})
+    for (double v : {a->aw_rms_mps2, a->vdv_mps175, a->mtvv_mps2, a->crest_factor, a->absorbed_power_W, a->peak_accel_g})
+      if (!std::isfinite(v))
+        throw std::invalid_argument("the accelerations are too large for the weighting filters (beyond 1e300 m/s^2)");
+  return m;
 }
 
 }  // namespace trackride

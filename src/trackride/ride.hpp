@@ -84,10 +84,16 @@ class RideMeter {
   std::unique_ptr<Impl> impl_;
 };
 
+/// How far (relative) an interval of a uniformly sampled signal may be from
+/// the median interval: 1 %, what the digits of written times leave (10 digits
+/// at t = 1e4 s and 1 kHz: 1e-3) with room to spare; a gap of one sample is
+/// 100 %. The metrics' frequency axis is then within 1 %.
+constexpr double kUniformSampling = 0.01;
+
 /// What makes a signal's times unfit for ride_metrics(), if anything: they
-/// must increase, be uniform (every interval within 1e-6 of the first, plus
-/// 1e-9 |t| for the rounding of written digits), be sampled at
-/// kMinRideSampleRate_hz or more and cover the 1 s the running RMS needs.
+/// must increase, be uniform (every interval within kUniformSampling of the
+/// median interval), be sampled at kMinRideSampleRate_hz or more and cover the
+/// 1 s the running RMS needs.
 struct RideSignalProblem {
   std::size_t sample = 0;  ///< the first sample at fault (0-based), or kWholeSignal
   std::string problem;
@@ -95,10 +101,20 @@ struct RideSignalProblem {
 };
 std::optional<RideSignalProblem> ride_signal_problem(const std::vector<double>& t_s);
 
-/// The metrics of a whole uniformly sampled signal (times in s, accelerations
-/// in m/s^2, `ax_mps2` empty or as long as `t_s`), the window opening at its
-/// first sample. Throws std::invalid_argument with ride_signal_problem's text.
+/// How long ride_metrics() lets the filters settle on a signal by default
+/// before its window opens (ISO 2631-1 measures a steady signal, and filters
+/// started from rest ring: a steady 5 Hz sine's crest factor came out 1.457
+/// with sin phase, 1.422 with cos, not sqrt 2): the 0.4 Hz band-limiting
+/// high-pass has settled to 1e-3 within 5 s.
+constexpr double kRideSettle_s = 5.0;
+
+/// The metrics of a uniformly sampled signal (times in s, accelerations in
+/// m/s^2, `ax_mps2` empty or as long as `t_s`): the filters run from its
+/// first sample, and the window holds what follows the first `settle_s`
+/// seconds (at least 1 s must remain). Throws std::invalid_argument with
+/// ride_signal_problem's text, for a signal too short, or for accelerations
+/// the filters overflow on.
 RideMetrics ride_metrics(const std::vector<double>& t_s, const std::vector<double>& az_mps2,
-                         const std::vector<double>& ax_mps2);
+                         const std::vector<double>& ax_mps2, double settle_s = kRideSettle_s);
 
 }  // namespace trackride

@@ -22,6 +22,38 @@ XRange trajectory_range(const Scenario& s) {
           s.start_x_m + half + (s.speed_mps() > 0 ? travel : 0.0)};
 }
 
+namespace {
+
+// A grid x_k = begin + k step over [begin, end] is only the grid it claims
+// where the step is well above the spacing of doubles there: at 1e16 m a
+// 0.01 m step gave 201 rows of 2 distinct x. The step must exceed that
+// spacing `spacings` times: 1e6 for a table, so that every written x_k is on
+// the grid to 1e-6 of a step (what reading it back checks), 1e3 for a run's
+// trajectory (its lookups' positions within the step to 1e-3). A grid of
+// more nodes than any trajectory may have is left to that limit's message.
+void check_grid_resolution(double begin_m, double end_m, double step_m, double spacings, const std::string& file,
+                           const std::string& key) {
+  if (!((end_m - begin_m) / step_m <= kMaxWindowedTrajectoryNodes)) return;
+  const double far = std::max(std::abs(begin_m), std::abs(end_m));
+  const double spacing = std::nextafter(far, HUGE_VAL) - far;
+  if (!(step_m >= spacings * spacing)) {
+    char what[256];
+    std::snprintf(what, sizeof what,
+                  "%.3g m is too fine for x as far out as %.17g m, where doubles are %.3g m apart: "
+                  "give a step of at least %.3g m or a range nearer 0",
+                  step_m, far, spacing, spacings * spacing);
+    throw InputError(file, key, what);
+  }
+}
+
+std::string count_text(double n) {
+  char text[32];
+  std::snprintf(text, sizeof text, n < 1e15 ? "%.0f" : "%.3g", n);
+  return text;
+}
+
+}  // namespace
+
 ListingGrid listing_grid(const Scenario& s, const ListingRequest& r, double max_points) {
   const XRange range = trajectory_range(s);
   ListingGrid g{r.from_m.value_or(range.begin_m), r.to_m.value_or(range.end_m), r.step_m, 0};
@@ -29,10 +61,11 @@ ListingGrid listing_grid(const Scenario& s, const ListingRequest& r, double max_
   if (!std::isfinite(g.end_m)) throw InputError(r.source, r.to_key, "must be a finite number");
   if (!(g.end_m > g.begin_m)) throw InputError(r.source, r.to_key, "must exceed " + r.from_key);
   if (!(g.step_m > 0) || !std::isfinite(g.step_m)) throw InputError(r.source, r.step_key, "must be a positive number");
+  check_grid_resolution(g.begin_m, g.end_m, g.step_m, 1e6, r.source, r.step_key);
   const double points = std::floor((g.end_m - g.begin_m) / g.step_m + 1e-9) + 1.0;
   if (!(points <= max_points))
-    throw InputError(r.source, r.step_key, "gives " + std::to_string(points) + " points, more than " +
-                                               std::to_string(static_cast<long long>(max_points)));
+    throw InputError(r.source, r.step_key, "gives " + count_text(points) + " points, more than " +
+                                               count_text(max_points));
   g.count = static_cast<std::size_t>(points);
   return g;
 }
@@ -43,7 +76,7 @@ Trajectory listing_trajectory(const Scenario& s, const ListingRequest& r, const 
   try {
     return Trajectory::windowed(s.road, s.vehicle.wheel_radius_m, g.begin_m, g.end_m, g.step_m, kChunkNodes,
                                 g.begin_m, g.begin_m, {}, stop);
-  } catch (const TrajectoryInterrupted&) {
+  } catch (const Interrupted&) {
     throw;
   } catch (const std::logic_error& e) {  // too many nodes, or a road it cannot resolve
     throw InputError(s.file, r.from_key + "/" + r.to_key + "/" + r.step_key, e.what());
@@ -99,6 +132,7 @@ double reach_margin_m(const Scenario& s) {
 std::shared_ptr<Trajectory> make_trajectory(const Scenario& s) {
   const XRange range = trajectory_range(s);
   if (s.trajectory_file.empty()) {
+    check_grid_resolution(range.begin_m, range.end_m, s.trajectory_step_m, 1e3, s.file, "trajectory_step_m");
     const double reach = s.vehicle.half_length_m() + reach_margin_m(s);
     try {
       // Chunks of at least the vehicle's span with its margins (a window
@@ -273,7 +307,7 @@ std::function<void(double, const double*)> follow_vehicle(Trajectory& trajectory
   return [&trajectory, reach_m](double t, const double* y) {
     try {
       trajectory.cover(y[0] - reach_m, y[0] + reach_m);
-    } catch (const TrajectoryInterrupted&) {
+    } catch (const Interrupted&) {
       throw SolverError(t, "interrupted while building the trajectory ahead");
     } catch (const std::exception& e) {  // a wall, a road it cannot resolve
       throw SolverError(t, std::string("the trajectory ahead: ") + e.what());
@@ -303,7 +337,7 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream) {
   std::shared_ptr<Trajectory> trajectory;
   try {
     trajectory = make_trajectory(s);
-  } catch (const TrajectoryInterrupted&) {
+  } catch (const Interrupted&) {
     // From here on every failure is the run's: it keeps what it has (here
     // nothing) and says "complete": false, so no earlier result looks current.
     run.failure = SolverError(0.0, "interrupted while building the trajectory").what();
@@ -411,6 +445,7 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream) {
   j.max_tension_N = any_row ? rows->max_tension_N : 0.0;
   j.slack_time_s = run.result.band.slack_time_s;
   j.max_slack_m = run.result.band.max_slack_m;
+  j.friction_held_time_s = run.result.friction_held_time_s;
   return run;
 }
 

@@ -44,7 +44,7 @@ ListingGrid listing_grid(const Scenario& scenario, const ListingRequest& request
 /// so that memory stays flat however long the range: walk it with
 /// for_each_trajectory_node. Throws InputError naming the request's keys
 /// for a grid it cannot build (too many nodes, a road it cannot resolve),
-/// TrajectoryInterrupted once *stop is set.
+/// Interrupted once *stop is set.
 Trajectory listing_trajectory(const Scenario& scenario, const ListingRequest& request, const ListingGrid& grid,
                               const std::atomic<int>* stop = nullptr);
 
@@ -57,7 +57,7 @@ bool sample_road(const Road& road, const ListingGrid& grid, const std::function<
 /// against radius and range) or built, whole when short (4 M nodes), else
 /// windowed around the start (the run moves the window with the vehicle).
 /// The reduced model refuses walls (50:1) in it; a windowed trajectory checks
-/// each chunk as it is built. Throws InputError, TrajectoryInterrupted.
+/// each chunk as it is built. Throws InputError, Interrupted.
 std::shared_ptr<Trajectory> make_trajectory(const Scenario& scenario);
 
 /// The scenario's model: S_0 calibrated from the pretension, the sprocket
@@ -98,6 +98,7 @@ struct RunSummary {
   double min_tension_N = 0, max_tension_N = 0;  ///< over the output samples, >= 0
   double slack_time_s = 0;         ///< time with a slack span (BandSlackHistory)
   double max_slack_m = 0;          ///< most band a slack span held
+  double friction_held_time_s = 0; ///< time with a wheel's friction held (RunResult)
   /// Ride metrics of each of the vehicle's ride points over t >= amplitude_after_s
   /// (docs/RIDE.md), from its accelerations on the driver's 1 kHz grid.
   std::vector<std::pair<std::string, RideMetrics>> ride;

@@ -75,9 +75,10 @@ void read_profile_csv(std::istream& in, const std::string& path, std::vector<dou
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
-      if (line != "x_m,y_m") throw InputError(path, "line 1", "expected header x_m,y_m");
+      if (line != "x_m,y_m") throw InputError(path, "line " + std::to_string(line_no), "expected header x_m,y_m");
       header = true;
       continue;
     }
@@ -104,10 +105,29 @@ std::uint64_t read_seed(JsonObjectReader& r) {
   if (!(seed <= 9007199254740992.0) || seed != std::floor(seed)) r.fail("seed", "must be a whole number up to 2^53");
   return static_cast<std::uint64_t>(seed);
 }
+
+// A random road's generation, its parameters checked where they were read:
+// anything the generator still refuses is named as the road's.
+template <class Generate>
+void generated(JsonObjectReader& r, Generate&& generate) {
+  try {
+    generate();
+  } catch (const std::invalid_argument& e) {
+    r.fail("type", e.what());
+  }
+}
+
+// A random road's "start_m": near enough to 0 that its 5 cm points stay
+// apart (at 1e17 m they are all one double).
+double read_random_road_start(JsonObjectReader& r) {
+  const double start_m = r.number_or("start_m", Range::kAny, 0.0);
+  if (!(std::abs(start_m) <= 1e8)) r.fail("start_m", "must be within +-1e8 m (beyond, the profile's 5 cm points are not apart)");
+  return start_m;
+}
 }  // namespace
 
 std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::string& file,
-                                      const std::string& base_dir) {
+                                      const std::string& base_dir, const std::atomic<int>* stop) {
   JsonObjectReader r(object, file, "road");
   const std::string type = r.string("type");
   std::shared_ptr<const Road> road;
@@ -159,9 +179,15 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
     if (!(course.length_m >= shortest && course.length_m <= 1e5))
       r.fail("length_m", "must be from " + std::to_string(static_cast<int>(std::ceil(shortest))) +
                              " m (two 5 m fades and the longest wave) to 100 km");
-    course.start_m = r.number_or("start_m", Range::kAny, 0.0);
+    course.start_m = read_random_road_start(r);
+    // The band must hold at least one of the course's frequencies, 1 /
+    // length_m apart (0.1 to 0.1000001 m gave none, and a NaN scale).
+    if (!(1.0 / course.shortest_wave_m - 1.0 / course.longest_wave_m >= 1.0 / course.length_m))
+      r.fail("longest_wave_m", "the band of waves from shortest_wave_m to it holds none of the course's frequencies, "
+                               "which are 1 / length_m apart: widen the band or lengthen the course");
+    course.stop = stop;
     std::vector<double> x, y;
-    rms_course_profile(course, x, y);
+    generated(r, [&] { rms_course_profile(course, x, y); });
     road = std::make_shared<ProfileRoad>(std::move(x), std::move(y), ProfileRoad::Interpolation::kCubic);
   } else if (type == "iso8608") {
     Iso8608Spec spec;
@@ -179,9 +205,10 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
     spec.seed = read_seed(r);
     spec.length_m = r.number("length_m", Range::kPositive);
     if (!(spec.length_m >= 2.0 * spec.fade_m && spec.length_m <= 1e5)) r.fail("length_m", "must be from 10 m to 100 km");
-    spec.start_m = r.number_or("start_m", Range::kAny, spec.start_m);
+    spec.start_m = read_random_road_start(r);
+    spec.stop = stop;
     std::vector<double> x, y;
-    iso8608_profile(spec, x, y);
+    generated(r, [&] { iso8608_profile(spec, x, y); });
     road = std::make_shared<ProfileRoad>(std::move(x), std::move(y), ProfileRoad::Interpolation::kCubic);
   } else {
     r.fail("type", "unknown road type \"" + type + "\" (flat, sine, pit, profile, half_round, iso8608, rms_course)");
@@ -190,14 +217,15 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
   return road;
 }
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  return scenario_from_json(parse_json_file(path), path, fs::path(path).parent_path().string(),
-                            overrides);
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides,
+                       const std::atomic<int>* stop) {
+  return scenario_from_json(parse_json_file(path), path, fs::path(path).parent_path().string(), overrides, stop);
 }
 
 Scenario scenario_from_text(const std::string& json_text, const std::string& path,
-                            const std::string& base_dir, const std::vector<std::string>& overrides) {
-  return scenario_from_json(parse_json_text(json_text, path), path, base_dir, overrides);
+                            const std::string& base_dir, const std::vector<std::string>& overrides,
+                            const std::atomic<int>* stop) {
+  return scenario_from_json(parse_json_text(json_text, path), path, base_dir, overrides, stop);
 }
 
 namespace {
@@ -265,7 +293,8 @@ nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& 
 }
 
 Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
-                            const std::string& base_dir, const std::vector<std::string>& overrides) {
+                            const std::string& base_dir, const std::vector<std::string>& overrides,
+                            const std::atomic<int>* stop) {
   std::string vehicle_file, vehicle_prefix;
   nlohmann::json root = expand(std::move(root_in), path, base_dir, overrides, vehicle_file, vehicle_prefix);
 
@@ -284,7 +313,7 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
                          : vehicle_prefix + "." + calibration.problem_key,
                      "the vehicle cannot stand on flat ground: " + calibration.problem);
   s.band_unstretched_length_m = calibration.unstretched_band_length_m;
-  s.road = read_road(r.raw("road"), path, base_dir);
+  s.road = read_road(r.raw("road"), path, base_dir, stop);
   s.road_json = r.raw("road").dump();
   s.speed_kmh = r.number("speed_kmh", Range::kAny);  // negative: driving backwards
   if (!(std::abs(s.speed_kmh) <= 1000.0)) r.fail("speed_kmh", "must be within +-1000 km/h");

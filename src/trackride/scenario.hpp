@@ -2,6 +2,7 @@
 // read and validated once, with command-line overrides by dotted path.
 #pragma once
 
+#include <atomic>
 #include <istream>
 #include <memory>
 #include <string>
@@ -52,14 +53,18 @@ struct Scenario {
 };
 
 /// Reads `path`, applies `overrides` ("dotted.key=value", value parsed as
-/// JSON, else taken as a string) and validates everything. Throws InputError.
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
+/// JSON, else taken as a string) and validates everything. Throws InputError,
+/// or Interrupted once *stop is set (a long random road is generated as the
+/// scenario is read).
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides,
+                       const std::atomic<int>* stop = nullptr);
 
 /// The same from JSON text (a scenario file's contents); `path` names it in
 /// messages and relative paths (vehicle, profile, trajectory files) are
 /// resolved against `base_dir`.
 Scenario scenario_from_text(const std::string& json_text, const std::string& path,
-                            const std::string& base_dir, const std::vector<std::string>& overrides);
+                            const std::string& base_dir, const std::vector<std::string>& overrides,
+                            const std::atomic<int>* stop = nullptr);
 
 /// Reads a profile CSV with header `x_m,y_m`. Throws InputError naming the line.
 void read_profile_csv(const std::string& path, std::vector<double>& x_m, std::vector<double>& y_m);

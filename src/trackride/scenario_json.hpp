@@ -3,6 +3,7 @@
 // points).
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -17,7 +18,8 @@ namespace trackride {
 /// relative paths (vehicle, profile, trajectory files) are resolved against
 /// `base_dir`.
 Scenario scenario_from_json(nlohmann::json root, const std::string& path,
-                            const std::string& base_dir, const std::vector<std::string>& overrides);
+                            const std::string& base_dir, const std::vector<std::string>& overrides,
+                            const std::atomic<int>* stop = nullptr);
 
 /// The scenario object a run of it sees: the vehicle file inlined, every
 /// override applied, and under "_file_contents" a fingerprint (FNV-1a) of
@@ -31,8 +33,9 @@ nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& 
 std::string fingerprint_hex(const std::string& bytes);
 
 /// Builds a road from its JSON object; relative profile files are resolved
-/// against `base_dir`. Throws InputError.
+/// against `base_dir`. Throws InputError, or Interrupted once *stop is set
+/// while a random road is generated.
 std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::string& file,
-                                      const std::string& base_dir);
+                                      const std::string& base_dir, const std::atomic<int>* stop = nullptr);
 
 }  // namespace trackride

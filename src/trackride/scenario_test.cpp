@@ -108,6 +108,8 @@ TEST(Scenario, ProfileFilesAreCheckedLineByLine) {
   EXPECT_EQ(error_of(j), path + ": line 1: expected header x_m,y_m");
   std::ofstream(path) << "x_m,y_m\n0,0\n1,0.1\n2,0.05\n";
   EXPECT_EQ(error_of(j), "");
+  std::ofstream(path) << "\xEF\xBB\xBFx_m,y_m\r\n0,0\r\n1,0.1\r\n2,0.05\r\n";  // a spreadsheet's: BOM and CRLF
+  EXPECT_EQ(error_of(j), "");
   std::remove(path.c_str());
 }
 

@@ -69,6 +69,7 @@ nlohmann::json summary_to_json(const RunSummary& r) {
   j["max_tension_N"] = r.max_tension_N;
   j["slack_time_s"] = r.slack_time_s;
   j["max_slack_m"] = r.max_slack_m;
+  j["friction_held_time_s"] = r.friction_held_time_s;
   if (!r.ride.empty()) {
     nlohmann::json& ride = j["ride"] = nlohmann::json::object();
     for (const auto& [name, m] : r.ride) ride[name] = ride_metrics_to_json(m);

@@ -131,8 +131,9 @@ std::vector<std::string> joined(const std::vector<std::string>& a, const std::ve
 }
 }  // namespace
 
-Scenario SweepScenario::load(const std::vector<std::string>& sets, const std::vector<std::string>& overrides) const {
-  return scenario_from_json(impl_->root, impl_->name, impl_->base_dir, joined(sets, overrides));
+Scenario SweepScenario::load(const std::vector<std::string>& sets, const std::vector<std::string>& overrides,
+                             const std::atomic<int>* stop) const {
+  return scenario_from_json(impl_->root, impl_->name, impl_->base_dir, joined(sets, overrides), stop);
 }
 
 std::string SweepScenario::expanded_text(const std::vector<std::string>& sets,
@@ -152,7 +153,7 @@ CaseOutcome run_sweep_case(const SweepScenario& scenario, const std::vector<std:
   CaseOutcome out;
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    Scenario s = scenario.load(sets, c.overrides);
+    Scenario s = scenario.load(sets, c.overrides, stop_signal);
     s.solver.stop_signal = stop_signal;
     const RunArtifacts run = run_scenario(s);
     if (!keep_runs_dir.empty())

@@ -61,7 +61,8 @@ class SweepScenario {
   /// Its "sweep" list (read_sweep_axes); empty when it has none.
   std::vector<SweepAxis> axes() const;
   /// The scenario case `overrides` (after `sets`) give, as load_scenario does.
-  Scenario load(const std::vector<std::string>& sets, const std::vector<std::string>& overrides) const;
+  Scenario load(const std::vector<std::string>& sets, const std::vector<std::string>& overrides,
+                const std::atomic<int>* stop = nullptr) const;
   /// A fingerprint of what a case computes: trackride's version and the
   /// case's expanded scenario (every key after every override, the vehicle
   /// inlined, the contents of the files it reads), "sweep" left out.

@@ -76,6 +76,43 @@ std::string manifest_difference(const nlohmann::json& old, const nlohmann::json&
   return "";
 }
 
+// A manifest read back, its shape checked before anything is taken from it
+// (found by a hostile user: a tampered shard manifest gave sweep-merge a raw
+// JSON type error naming no file).
+nlohmann::json read_manifest(const fs::path& path) {
+  nlohmann::json j = parse_json_file(path.string());
+  auto refuse = [&](const std::string& key, const std::string& problem) {
+    throw InputError(path.string(), key, problem + " (not a manifest trackride wrote)");
+  };
+  if (!j.is_object()) refuse("", "is not a JSON object");
+  if (!j.contains("trackride_version") || !j["trackride_version"].is_string()) refuse("trackride_version", "must be a string");
+  if (!j.contains("keys") || !j["keys"].is_array() || j["keys"].empty()) refuse("keys", "must be a list of keys");
+  for (const auto& k : j["keys"])
+    if (!k.is_string()) refuse("keys", "must be strings");
+  if (!j.contains("base") || !j["base"].is_object()) refuse("base", "must be an object");
+  if (!j.contains("cases") || !j["cases"].is_array() || j["cases"].empty()) refuse("cases", "must be a list of cases");
+  for (std::size_t k = 0; k < j["cases"].size(); ++k) {
+    const nlohmann::json& c = j["cases"][k];
+    const std::string where = "cases[" + std::to_string(k) + "]";
+    if (!c.is_object() || !c.contains("values") || !c["values"].is_array() ||
+        c["values"].size() != j["keys"].size())
+      refuse(where, "must hold one value per key");
+    if (!c.contains("fingerprint") || !c["fingerprint"].is_string()) refuse(where + ".fingerprint", "must be a string");
+  }
+  if (j.contains("shard") && !j["shard"].is_string()) refuse("shard", "must be a string K/N");
+  return j;
+}
+
+// The shard a manifest records (1/1 for a whole sweep).
+SweepShard manifest_shard(const nlohmann::json& manifest, const fs::path& path) {
+  const std::string text = manifest.value("shard", std::string("1/1"));
+  try {
+    return parse_sweep_shard(text);
+  } catch (const InputError&) {
+    throw InputError(path.string(), "shard", "'" + text.substr(0, 32) + "' is not K/N (not a manifest trackride wrote)");
+  }
+}
+
 std::string read_text(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), {});
@@ -125,6 +162,7 @@ struct SweepDirectory::Impl {
   DirectoryLock lock;
   std::string table, partial;
   std::map<int, std::string> rows;
+  std::map<int, std::string> row_file;  // the table each resumed row came from
   std::vector<SweepCase> todo;
   std::size_t total = 0;
   std::FILE* log = nullptr;
@@ -137,11 +175,15 @@ struct SweepDirectory::Impl {
   // The rows of an earlier run's table (none if the file is missing).
   void keep_rows_of(const fs::path& file, const std::vector<SweepCase>& cases) {
     if (!fs::exists(file)) return;
-    SweepTableRows t = read_sweep_table(read_text(file), file.string(), plan.header(), cases);
+    // Fingerprints are checked once the manifest has been (it says what differs).
+    SweepTableRows t = read_sweep_table(read_text(file), file.string(), plan.header(), cases, {});
     if (t.cut_line != 0)
       std::fprintf(stderr, "trackride: %s: line %zu was cut short; that case runs again\n", file.string().c_str(),
                    t.cut_line);
-    for (auto& [k, line] : t.rows) rows[k] = std::move(line);
+    for (auto& [k, line] : t.rows) {
+      rows[k] = std::move(line);
+      row_file[k] = file.string();
+    }
   }
 };
 
@@ -152,6 +194,9 @@ SweepDirectory::SweepDirectory(const SweepPlan& plan, const std::string& dir, bo
   d.table = (root / "sweep.csv").string();
   d.partial = (root / "sweep.partial.csv").string();
   const nlohmann::json manifest = manifest_json(plan);
+  // A fresh sweep drops an earlier one's table first, so that nothing of it
+  // is left beside the new manifest (rows are checked by fingerprint too).
+  if (!resume) fs::remove(d.table);
   if (resume) {
     d.keep_rows_of(d.table, plan.cases);
     d.keep_rows_of(d.partial, plan.cases);
@@ -161,14 +206,22 @@ SweepDirectory::SweepDirectory(const SweepPlan& plan, const std::string& dir, bo
                                                      "against this sweep; remove the tables or run without --resume");
       std::vector<int> finished;
       for (const auto& [k, line] : d.rows) finished.push_back(k);
-      const std::string why = manifest_difference(parse_json_file(manifest_path.string()), manifest, &finished);
+      const std::string why = manifest_difference(read_manifest(manifest_path), manifest, &finished);
       if (!why.empty())
         throw InputError(manifest_path.string(), "", "made by a different sweep: " + why +
                                                          "; remove the directory's tables or run without --resume");
-      for (const auto& [k, line] : d.rows)
+      for (const auto& [k, line] : d.rows) {
         if (!in_shard(k, plan.shard))
           throw InputError(d.table, "", "holds case " + std::to_string(k) + ", which is not in shard " +
                                             shard_text(plan.shard) + "; remove the tables or run without --resume");
+        // A row is the sweep's only if it was computed from what this sweep's
+        // case computes, whatever manifest lies beside it.
+        const std::string made = sweep_table_fields(line).back();
+        if (made != plan.fingerprints[static_cast<std::size_t>(k)])
+          throw InputError(d.row_file[k], "", "case " + std::to_string(k) + " was computed by another sweep "
+                           "(fingerprint " + made.substr(0, 20) + ", this sweep's " +
+                           plan.fingerprints[static_cast<std::size_t>(k)] + "); remove the tables or run without --resume");
+      }
     }
   }
   write_text_file(manifest_path.string(), manifest.dump(1) + "\n");
@@ -231,9 +284,8 @@ SweepMerge merge_sweep_shards(const std::vector<std::string>& shard_dirs, const 
     const fs::path manifest_path = fs::path(dir) / "sweep.manifest.json";
     if (!fs::exists(manifest_path))
       throw InputError(dir, "", "not a sweep directory (no sweep.manifest.json)");
-    Shard s{dir, parse_json_file(manifest_path.string()), {}};
-    if (!s.manifest.is_object()) throw InputError(manifest_path.string(), "", "unreadable manifest");
-    s.shard = parse_sweep_shard(s.manifest.value("shard", std::string("1/1")), "shard");
+    Shard s{dir, read_manifest(manifest_path), {}};
+    s.shard = manifest_shard(s.manifest, manifest_path);
     shards.push_back(std::move(s));
   }
   const Shard& first = shards.front();
@@ -254,11 +306,13 @@ SweepMerge merge_sweep_shards(const std::vector<std::string>& shard_dirs, const 
   // The cases as the manifest lists them (values as JSON text, like SweepCase's).
   const nlohmann::json& list = first.manifest["cases"];
   std::vector<SweepCase> cases;
+  std::vector<std::string> fingerprints;
   for (std::size_t k = 0; k < list.size(); ++k) {
     SweepCase c;
     c.index = static_cast<int>(k);
     for (const auto& v : list[k].value("values", nlohmann::json::array())) c.values.push_back(v.dump());
     cases.push_back(std::move(c));
+    fingerprints.push_back(list[k].value("fingerprint", std::string()));
   }
   std::vector<std::string> keys = first.manifest.value("keys", std::vector<std::string>());
   if (cases.empty() || keys.empty() || cases.front().values.size() != keys.size())
@@ -272,7 +326,7 @@ SweepMerge merge_sweep_shards(const std::vector<std::string>& shard_dirs, const 
       throw InputError(s.dir, "", "shard " + shard_text(s.shard) + " is unfinished (no sweep.csv" +
                                       (fs::exists(fs::path(s.dir) / "sweep.partial.csv") ? ", only sweep.partial.csv" : "") +
                                       "): finish it with trackride sweep ... --shard " + shard_text(s.shard) + " --resume");
-    const SweepTableRows t = read_sweep_table(read_text(table), table.string(), header, cases,
+    const SweepTableRows t = read_sweep_table(read_text(table), table.string(), header, cases, fingerprints,
                                               "rerun the shard");
     if (t.cut_line != 0)
       throw InputError(table.string(), "line " + std::to_string(t.cut_line), "cut short; rerun the shard");

@@ -57,7 +57,7 @@ bool split_csv(const std::string& line, std::vector<std::string>& fields) {
 
 }  // namespace
 
-std::string sweep_table_row(const SweepCase& c, const CaseOutcome& out) {
+std::string sweep_table_row(const SweepCase& c, const CaseOutcome& out, const std::string& fingerprint) {
   std::string row = std::to_string(c.index);
   auto field = [&row](const std::string& text) {
     row.push_back(',');
@@ -70,6 +70,7 @@ std::string sweep_table_row(const SweepCase& c, const CaseOutcome& out) {
   if (summary.contains("timing")) summary.update(summary["timing"]);  // wall_time_s is a column
   for (const std::string& f : sweep_summary_fields())
     field(summary.contains(f) ? csv_value(summary[f]) : std::string());
+  field(csv_field(fingerprint));
   return row;
 }
 
@@ -84,11 +85,13 @@ std::string sweep_table_header(const std::vector<std::string>& keys) {
   for (const auto& k : keys) header.append(",").append(csv_field(k));
   header.append(",status,error");
   for (const std::string& f : sweep_summary_fields()) header.append(",").append(f);
+  header.append(",fingerprint");
   return header;
 }
 
 SweepTableRows read_sweep_table(const std::string& text, const std::string& name, const std::string& header,
-                                const std::vector<SweepCase>& cases, const std::string& advice) {
+                                const std::vector<SweepCase>& cases, const std::vector<std::string>& fingerprints,
+                                const std::string& advice) {
   SweepTableRows out;
   std::map<int, std::string>& rows = out.rows;
   std::vector<std::string> header_fields, fields;
@@ -133,6 +136,12 @@ SweepTableRows read_sweep_table(const std::string& text, const std::string& name
                csv_value(nlohmann::json::parse(c.values[a])));
     const std::string& status = fields[1 + c.values.size()];
     if (status != "ok" && status != "failed") refuse("status '" + status.substr(0, 20) + "' is neither ok nor failed");
+    // A row is the sweep's only if it was computed from what this sweep's
+    // case computes (found by a hostile user: a fresh sweep's --resume took
+    // an older sweep's rows, left in sweep.csv, for its own).
+    if (!fingerprints.empty() && fields.back() != fingerprints.at(c.index))
+      refuse("case " + index + " was computed by another sweep (fingerprint " + fields.back().substr(0, 20) +
+             ", this sweep's " + fingerprints.at(c.index) + ")");
     rows[c.index] = line;
   }
   return out;

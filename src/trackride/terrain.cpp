@@ -4,9 +4,12 @@
 
 #include <cmath>
 #include <complex>
+#include <cstddef>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+
+#include "trackride/errors.hpp"
 
 namespace trackride {
 
@@ -53,6 +56,93 @@ void check(const Iso8608Spec& s) {
   if (!std::isfinite(s.start_m)) throw std::invalid_argument("start_m must be finite");
 }
 
+void check_stop(const std::atomic<int>* stop) {
+  if (stop && stop->load() != 0) throw Interrupted(stop->load());
+}
+
+// kissfft factors N and runs a generic butterfly of p operations per point
+// for each prime factor p above 5: a 50 km road of 1000002 = 2 3 166667
+// points ran for more than 12 minutes. Beyond 1e7 such operations (about
+// 0.1 s) another route gives the same transform (its rounding differs, at
+// 1e-16).
+bool kissfft_is_quick(std::size_t n) {
+  double generic = 0.0;  // the sum of n's prime factors above 5, with multiplicity
+  std::size_t rest = n;
+  for (std::size_t p = 2; p * p <= rest; ++p)
+    while (rest % p == 0) {
+      if (p > 5) generic += static_cast<double>(p);
+      rest /= p;
+    }
+  if (rest > 5) generic += static_cast<double>(rest);
+  return static_cast<double>(n) * generic <= 1e7;
+}
+
+// z_j = (1/M) sum_k Z_k e^{2 pi i j k / M} by Bluestein: with jk = (j^2 + k^2 -
+// (k - j)^2) / 2 and w_m = e^{i pi m^2 / M}, z_j = (w_j / M) sum_k (Z_k w_k)
+// conj(w_{j-k}), a convolution done with power-of-2 FFTs.
+std::vector<std::complex<double>> bluestein_inverse(const std::vector<std::complex<double>>& spectrum,
+                                                    const std::atomic<int>* stop) {
+  const std::size_t n = spectrum.size();
+  std::size_t m = 1;
+  while (m < 2 * n - 1) m *= 2;
+  // w_k = e^{i pi k^2 / M}, the angle from k^2 mod 2M in integers (exact: k <
+  // 1e7, k^2 < 2^64).
+  auto w = [n](std::size_t k) {
+    const auto r = static_cast<double>((static_cast<std::uint64_t>(k) * k) % (2 * n));
+    return std::polar(1.0, std::numbers::pi * r / static_cast<double>(n));
+  };
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> a(m, 0.0), b(m, 0.0), fa, fb;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k % 65536 == 0) check_stop(stop);
+    const std::complex<double> wk = w(k);
+    a[k] = spectrum[k] * wk;
+    b[k] = std::conj(wk);
+    if (k > 0) b[m - k] = b[k];  // conj(w_{-k}) = conj(w_k)
+  }
+  fft.fwd(fa, a);
+  check_stop(stop);
+  fft.fwd(fb, b);
+  check_stop(stop);
+  for (std::size_t k = 0; k < m; ++k) fa[k] *= fb[k];
+  fft.inv(a, fa);  // the circular convolution (Eigen scales by 1 / m)
+  std::vector<std::complex<double>> z(n);
+  for (std::size_t j = 0; j < n; ++j) z[j] = w(j) * a[j] / static_cast<double>(n);
+  return z;
+}
+
+// The real y_j = (1/N) sum_k Y_k e^{2 pi i j k / N} of a Hermitian spectrum
+// (N even), as Eigen's inverse FFT gives it. Where kissfft would be slow,
+// from the complex transform of half the length: z_j = y_2j + i y_2j+1 has
+// Z_k = ((Y_k + Y_k+M) + i e^{2 pi i k / N} (Y_k - Y_k+M)) / 2, M = N / 2.
+std::vector<double> inverse_dft(const std::vector<std::complex<double>>& spectrum, const std::atomic<int>* stop) {
+  const std::size_t n = spectrum.size();
+  Eigen::FFT<double> fft;
+  std::vector<double> y;
+  if (kissfft_is_quick(n)) {
+    fft.inv(y, spectrum);
+    return y;
+  }
+  const std::size_t half = n / 2;
+  std::vector<std::complex<double>> folded(half);
+  for (std::size_t k = 0; k < half; ++k) {
+    const std::complex<double> twiddle = std::polar(1.0, 2.0 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(n));
+    folded[k] = 0.5 * ((spectrum[k] + spectrum[k + half]) +
+                       std::complex<double>(0.0, 1.0) * twiddle * (spectrum[k] - spectrum[k + half]));
+  }
+  std::vector<std::complex<double>> z;
+  if (kissfft_is_quick(half))
+    fft.inv(z, folded);
+  else
+    z = bluestein_inverse(folded, stop);
+  y.resize(n);
+  for (std::size_t j = 0; j < half; ++j) {
+    y[2 * j] = z[j].real();
+    y[2 * j + 1] = z[j].imag();
+  }
+  return y;
+}
+
 }  // namespace
 
 double iso8608_band_variance_m2(const Iso8608Spec& s, double from_per_m, double to_per_m) {
@@ -78,6 +168,7 @@ void iso8608_profile(const Iso8608Spec& s, std::vector<double>& x_m, std::vector
   std::vector<std::complex<double>> spectrum(n, 0.0);
   TerrainRandom random(s.seed);
   for (std::size_t k = 1; k < n / 2; ++k) {
+    if (k % 65536 == 0) check_stop(s.stop);
     // Each bin carries the variance of the band's part within it, so that
     // the total is the band's integral however coarse the bins (a steep
     // spectrum is not a Riemann sum at its low end).
@@ -98,9 +189,7 @@ void iso8608_profile(const Iso8608Spec& s, std::vector<double>& x_m, std::vector
     spectrum[k] = 0.5 * static_cast<double>(n) * std::complex<double>(a, -b);
     spectrum[n - k] = std::conj(spectrum[k]);
   }
-  std::vector<double> y;
-  Eigen::FFT<double> fft;
-  fft.inv(y, spectrum);  // scaled by 1 / N
+  const std::vector<double> y = inverse_dft(spectrum, s.stop);
   x_m.resize(points);
   y_m.resize(points);
   for (std::size_t j = 0; j < points; ++j) {
@@ -120,6 +209,7 @@ void rms_course_profile(const RmsCourseSpec& c, std::vector<double>& x_m, std::v
   spec.n_low_per_m = 1.0 / c.longest_wave_m;
   spec.n_high_per_m = 1.0 / c.shortest_wave_m;
   spec.random_amplitudes = false;  // every course holds the spectrum itself (simplePSD.m)
+  spec.stop = c.stop;
   if (!(c.rms_m > 0.0) || !std::isfinite(c.rms_m)) throw std::invalid_argument("rms course: the RMS must be positive");
   if (!(c.shortest_wave_m >= 2.0 * spec.spacing_m && c.longest_wave_m > c.shortest_wave_m))
     throw std::invalid_argument("rms course: the band must run from at least 0.1 m to a longer wave");
@@ -133,6 +223,9 @@ void rms_course_profile(const RmsCourseSpec& c, std::vector<double>& x_m, std::v
       sum_sq += y_m[k] * y_m[k];
       ++count;
     }
+  if (!(sum_sq > 0.0))
+    throw std::invalid_argument("rms course: its band of waves holds none of the course's frequencies, which are "
+                                "1 / length_m apart: widen the band or lengthen the course");
   const double scale = c.rms_m / std::sqrt(sum_sq / static_cast<double>(count));
   for (double& y : y_m) y = y * scale + 0.0;  // no -0 in files
 }

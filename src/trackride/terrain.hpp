@@ -2,6 +2,7 @@
 // deterministically from a seed (docs/RIDE.md §3).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -44,6 +45,8 @@ struct Iso8608Spec {
   /// G_d), or each bin's amplitude fixed at its PSD with a random phase (a
   /// course: its periodogram is G_d, as Chrono's simplePSD.m makes them).
   bool random_amplitudes = true;
+  /// Set by a signal: the generation stops (Interrupted) within a few ms.
+  const std::atomic<int>* stop = nullptr;
 };
 
 /// Heights y_k at x_k = start_m + k spacing_m, k = 0..length_m / spacing_m:
@@ -53,7 +56,10 @@ struct Iso8608Spec {
 /// over [n_k - dn/2, n_k + dn/2] within the band; or, without
 /// random_amplitudes, the amplitude sqrt(2 that integral) at a uniformly
 /// random phase), faded in and out over
-/// fade_m, zero at both ends. Throws std::invalid_argument for bad values.
+/// fade_m, zero at both ends. The inverse DFT is kissfft's where the length
+/// has only small prime factors, else Bluestein's (the same transform through
+/// power-of-2 FFTs): every length up to 1e7 points takes about a second.
+/// Throws std::invalid_argument for bad values, Interrupted once *stop is set.
 void iso8608_profile(const Iso8608Spec& spec, std::vector<double>& x_m, std::vector<double>& y_m);
 
 /// The integral of G_d over [from, to] within the band, m^2.
@@ -77,6 +83,7 @@ struct RmsCourseSpec {
   double length_m = 300.0;  ///< at least 2 fades (5 m each) and one longest wave
   double start_m = 0.0;
   double shortest_wave_m = kRmsCourseShortestWave_m, longest_wave_m = kRmsCourseLongestWave_m;
+  const std::atomic<int>* stop = nullptr;  ///< as Iso8608Spec's
 };
 
 /// The profile of an RMS course, faded in and out like iso8608_profile (the

@@ -127,24 +127,50 @@ TEST(Terrain, AnRmsCourseHasItsRatingAsItsRmsAndTheSourcedBand) {
 
 // Without random amplitudes every bin of the grid holds exactly its share of
 // the PSD: the periodogram of the unfaded profile is G_d bin by bin.
+// Fixed amplitudes put the PSD itself in every bin: for an even grid of 2000
+// points, and for lengths whose FFT length has large prime factors, which
+// take another route to the same inverse DFT, the complex one of half the
+// length, by kissfft (6404 = 4 x 1601 points) or by Bluestein's convolution
+// (6334 = 2 x 3167).
 TEST(Terrain, FixedAmplitudesPutThePsdItselfInEveryBin) {
+  for (std::size_t points : {2000u, 6404u, 6334u}) {
+    Iso8608Spec spec;
+    spec.random_amplitudes = false;
+    spec.fade_m = 0.0;
+    spec.length_m = static_cast<double>(points - 1) * spec.spacing_m;  // an even grid, no padding
+    std::vector<double> x, y;
+    iso8608_profile(spec, x, y);
+    ASSERT_EQ(y.size(), points);
+    std::vector<std::complex<double>> spectrum;
+    Eigen::FFT<double> fft;
+    fft.fwd(spectrum, y);
+    const double n = static_cast<double>(y.size()), dn = 1.0 / (n * spec.spacing_m);
+    for (std::size_t k = 1; k < y.size() / 2; ++k) {
+      const double f = static_cast<double>(k) * dn;
+      // Bin energy (a^2 + b^2) / 2 is the band's variance within the bin.
+      const double energy = 2.0 * std::norm(spectrum[k]) / (n * n);
+      ASSERT_NEAR(energy, iso8608_band_variance_m2(spec, f - 0.5 * dn, f + 0.5 * dn), 1e-12 * spec.gd_n0_m3)
+          << points << " points, bin " << k;
+    }
+  }
+}
+
+// A 50 km road: 1000002 = 2 x 3 x 166667 points, which kissfft took more than
+// 12 CPU minutes over (it did not finish). Its heights hold the band's
+// variance, and a stop flag ends the generation.
+TEST(Terrain, AFiftyKilometreRoadIsGenerated) {
   Iso8608Spec spec;
-  spec.random_amplitudes = false;
+  spec.length_m = 50000.0;
   spec.fade_m = 0.0;
-  spec.length_m = 100.0 - spec.spacing_m;  // 2000 points: an even grid, no padding
   std::vector<double> x, y;
   iso8608_profile(spec, x, y);
-  ASSERT_EQ(y.size(), 2000u);
-  std::vector<std::complex<double>> spectrum;
-  Eigen::FFT<double> fft;
-  fft.fwd(spectrum, y);
-  const double n = static_cast<double>(y.size()), dn = 1.0 / (n * spec.spacing_m);
-  for (std::size_t k = 1; k < y.size() / 2; ++k) {
-    const double f = static_cast<double>(k) * dn;
-    // Bin energy (a^2 + b^2) / 2 is the band's variance within the bin.
-    const double energy = 2.0 * std::norm(spectrum[k]) / (n * n);
-    EXPECT_NEAR(energy, iso8608_band_variance_m2(spec, f - 0.5 * dn, f + 0.5 * dn), 1e-12 * spec.gd_n0_m3) << k;
-  }
+  ASSERT_EQ(y.size(), 1000001u);
+  double sum2 = 0.0;
+  for (double v : y) sum2 += v * v;
+  EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(y.size())), iso8608_rms_m(spec), 0.03 * iso8608_rms_m(spec));
+  const std::atomic<int> stop{2};
+  spec.stop = &stop;
+  EXPECT_THROW(iso8608_profile(spec, x, y), Interrupted);
 }
 
 TEST(Terrain, HalfRoundTrajectoryIsTheExactDilationOfAHalfCylinder) {

@@ -386,7 +386,7 @@ struct Trajectory::Source {
     const unsigned threads = static_cast<unsigned>(std::min<std::size_t>(trajectory_build_threads(), parts));
     if (threads <= 1) {
       for (std::size_t k = k0; k < k1; k += kPart) {
-        if (stop && stop->load() != 0) throw TrajectoryInterrupted(stop->load());
+        if (stop && stop->load() != 0) throw Interrupted(stop->load());
         build_part(k, std::min(k1, k + kPart), y + (k - k0), slope + (k - k0));
       }
       return;
@@ -413,7 +413,7 @@ struct Trajectory::Source {
     for (std::thread& t : pool) t.join();
     for (std::size_t p = 0; p < parts; ++p) {
       if (errors[p]) std::rethrow_exception(errors[p]);
-      if (!built[p]) throw TrajectoryInterrupted(stop->load());
+      if (!built[p]) throw Interrupted(stop->load());
     }
   }
 
@@ -534,7 +534,7 @@ void for_each_trajectory_node(Trajectory& trajectory, const std::function<void(d
   for (std::size_t k = 0; k < trajectory.size(); ++k) {
     const double x = trajectory.x_begin_m() + static_cast<double>(k) * trajectory.step_m();
     if (k >= trajectory.window_end()) trajectory.cover(x, x);
-    if (stop && k % 65536 == 0 && stop->load() != 0) throw TrajectoryInterrupted(stop->load());
+    if (stop && k % 65536 == 0 && stop->load() != 0) throw Interrupted(stop->load());
     fn(x, trajectory.node_y_m(k), normal_angle_rad(trajectory.node_slope(k)));
   }
 }

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "trackride/errors.hpp"
 #include "trackride/road.hpp"
 
 namespace trackride {
@@ -31,14 +32,6 @@ constexpr double kMaxTrajectoryNodes = 5e7;
 /// The most nodes of a windowed trajectory's grid (it holds a few chunks).
 constexpr double kMaxWindowedTrajectoryNodes = 1e12;
 
-/// Thrown when the stop flag given to a trajectory build is set.
-class TrajectoryInterrupted : public std::runtime_error {
- public:
-  explicit TrajectoryInterrupted(int signal) : std::runtime_error("interrupted"), signal_(signal) {}
-  int signal() const { return signal_; }
- private:
-  int signal_;
-};
 
 /// Checks the heights of newly built nodes k_first .. k_first + count - 1
 /// (global indices; with a node of each neighbouring chunk where held); throws
@@ -97,7 +90,7 @@ class Trajectory {
   /// Throws std::domain_error naming x where no centre height is found (a
   /// road far steeper and sharper than any a vehicle rides, found by fuzzing:
   /// 310 m of rise within 0.1 m), std::invalid_argument for a bad grid or one
-  /// of more than kMaxTrajectoryNodes, TrajectoryInterrupted when `stop` is
+  /// of more than kMaxTrajectoryNodes, Interrupted when `stop` is
   /// set (checked every chunk, a few ms).
   static Trajectory build(const Road& road, double wheel_radius_m, double x_begin_m,
                           double x_end_m, double step_m, const std::atomic<int>* stop = nullptr);
@@ -182,7 +175,7 @@ double normal_angle_rad(double slope);
 /// CSV `x_m,y_m,normal_angle_rad` after a `# wheel_radius_m=R` comment line.
 /// Writes to `path` via a temporary file, a window at a time for a windowed
 /// trajectory (which it moves); throws std::runtime_error on failure, and
-/// TrajectoryInterrupted (nothing written) once `stop` is set.
+/// Interrupted (nothing written) once `stop` is set.
 void write_trajectory_csv(Trajectory& trajectory, const std::string& path, const std::atomic<int>* stop = nullptr);
 /// Threads a trajectory build may use: every core, unless the calling
 /// thread holds a SerialTrajectoryBuilds (it is one of a pool already: a
@@ -203,7 +196,7 @@ class SerialTrajectoryBuilds {
 };
 
 /// Calls fn(x_m, y_m, normal_angle_rad) for every node in order, moving a
-/// windowed trajectory along; throws TrajectoryInterrupted once *stop is set
+/// windowed trajectory along; throws Interrupted once *stop is set
 /// (checked every 65536 nodes).
 void for_each_trajectory_node(Trajectory& trajectory,
                               const std::function<void(double x_m, double y_m, double normal_angle_rad)>& fn,
