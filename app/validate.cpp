@@ -55,26 +55,31 @@ int validate_command(const ValidateOptions& o) {
   table_csv << "frequency_per_m,reduced_amplitude_m,full_amplitude_m,paper_reduced_amplitude_m,"
                "paper_traditional_amplitude_m,reduced_integration_s,full_integration_s,"
                "time_ratio_full_over_reduced,reduced_trajectory_build_s,reduced_switches,"
-               "full_contact_changes\n";
+               "full_contact_changes,reduced_paper_model_amplitude_m\n";
   md << "### Table 2: both models at their default settings\n\n"
      << "30 km/h, A = 0.05 m, 10 s, peak-to-peak of y_c after 2 s. Full model: road "
-        "stiffness 1e7 N/m, damping 5e4 N s/m, BDF; reduced: dopri. Both rtol 1e-6.\n\n"
-     << "| omega (1/m) | reduced (m) | full (m) | paper reduced | paper traditional | "
-        "reduced time (s) | full time (s) | full / reduced |\n|---|---|---|---|---|---|---|---|\n";
+        "stiffness 1e7 N/m, damping 5e4 N s/m, BDF; reduced: dopri, the wheel inertia on the road (the "
+        "default); beside it the paper's reduced model (eq 19, `reduced.wheel_inertia` false). Both rtol 1e-6.\n\n"
+     << "| omega (1/m) | reduced (m) | reduced, paper's eq 19 (m) | full (m) | paper reduced | paper traditional | "
+        "reduced time (s) | full time (s) | full / reduced |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& paper : trackride::paper_table2()) {
     const Scenario s = load(o, table2_scenario(o.scenario_dir, paper.frequency_per_m));
+    Scenario paper_model = s;
+    paper_model.wheel_inertia_on_road = false;
     const Scenario full = trackride::as_full_model(s);
     const auto r = trackride::run_model(s, o.repeats);
+    const auto p = trackride::run_model(paper_model);
     const auto f = trackride::run_model(full, o.repeats);
     const double ratio = f.integration_s / r.integration_s;
     table_csv << paper.frequency_per_m << ',' << r.vertical_amplitude_m << ',' << f.vertical_amplitude_m
               << ',' << paper.reduced_amplitude_m << ',' << paper.traditional_amplitude_m << ','
               << r.integration_s << ',' << f.integration_s << ',' << ratio << ','
-              << r.trajectory_build_s << ',' << r.contact_switches << ',' << f.contact_switches << '\n';
+              << r.trajectory_build_s << ',' << r.contact_switches << ',' << f.contact_switches << ','
+              << p.vertical_amplitude_m << '\n';
     md << "| " << paper.frequency_per_m << " | " << fmt("%.4f", r.vertical_amplitude_m) << " | "
-       << fmt("%.4f", f.vertical_amplitude_m) << " | " << paper.reduced_amplitude_m << " | "
-       << paper.traditional_amplitude_m << " | " << fmt("%.4f", r.integration_s) << " | "
-       << fmt("%.4f", f.integration_s) << " | " << fmt("%.1f", ratio) << " |\n";
+       << fmt("%.4f", p.vertical_amplitude_m) << " | " << fmt("%.4f", f.vertical_amplitude_m) << " | "
+       << paper.reduced_amplitude_m << " | " << paper.traditional_amplitude_m << " | "
+       << fmt("%.4f", r.integration_s) << " | " << fmt("%.4f", f.integration_s) << " | " << fmt("%.1f", ratio) << " |\n";
     std::fprintf(stderr, "validate: table 2, omega %g: reduced %.4f m, full %.4f m\n",
                  paper.frequency_per_m, r.vertical_amplitude_m, f.vertical_amplitude_m);
   }
@@ -119,7 +124,7 @@ int validate_command(const ValidateOptions& o) {
                  "reduced_paper_integration_s,reduced_inertia_integration_s\n";
   md << "\n### The wheel inertia on the road (`reduced.wheel_inertia`)\n\n"
      << "The full model at k = 1e9 N/m (c = 5e5 N s/m) with the printed wheel inertia, against the "
-        "reduced model without (the paper's eq 19, `false`, the default) and with it (`true`). "
+        "reduced model without it (the paper's eq 19, `false`) and with it (`true`, the default). "
         "rtol 1e-8 (reduced: dopri; full: BDF). A: peak-to-peak of y_c, and of the pitch.\n\n"
      << "| scenario | full A (m) | reduced, J_w = 0 | reduced, with J_w | full pitch (rad) | J_w = 0 | with J_w "
         "| time J_w = 0 (s) | time with J_w (s) |\n|---|---|---|---|---|---|---|---|---|\n";

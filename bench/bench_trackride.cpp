@@ -66,8 +66,9 @@ void BM_Fig4Method(benchmark::State& state) {
 }
 BENCHMARK(BM_Fig4Method)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
-// The cost of reduced.wheel_inertia (docs/MODEL.md s7b): range(0) = 0 off
-// (the default, the paper's eq 19), 1 on; Fig 4 and the 0.5 1/m road.
+// The cost of reduced.wheel_inertia (docs/MODEL.md s7b): range(1) = 0 off
+// (the paper's eq 19, on its cubic trajectory), 1 on (the default, on the
+// quintic); range(0): Fig 4 or the 0.5 1/m road.
 void BM_WheelInertia(benchmark::State& state) {
   const bool on = state.range(1) != 0;
   integrate_scenario(state, state.range(0) == 0 ? "fig4_sine015_60kmh.json" : "table2_sine05_30kmh.json",
@@ -158,7 +159,7 @@ BENCHMARK(BM_ModelEvaluate)->Arg(0)->Arg(1);
 // trajectory tabulated at 1 mm (10^6 nodes).
 // ISO 8608 class C: displacement PSD G_d(n) = 256e-6 m^3 (n / 0.1)^-2 for
 // spatial frequencies 0.011..10 1/m, as a sum of 400 cosines, random phases.
-ProfileRoad iso8608_class_c() {
+ProfileRoad iso8608_class_c(ProfileRoad::Interpolation interpolation) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> phase(0.0, 2 * M_PI);
   const int waves = 400;
@@ -177,12 +178,12 @@ ProfileRoad iso8608_class_c() {
     x.push_back(0.05 * i);
     y.push_back(h);
   }
-  return ProfileRoad(x, y, ProfileRoad::Interpolation::kCubic);
+  return ProfileRoad(x, y, interpolation);
 }
 
 // A stress case: heights with a 5 cm standard deviation that decorrelate
 // within a few samples, so nearly every 5 cm bump is sharper than the wheel.
-ProfileRoad rough_random() {
+ProfileRoad rough_random(ProfileRoad::Interpolation interpolation) {
   std::mt19937 rng(1);
   std::normal_distribution<double> noise(0.0, 0.01);
   std::vector<double> x, y;
@@ -192,26 +193,30 @@ ProfileRoad rough_random() {
     x.push_back(0.05 * k);
     y.push_back(h);
   }
-  return ProfileRoad(x, y, ProfileRoad::Interpolation::kCubic);
+  return ProfileRoad(x, y, interpolation);
 }
 
-// range(0): 1 = every core (the default), 0 = one thread (as in a sweep's worker).
-void trajectory_1km(benchmark::State& state, const ProfileRoad& road) {
+// range(0): 1 = every core (the default), 0 = one thread (as in a sweep's
+// worker); range(1): 0 the cubic fit (the paper's model's), 1 the quintic
+// (the wheel inertia's, the default), 2 the quintic on the profile's C2
+// spline (as a generated random road is held).
+void trajectory_1km(benchmark::State& state, ProfileRoad (*make)(ProfileRoad::Interpolation)) {
   std::optional<SerialTrajectoryBuilds> serial;
   if (state.range(0) == 0) serial.emplace();
+  const ProfileRoad road =
+      make(state.range(1) == 2 ? ProfileRoad::Interpolation::kSpline : ProfileRoad::Interpolation::kCubic);
+  const TrajectoryFit fit = state.range(1) == 0 ? TrajectoryFit::kCubic : TrajectoryFit::kQuintic;
   for (auto _ : state) {
-    Trajectory t = Trajectory::build(road, 0.3, 0.0, 1000.0, 0.001);
+    Trajectory t = Trajectory::build(road, 0.3, 0.0, 1000.0, 0.001, nullptr, fit);
     benchmark::DoNotOptimize(t.node_y_m(t.size() / 2));
   }
+  state.SetLabel(std::string(state.range(0) ? "every core, " : "one thread, ") +
+                 (state.range(1) == 0 ? "cubic" : state.range(1) == 1 ? "quintic" : "quintic on the spline"));
 }
-void BM_Trajectory1kmAt1mm_Iso8608C(benchmark::State& state) {
-  trajectory_1km(state, iso8608_class_c());
-}
-BENCHMARK(BM_Trajectory1kmAt1mm_Iso8608C)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
-void BM_Trajectory1kmAt1mm_RoughRandom(benchmark::State& state) {
-  trajectory_1km(state, rough_random());
-}
-BENCHMARK(BM_Trajectory1kmAt1mm_RoughRandom)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+void BM_Trajectory1kmAt1mm_Iso8608C(benchmark::State& state) { trajectory_1km(state, iso8608_class_c); }
+BENCHMARK(BM_Trajectory1kmAt1mm_Iso8608C)->ArgsProduct({{1, 0}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+void BM_Trajectory1kmAt1mm_RoughRandom(benchmark::State& state) { trajectory_1km(state, rough_random); }
+BENCHMARK(BM_Trajectory1kmAt1mm_RoughRandom)->ArgsProduct({{1, 0}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

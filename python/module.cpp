@@ -157,19 +157,23 @@ py::dict trajectory(const std::string& source, bool is_path, const std::string& 
                     const std::vector<std::string>& overrides, double step_m, std::optional<double> from_m,
                     std::optional<double> to_m) {
   std::atomic<int> stop{0};
-  std::vector<double> x, y, angle;
+  std::vector<double> x, y, angle, slope, curvature;
   double radius = 0;
+  std::string fit;
   without_gil(stop, [&] {
     const trackride::Scenario s = scenario_source(source, is_path, name, base_dir).load({}, overrides);
     const trackride::ListingRequest request = listing(step_m, from_m, to_m);
     const trackride::ListingGrid g = trackride::listing_grid(s, request, 1e8);
     radius = s.vehicle.wheel_radius_m;
+    fit = trackride::trajectory_fit_name(s.trajectory_fit());
     try {
       trackride::Trajectory t = trackride::listing_trajectory(s, request, g, &stop);
-      trackride::for_each_trajectory_node(t, [&](double xk, double yk, double ak) {
-        x.push_back(xk);
-        y.push_back(yk);
-        angle.push_back(ak);
+      trackride::for_each_trajectory_node(t, [&](const trackride::TrajectoryNode& n) {
+        x.push_back(n.x_m);
+        y.push_back(n.y_m);
+        angle.push_back(trackride::normal_angle_rad(n.slope));
+        slope.push_back(n.slope);
+        curvature.push_back(n.curvature_per_m);
       }, &stop);
     } catch (const trackride::Interrupted&) {
       return false;  // the KeyboardInterrupt is raised by without_gil
@@ -180,7 +184,10 @@ py::dict trajectory(const std::string& source, bool is_path, const std::string& 
   d["x_m"] = as_array(x);
   d["y_m"] = as_array(y);
   d["normal_angle_rad"] = as_array(angle);
+  d["slope"] = as_array(slope);
+  d["curvature_per_m"] = as_array(curvature);
   d["wheel_radius_m"] = radius;
+  d["fit"] = fit;
   return d;
 }
 

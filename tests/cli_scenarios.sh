@@ -45,20 +45,24 @@ for f in "$src"/scenarios/paper/*.json; do
 done
 "$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" --step-m 0.01 --from-m 0 --to-m 20 --out "$tmp/t.csv" >/dev/null \
   || { echo "FAIL trajectory: exit"; fail=1; }
-[ "$(grep -v '^#' "$tmp/t.csv" | head -1)" = "x_m,y_m,normal_angle_rad" ] || { echo "FAIL trajectory header"; fail=1; }
+[ "$(grep -v '^#' "$tmp/t.csv" | head -1)" = "x_m,y_m,normal_angle_rad,slope,curvature_per_m" ] || { echo "FAIL trajectory header"; fail=1; }
+grep -qx '# fit=quintic' "$tmp/t.csv" || { echo "FAIL the default (wheel inertia) trajectory is not the quintic"; fail=1; }
 [ "$(grep -vc '^#' "$tmp/t.csv")" -eq 2002 ] || { echo "FAIL trajectory rows: $(grep -vc '^#' "$tmp/t.csv")"; fail=1; }
 # A run can reuse a saved trajectory; covering too little is an error.
 "$exe" run "$src/scenarios/paper/pit_30kmh.json" --set trajectory_file="\"$tmp/t.csv\"" --out "$tmp/reuse" 2>"$tmp/err" >/dev/null \
   && { echo "FAIL short trajectory accepted"; fail=1; }
 grep -q "trajectory_file: covers x in" "$tmp/err" || { echo "FAIL short trajectory message: $(cat "$tmp/err")"; fail=1; }
-"$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" --out "$tmp/full.csv" >/dev/null
-"$exe" run "$src/scenarios/paper/pit_30kmh.json" --set trajectory_file="\"$tmp/full.csv\"" --out "$tmp/reuse" >/dev/null \
-  || { echo "FAIL reuse of a saved trajectory"; fail=1; }
-# The saved trajectory holds heights to 12 digits: the same answer to 1e-6.
-a=$(grep -o '"vertical_amplitude_m": [0-9.e-]*' "$tmp/reuse/summary.json" | awk '{print $2}')
-b=$(grep -o '"vertical_amplitude_m": [0-9.e-]*' "$tmp/pit_30kmh/summary.json" | awk '{print $2}')
-awk -v a="$a" -v b="$b" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 1e-6 * b) }' \
-  || { echo "FAIL reused trajectory gives $a, built $b"; fail=1; }
+# A saved trajectory is the one a run builds, bit for bit (every number with
+# 17 digits and the grid written exactly): a run on it writes the same time
+# series, for the default quintic and the paper model's cubic.
+for model in "" "--set reduced.wheel_inertia=false"; do
+  "$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" $model --out "$tmp/full.csv" >/dev/null
+  "$exe" run "$src/scenarios/paper/pit_30kmh.json" $model --out "$tmp/built" >/dev/null
+  "$exe" run "$src/scenarios/paper/pit_30kmh.json" $model --set trajectory_file="\"$tmp/full.csv\"" --out "$tmp/reuse" >/dev/null \
+    || { echo "FAIL reuse of a saved trajectory ($model)"; fail=1; }
+  cmp -s "$tmp/reuse/timeseries.csv" "$tmp/built/timeseries.csv" \
+    || { echo "FAIL a saved trajectory moves the run ($model)"; fail=1; }
+done
 # A trajectory on a grid that is not a round decimal, far from 0, reads back.
 "$exe" trajectory "$src/scenarios/paper/pit_30kmh.json" --from-m -6.12345678 --to-m 120 --out "$tmp/odd.csv" >/dev/null \
   || { echo "FAIL odd trajectory"; fail=1; }

@@ -99,11 +99,12 @@ def table2_figure(r):
     x = np.arange(len(ws))
     a = fig.add_subplot(grid[0:2, 1])
     bars = [("trackride reduced", [float(val[w]["reduced_amplitude_m"]) for w in ws]),
+            ("trackride reduced, paper's eq 19", [float(val[w]["reduced_paper_model_amplitude_m"]) for w in ws]),
             ("trackride traditional", [float(val[w]["full_amplitude_m"]) for w in ws]),
             ("paper reduced", [PAPER_TABLE2[w][0] for w in ws]),
             ("paper traditional", [PAPER_TABLE2[w][1] for w in ws])]
     for j, (label, v) in enumerate(bars):
-        a.bar(x + (j - 1.5) * 0.2, v, 0.2, label=label)
+        a.bar(x + (j - 2) * 0.16, v, 0.16, label=label)
     a.set_xticks(x, [str(w) for w in ws])
     a.set_ylabel("peak-to-peak y_c (m)")
     a.set_title("Table 2 amplitudes (30 km/h, A = 0.05 m)", fontsize=9)
@@ -299,11 +300,13 @@ def result_tables(r, t_start):
     """(heading, column names, rows) of every table the results pages show."""
     val = table2_validation(r)
     ws = [w for _, w in TABLE2]
-    table2_rows = [[str(w), f"{float(val[w]['reduced_amplitude_m']):.4f}", f"{float(val[w]['full_amplitude_m']):.4f}",
+    table2_rows = [[str(w), f"{float(val[w]['reduced_amplitude_m']):.4f}",
+                    f"{float(val[w]['reduced_paper_model_amplitude_m']):.4f}", f"{float(val[w]['full_amplitude_m']):.4f}",
                     str(PAPER_TABLE2[w][0]), str(PAPER_TABLE2[w][1]),
                     f"{1e3 * float(val[w]['reduced_integration_s']):.1f}", f"{1e3 * float(val[w]['full_integration_s']):.1f}",
                     f"{float(val[w]['time_ratio_full_over_reduced']):.1f}"] for w in ws]
-    table2_head = ["omega (1/m)", "reduced (m)", "traditional (m)", "paper reduced (m)", "paper traditional (m)",
+    table2_head = ["omega (1/m)", "reduced (m)", "reduced, paper's eq 19 (m)", "traditional (m)", "paper reduced (m)",
+                   "paper traditional (m)",
                    "reduced (ms)", "traditional (ms)", "time ratio"]
     other_head = ["scenario", "model", "y_c peak-to-peak (m)", "pitch peak-to-peak (deg)", "min y_c (m)",
                   "contact changes", "integration (ms)"]

@@ -109,8 +109,9 @@ def test_road_and_trajectory_are_the_cli_listings(cli, tmp_path):
     t = trackride.trajectory(FIG4, from_m=0, to_m=3)
     with open(tmp_path / "t.csv") as f:
         lines = [line for line in f.read().splitlines() if not line.startswith("#")][1:]
-    assert lines == ["%.17g,%.12g,%.12g" % v for v in zip(t["x_m"], t["y_m"], t["normal_angle_rad"])]
-    assert t["wheel_radius_m"] > 0
+    assert lines == ["%.17g,%.17g,%.17g,%.17g,%.17g" % v for v in zip(t["x_m"], t["y_m"], t["normal_angle_rad"],
+                                                                     t["slope"], t["curvature_per_m"])]
+    assert t["wheel_radius_m"] > 0 and t["fit"] == "quintic"
 
 
 def test_ride_metrics_on_arrays_are_the_cli_metrics(cli, tmp_path):

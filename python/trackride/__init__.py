@@ -180,8 +180,10 @@ def road(scenario, overrides=None, *, step_m=0.01, from_m=None, to_m=None, base_
 
 def trajectory(scenario, overrides=None, *, step_m=0.001, from_m=None, to_m=None, base_dir=None):
     """The nominal wheel-centre trajectory (paper Sec. 2): {"x_m", "y_m",
-    "normal_angle_rad": arrays, "wheel_radius_m": float}; the grid and its
-    default as road(). The values of ``trackride trajectory``."""
+    "normal_angle_rad", "slope", "curvature_per_m" (the quintic's node
+    curvatures, 0 for the cubic): arrays, "wheel_radius_m": float, "fit":
+    "cubic" or "quintic"}; the grid and its default as road(). The values of
+    ``trackride trajectory``."""
     return _trackride.trajectory(*_source(scenario, base_dir), _overrides(overrides), float(step_m), from_m, to_m)
 
 

@@ -211,19 +211,27 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
     WheelLoadTerms& t = ev.terms[i];
     // Eq 9 regularised: F_f = -mu N tanh(v_a / v_s) along t.
     t.phi = -p.road_friction_coefficient * friction_tanh(w.slip_speed_mps / p.friction_slip_speed_mps);
-    // Eq 19's lever (MODEL.md s7c): a newton of load turns the arm by
-    // d = a - c phi = d0 + phi X, the road force's moment less that of the
-    // friction it takes out of the span ahead. Where the friction would
-    // bring d below kMinLoadLever of its frictionless d0, no finite load
-    // balances the arm (Painleve's paradox of a massless wheel on rigid
-    // ground); the friction is held at the value that leaves that fraction.
+    // Eq 19 (MODEL.md s7c): a newton of load turns the arm by the lever
+    // d = a - c phi = d0 + phi X (the road force's moment less that of the
+    // friction it takes out of the span ahead), and the tension ahead of the
+    // wheel follows the tension behind it by tau = 1 + phi (b + c) / d. Where
+    // the friction would bring d / d0 or tau below kFrictionHold, no finite
+    // load balances the arm (Painleve's paradox of a massless wheel on rigid
+    // ground), or the band's tensions lose their order (a rising tension
+    // behind the wheel lowering the one ahead); the friction is held at the
+    // value that keeps both. Each is phi G d0 >= -(1 - kFrictionHold) d0^2,
+    // G = X for the lever and (1 - kFrictionHold) X + b + c for tau.
     const Vec2 r_BG = w.p_G - w.p_B;
     const double d0 = cross(r_BG, w.normal);
     const double x = cross(r_BG, w.tangent) - t.c;
-    if (t.phi * x * d0 < (kMinLoadLever - 1.0) * d0 * d0) {
-      t.phi = (kMinLoadLever - 1.0) * d0 / x;
-      ++ev.friction_held;
-    }
+    const double floor = -(1.0 - kFrictionHold) * d0 * d0;
+    bool held = false;
+    for (const double g : {x, (1.0 - kFrictionHold) * x + t.b + t.c})
+      if (t.phi * g * d0 < floor) {
+        t.phi = floor / (g * d0);
+        held = true;
+      }
+    ev.friction_held += held;
     t.a = cross(r_BG, w.normal + t.phi * w.tangent);  // eq 11 per newton
   }
   return true;

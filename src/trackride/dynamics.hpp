@@ -35,9 +35,10 @@ constexpr double kReachMargin = 0.05;
 /// contact for (run.cpp refuses rising walls; on a drop the wheel flies).
 constexpr double kSteepestContact = 50.0;
 /// The least fraction of its frictionless value that eq 19's load lever may
-/// keep (docs/MODEL.md s7c): where the band friction under a wheel would take
-/// the lever below it, the friction is held there.
-constexpr double kMinLoadLever = 0.1;
+/// keep, and the least factor by which a wheel passes on the band's tension
+/// (docs/MODEL.md s7c): where the band friction under a wheel would take
+/// either below it, the friction is held there.
+constexpr double kFrictionHold = 0.1;
 
 enum class WheelMode : std::uint8_t {
   kContact,   ///< centre on the trajectory, load from eq 19 (>= 0)
@@ -118,7 +119,7 @@ struct Evaluation {
   std::vector<double> response_moment_Nm;            ///< scratch of the inertia solve
   std::array<std::vector<double>, 3> load_response_N;  ///< dN/dq, one column per q_j
   int unreachable_wheel = -1;      ///< after a failed evaluate: the wheel whose arm missed
-  int friction_held = 0;           ///< wheels whose friction keeps eq 19's lever (kMinLoadLever)
+  int friction_held = 0;           ///< wheels whose friction is held (kFrictionHold)
   Vec2 chassis_acc{0, 0};          ///< m/s^2, ground frame
   double pitch_acc = 0;            ///< rad/s^2
   double sprocket_torque_Nm = 0;   ///< (T_1 - T_{N+2}) R_spr

@@ -81,9 +81,19 @@ Newton newton_iteration(const Trajectory& trajectory, const Vec2& p_B, double l,
   if (!(std::abs(step) < 1e-8)) return Newton::kGoing;
   const double dx = sense * l * (g.arm.cos_theta - c);  // x_new - x_old, x = B_x - sense l cos
   TrajectorySample& f = arm.centre = g.arm.centre;
-  f.y_m += dx * (f.slope + dx * (0.5 * f.curvature_per_m + dx * (f.third_per_m2 / 6.0)));
-  f.slope += dx * (f.curvature_per_m + dx * (0.5 * f.third_per_m2));
-  f.curvature_per_m += dx * f.third_per_m2;
+  if (trajectory.fit() == TrajectoryFit::kQuintic) {  // its polynomial to the fifth power, exactly
+    const double f4 = f.fourth_per_m3, f5 = f.fifth_per_m4;
+    f.y_m += dx * (f.slope + dx * (0.5 * f.curvature_per_m +
+                                   dx * (f.third_per_m2 / 6.0 + dx * (f4 / 24.0 + dx * (f5 / 120.0)))));
+    f.slope += dx * (f.curvature_per_m + dx * (0.5 * f.third_per_m2 + dx * (f4 / 6.0 + dx * (f5 / 24.0))));
+    f.curvature_per_m += dx * (f.third_per_m2 + dx * (0.5 * f4 + dx * (f5 / 6.0)));
+    f.third_per_m2 += dx * (f4 + dx * (0.5 * f5));
+    f.fourth_per_m3 += dx * f5;
+  } else {
+    f.y_m += dx * (f.slope + dx * (0.5 * f.curvature_per_m + dx * (f.third_per_m2 / 6.0)));
+    f.slope += dx * (f.curvature_per_m + dx * (0.5 * f.third_per_m2));
+    f.curvature_per_m += dx * f.third_per_m2;
+  }
   arm.reach = c + sense * f.slope * s;
   return arm.reach > 1e-9 ? Newton::kConverged : Newton::kFailed;
 }

@@ -2,6 +2,8 @@
 // arms, track mass, preloaded bars), reverse driving, and arm stops.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 
@@ -187,12 +189,18 @@ nlohmann::json mirrored_paper_vehicle() {
   return v;
 }
 
+// The pit at 30 km/h as a measured profile (1 cm samples), and its mirror
+// image x -> -x, driven backwards by the mirrored vehicle. The trajectories
+// are built on 0.1 mm grids: with a slack span the band's tension is the
+// friction behind it, which moves by some 4.5 N per micrometre per second of
+// slip, and the two grids' different node positions must not show through.
+// Both models: the default (the wheel inertia on the road, the quintic
+// trajectory) on the profile's C2 spline, and the paper's (no inertia, the
+// cubic) on its C1 fit. (The default on the C1 fit differs by 17.5 N in a
+// span: the road's own curvature jumps at every sample, and the inertia feels
+// them where each grid's node interval puts them; with the cubic trajectory it
+// was 26 N.)
 TEST(Layout, AMirroredVehicleDrivenTheOtherWayGivesTheMirroredHistory) {
-  // The pit at 30 km/h as a measured profile (1 cm samples, cubic), and its
-  // mirror image x -> -x, driven backwards by the mirrored vehicle. The
-  // trajectories are built on 0.1 mm grids: with a slack span the band's
-  // tension is the friction behind it, which moves by some 4.5 N per micrometre per second of slip,
-  // and the two grids' different node positions must not show through.
   std::vector<double> x, y, mx, my;
   for (int k = 0; k <= 2000; ++k) {
     x.push_back(-5.0 + 0.01 * k);
@@ -202,40 +210,48 @@ TEST(Layout, AMirroredVehicleDrivenTheOtherWayGivesTheMirroredHistory) {
     mx.push_back(-x[k]);
     my.push_back(y[k]);
   }
-  auto run = [](nlohmann::json vehicle, const std::vector<double>& rx, const std::vector<double>& ry,
-                double speed) {
-    nlohmann::json j = {{"vehicle", vehicle}, {"road", {{"type", "profile"}, {"x_m", rx}, {"y_m", ry}}},
-                        {"speed_kmh", speed}, {"duration_s", 3.5}, {"amplitude_after_s", 0.0}, {"trajectory_step_m", 0.0001},
-                        {"solver", {{"rtol", 1e-9}, {"atol", 1e-11}}}};
-    return run_scenario(scenario_from_json(j, "mirror", kSource, {}));
-  };
-  const RunArtifacts a = run(parse_json_file(kSource + "/vehicles/paper.json"), x, y, 30);
-  const RunArtifacts b = run(mirrored_paper_vehicle(), mx, my, -30);
-  ASSERT_TRUE(a.failure.empty() && b.failure.empty()) << a.failure << b.failure;
-  ASSERT_TRUE(b.model->vehicle().sprocket_at_front);
-  ASSERT_EQ(a.rows.size(), b.rows.size());
-  const int n = 6;
-  EXPECT_GT(a.summary.contact_switches, 30);  // the crossing is full of lift-offs
-  EXPECT_EQ(a.summary.contact_switches, b.summary.contact_switches);
-  double worst_y = 0, worst_x = 0, worst_pitch = 0, worst_alpha = 0, worst_tension = 0;
-  for (std::size_t k = 0; k < a.rows.size(); ++k) {
-    const auto &ra = a.rows[k], &rb = b.rows[k];
-    worst_x = std::max(worst_x, std::abs(ra[1] + rb[1]));
-    worst_y = std::max(worst_y, std::abs(ra[2] - rb[2]));
-    worst_pitch = std::max(worst_pitch, std::abs(ra[3] + rb[3]));
-    for (int i = 1; i <= n; ++i)  // wheel i is the mirror's wheel n + 1 - i
-      worst_alpha = std::max(worst_alpha, std::abs(ra[column(a, "alpha" + std::to_string(i) + "_rad")] -
-                                                   rb[column(b, "alpha" + std::to_string(n + 1 - i) + "_rad")]));
-    auto tension = [](const RunArtifacts& run, int span) { return column(run, "tension" + std::to_string(span) + "_N"); };
-    for (int j = 1; j <= n + 1; ++j)  // span j (rear circle to wheel j ...) is the mirror's span n + 2 - j
-      worst_tension = std::max(worst_tension, std::abs(ra[tension(a, j)] - rb[tension(b, n + 2 - j)]));
-    worst_tension = std::max(worst_tension, std::abs(ra[tension(a, n + 2)] - rb[tension(b, n + 2)]));  // top run
+  for (const bool inertia : {true, false}) {
+    SCOPED_TRACE(inertia ? "wheel inertia on the road, C2 spline" : "the paper's model, C1 cubic");
+    auto run = [inertia](nlohmann::json vehicle, const std::vector<double>& rx, const std::vector<double>& ry,
+                         double speed) {
+      const nlohmann::json road = {{"type", "profile"}, {"x_m", rx}, {"y_m", ry},
+                                   {"interpolation", inertia ? "spline" : "cubic"}};
+      nlohmann::json j = {{"vehicle", vehicle}, {"road", road}, {"speed_kmh", speed}, {"duration_s", 3.5},
+                          {"amplitude_after_s", 0.0}, {"trajectory_step_m", 0.0001},
+                          {"reduced", {{"wheel_inertia", inertia}}},
+                          {"solver", {{"rtol", 1e-9}, {"atol", 1e-11}}}};
+      return run_scenario(scenario_from_json(j, "mirror", kSource, {}));
+    };
+    const RunArtifacts a = run(parse_json_file(kSource + "/vehicles/paper.json"), x, y, 30);
+    const RunArtifacts b = run(mirrored_paper_vehicle(), mx, my, -30);
+    ASSERT_TRUE(a.failure.empty() && b.failure.empty()) << a.failure << b.failure;
+    ASSERT_TRUE(b.model->vehicle().sprocket_at_front);
+    ASSERT_EQ(a.rows.size(), b.rows.size());
+    const int n = 6;
+    EXPECT_GT(a.summary.contact_switches, 30);  // the crossing is full of lift-offs
+    EXPECT_EQ(a.summary.contact_switches, b.summary.contact_switches);
+    double worst_y = 0, worst_x = 0, worst_pitch = 0, worst_alpha = 0, worst_tension = 0;
+    for (std::size_t k = 0; k < a.rows.size(); ++k) {
+      const auto &ra = a.rows[k], &rb = b.rows[k];
+      worst_x = std::max(worst_x, std::abs(ra[1] + rb[1]));
+      worst_y = std::max(worst_y, std::abs(ra[2] - rb[2]));
+      worst_pitch = std::max(worst_pitch, std::abs(ra[3] + rb[3]));
+      for (int i = 1; i <= n; ++i)  // wheel i is the mirror's wheel n + 1 - i
+        worst_alpha = std::max(worst_alpha, std::abs(ra[column(a, "alpha" + std::to_string(i) + "_rad")] -
+                                                     rb[column(b, "alpha" + std::to_string(n + 1 - i) + "_rad")]));
+      auto tension = [](const RunArtifacts& run, int span) { return column(run, "tension" + std::to_string(span) + "_N"); };
+      for (int j = 1; j <= n + 1; ++j)  // span j (rear circle to wheel j ...) is the mirror's span n + 2 - j
+        worst_tension = std::max(worst_tension, std::abs(ra[tension(a, j)] - rb[tension(b, n + 2 - j)]));
+      worst_tension = std::max(worst_tension, std::abs(ra[tension(a, n + 2)] - rb[tension(b, n + 2)]));  // top run
+    }
+    EXPECT_LT(worst_x, 1e-6);
+    EXPECT_LT(worst_y, 1e-6);
+    EXPECT_LT(worst_pitch, 1e-6);
+    EXPECT_LT(worst_alpha, 1e-5);
+    EXPECT_LT(worst_tension, 1.0);  // N, on 10 kN
+    std::printf("mirror %s: x %.3g m, y %.3g m, pitch %.3g rad, alpha %.3g rad, tension %.3g N\n",
+                inertia ? "inertia, spline" : "paper, cubic", worst_x, worst_y, worst_pitch, worst_alpha, worst_tension);
   }
-  EXPECT_LT(worst_x, 1e-6);
-  EXPECT_LT(worst_y, 1e-6);
-  EXPECT_LT(worst_pitch, 1e-6);
-  EXPECT_LT(worst_alpha, 1e-5);
-  EXPECT_LT(worst_tension, 1.0);  // N, on 10 kN
 }
 
 TEST(Layout, ATensionerSpringIsABandStiffnessInSeries) {

@@ -82,10 +82,20 @@ MobilityRow search(double level, const std::function<std::string(double)>& scena
         m_lo = m_mid;
       }
     }
-    // Within the bracket the metric is close to linear in speed.
+    // Within the bracket the metric is close to linear in speed; where it is
+    // not (a ride over a rough course is chaotic: 0.05 km/h can move the
+    // power by 2 %), the row is whichever of the bracket's ends and the
+    // interpolated speed comes closest to the limit, all within the stated
+    // precision of the speed.
     const double v = std::clamp(lo + (limit - m_lo) / (m_hi - m_lo) * (hi - lo), lo, hi);
     const double m = metric(v);
-    row = {level, true, true, false, v, m, row.runs, scenario_at(v), ""};
+    double best_v = v, best_m = m;
+    for (const auto& [vk, mk] : {std::pair{lo, m_lo}, std::pair{hi, m_hi}})
+      if (std::abs(mk - limit) < std::abs(best_m - limit)) {
+        best_v = vk;
+        best_m = mk;
+      }
+    row = {level, true, true, false, best_v, best_m, row.runs, scenario_at(best_v), ""};
   } catch (const std::exception& e) {
     row.ok = false;
     row.error = e.what();
@@ -96,13 +106,18 @@ MobilityRow search(double level, const std::function<std::string(double)>& scena
 }  // namespace
 
 std::string roughness_course_scenario(const std::string& vehicle_json, double half_length_m, double rms_in,
-                                      double speed_kmh, double window_m) {
+                                      double speed_kmh, double window_m, double top_speed_kmh) {
   const double v = speed_kmh / 3.6;
   // The metrics window opens once the whole vehicle is 10 m into the course
   // and lasts window_m (at least 20 s).
   const double after_s = (kLeadIn_m + 10.0 + 2.0 * half_length_m) / v;
   const double duration_s = after_s + std::max(20.0, window_m / v);
-  const double length_m = std::ceil(v * duration_s + 20.0);
+  // One course for every speed of the search, long enough for the fastest:
+  // its length decides the random road (its frequencies are 1 / length
+  // apart), and a length that followed the speed made a new road every few
+  // hundredths of a km/h (the power jumped 5 % between 39.35 and 39.4 km/h).
+  const double reach_m = 10.0 + 2.0 * half_length_m + std::max(window_m, 20.0 * top_speed_kmh / 3.6);
+  const double length_m = std::ceil(1.1 * reach_m + 20.0);
   const nlohmann::json road = {{"type", "rms_course"}, {"rms_in", rms_in}, {"seed", 1},
                                {"length_m", length_m}, {"start_m", kLeadIn_m}};
   return scenario_text(vehicle_json, road, speed_kmh, duration_s, after_s);
@@ -201,7 +216,7 @@ MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySe
       const MobilityRow row =
           t.obstacle ? search(t.level, [&](double v) { return obstacle_course_scenario(vehicle_json, half, t.level, v); },
                               s.peak_limit_g, s, true)
-                     : search(t.level, [&](double v) { return roughness_course_scenario(vehicle_json, half, t.level, v, s.roughness_window_m); },
+                     : search(t.level, [&](double v) { return roughness_course_scenario(vehicle_json, half, t.level, v, s.roughness_window_m, s.top_speed_kmh); },
                               s.power_limit_W, s, false);
       const std::lock_guard<std::mutex> lock(mutex);
       (t.obstacle ? out.obstacle : out.ride)[t.index] = row;

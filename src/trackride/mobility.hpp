@@ -52,10 +52,11 @@ struct MobilityTables {
 std::string mobility_level_text(double level);
 
 /// The scenario (JSON text) of a course at a speed (a roughness course
-/// measured over `window_m` of travel, at least 20 s), for the vehicle file's
-/// JSON object `vehicle_json` (inlined, so that the file stands alone).
+/// measured over `window_m` of travel, at least 20 s; the course itself the
+/// same for every speed up to `top_speed_kmh`), for the vehicle file's JSON
+/// object `vehicle_json` (inlined, so that the file stands alone).
 std::string roughness_course_scenario(const std::string& vehicle_json, double half_length_m, double rms_in,
-                                      double speed_kmh, double window_m);
+                                      double speed_kmh, double window_m, double top_speed_kmh);
 std::string obstacle_course_scenario(const std::string& vehicle_json, double half_length_m, double height_in,
                                      double speed_kmh);
 

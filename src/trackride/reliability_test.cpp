@@ -121,8 +121,9 @@ TEST(Reliability, DrivingOffACliffLandsTheSameInBothModels) {
 // eq 19 lever a - c phi came within 0.2 % of zero and its load ran to 4e13 N
 // ("contact modes chatter" at t = 42.09 s; "the step size fell to 0" at
 // 42.23 s). With the friction held where the lever would fall below
-// kMinLoadLever of its frictionless value (MODEL.md s7c), both runs finish,
-// and at every output sample every loaded wheel keeps that lever.
+// kFrictionHold of its frictionless value, or the tension the wheel passes on
+// below kFrictionHold of the one it receives (MODEL.md s7c), both runs
+// finish, and at every output sample every loaded wheel keeps both.
 TEST(Reliability, TheM113ClimbsOffTallHalfRoundsAtWalkingPace) {
   const std::string vehicle_file = kSource + "/vehicles/m113.json";
   const nlohmann::json vehicle = parse_json_file(vehicle_file);
@@ -142,11 +143,11 @@ TEST(Reliability, TheM113ClimbsOffTallHalfRoundsAtWalkingPace) {
         if (smp.modes[i] != WheelMode::kContact) continue;
         const WheelState& w = ev.wheels[i];
         const WheelLoadTerms& t = ev.terms[i];
-        const double d0 = cross(w.p_G - w.p_B, w.normal);
-        least = std::min(least, (t.a - t.c * t.phi) / d0);
+        const double d0 = cross(w.p_G - w.p_B, w.normal), d = t.a - t.c * t.phi;
+        least = std::min({least, d / d0, 1.0 + t.phi * (t.b + t.c) / d});  // the lever, the tension passed on
       }
     }
-    EXPECT_GE(least, kMinLoadLever * (1.0 - 1e-12)) << height_in << " in";
+    EXPECT_GE(least, kFrictionHold * (1.0 - 1e-12)) << height_in << " in";
   }
 }
 

@@ -16,7 +16,8 @@ RoadSample SineRoad::at(double x_m, std::size_t&) const {
   const double phase = wavenumber_rad_per_m_ * x_m;
   const double k = wavenumber_rad_per_m_;
   const double y = amplitude_m_ * std::sin(phase);
-  return {y, amplitude_m_ * k * std::cos(phase), -k * k * y};
+  const double slope = amplitude_m_ * k * std::cos(phase);
+  return {y, slope, -k * k * y, -k * k * slope};
 }
 
 PitRoad::PitRoad(double depth_m, double sigma2_m2, double center_m)
@@ -26,7 +27,8 @@ RoadSample PitRoad::at(double x_m, std::size_t&) const {
   const double d = x_m - center_m_;
   const double y = -depth_m_ * std::exp(-d * d / sigma2_m2_);
   const double u = -2.0 * d / sigma2_m2_;
-  return {y, y * u, y * (u * u - 2.0 / sigma2_m2_)};
+  // f = -D e^g with g' = u, g'' = -2 / sigma2: f''' = f (u^3 + 3 u g'').
+  return {y, y * u, y * (u * u - 2.0 / sigma2_m2_), y * u * (u * u - 6.0 / sigma2_m2_)};
 }
 
 namespace {
@@ -45,7 +47,8 @@ RoadSample HalfRoundRoad::at(double x_m, std::size_t&) const {
   if (d == -height_m_ || !(y2 > h2 * 1e-18)) return {std::sqrt(std::max(y2, 0.0)), d < 0 ? kSheerSlope : -kSheerSlope, 0.0};
   const double y = std::sqrt(y2);
   const double slope = -d / y;
-  return {y, std::clamp(slope, -kSheerSlope, kSheerSlope), -h2 / (y2 * y)};  // f'' = -h^2 / y^3
+  // f'' = -h^2 / y^3, f''' = 3 h^2 y' / y^4 = -3 h^2 d / y^5
+  return {y, std::clamp(slope, -kSheerSlope, kSheerSlope), -h2 / (y2 * y), -3.0 * h2 * d / (y2 * y2 * y)};
 }
 
 double HalfRoundRoad::slope_left(double x_m) const {
@@ -70,6 +73,10 @@ ProfileRoad::ProfileRoad(std::vector<double> x_m, std::vector<double> y_m,
   }
   const std::size_t n = x_.size();
   dydx_.assign(n, 0.0);
+  if (interpolation_ == Interpolation::kSpline) {
+    spline_slopes();
+    return;
+  }
   // Fritsch-Carlson: harmonic mean of neighbouring secants, zero at extrema,
   // so a step in the data does not overshoot. End slopes are 0 (flat joins).
   for (std::size_t k = 1; k + 1 < n; ++k) {
@@ -80,6 +87,26 @@ ProfileRoad::ProfileRoad(std::vector<double> x_m, std::vector<double> y_m,
       dydx_[k] = (w0 + w1) / (w0 / d0 + w1 / d1);
     }
   }
+}
+
+// The clamped cubic spline as a Hermite cubic: node slopes m_k with the
+// curvature continuous at every interior node, h_k m_{k-1} + 2 (h_{k-1} +
+// h_k) m_k + h_{k-1} m_{k+1} = 3 (h_k d_{k-1} + h_{k-1} d_k) (d the secants),
+// and m_0 = m_n = 0; the system is diagonally dominant, solved by the Thomas
+// algorithm in O(n).
+void ProfileRoad::spline_slopes() {
+  const std::size_t n = x_.size();
+  if (n < 3) return;
+  std::vector<double> upper(n, 0.0), rhs(n, 0.0);  // the eliminated system, rows 1 .. n - 2
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    const double h0 = x_[k] - x_[k - 1], h1 = x_[k + 1] - x_[k];
+    const double d0 = (y_[k] - y_[k - 1]) / h0, d1 = (y_[k + 1] - y_[k]) / h1;
+    const double lower = k > 1 ? h1 : 0.0;  // m_0 = 0 drops the first row's lower term
+    const double diagonal = 2.0 * (h0 + h1) - lower * upper[k - 1];
+    upper[k] = (k + 2 < n ? h0 : 0.0) / diagonal;  // m_n = 0 drops the last row's upper term
+    rhs[k] = (3.0 * (h1 * d0 + h0 * d1) - lower * rhs[k - 1]) / diagonal;
+  }
+  for (std::size_t k = n - 2; k >= 1; --k) dydx_[k] = rhs[k] - upper[k] * dydx_[k + 1];
 }
 
 std::size_t ProfileRoad::locate(double x_m, std::size_t hint) const {
@@ -111,11 +138,12 @@ RoadSample ProfileRoad::at(double x_m, std::size_t& hint) const {
                      (-6 * t2 + 6 * t) * y_[k + 1] + (3 * t2 - 2 * t) * m1) / h;
   const double d2y = ((12 * t - 6) * (y_[k] - y_[k + 1]) + (6 * t - 4) * m0 + (6 * t - 2) * m1) /
                      (h * h);
-  return {y, dy, d2y};
+  const double d3y = (12 * (y_[k] - y_[k + 1]) + 6 * (m0 + m1)) / (h * h * h);
+  return {y, dy, d2y, d3y};
 }
 
 double ProfileRoad::slope_left(double x_m) const {
-  if (interpolation_ == Interpolation::kCubic || x_m <= x_.front() || x_m > x_.back())
+  if (interpolation_ != Interpolation::kLinear || x_m <= x_.front() || x_m > x_.back())
     return at(x_m).slope;
   const auto it = std::lower_bound(x_.begin(), x_.end(), x_m);  // x_{k} >= x
   const std::size_t k = static_cast<std::size_t>(it - x_.begin());
@@ -128,7 +156,7 @@ void ProfileRoad::append_knots_m(double from_m, double to_m, std::vector<double>
 }
 
 std::vector<double> ProfileRoad::kinks_m() const {
-  if (interpolation_ == Interpolation::kCubic) return {};
+  if (interpolation_ != Interpolation::kLinear) return {};
   return x_;  // every vertex, the two ends included (joins to the flat continuation)
 }
 

@@ -15,6 +15,7 @@ struct RoadSample {
   double y_m = 0.0;    ///< road height f(x), m
   double slope = 0.0;  ///< df/dx, dimensionless
   double curvature_per_m = 0.0;  ///< d^2f/dx^2, 1/m (right-hand value at a knot)
+  double third_per_m2 = 0.0;     ///< d^3f/dx^3, 1/m^2 (right-hand; the quintic trajectory's node polish)
 };
 
 /// A road profile. Every road is continuous; its slope may jump at the points
@@ -85,12 +86,15 @@ class HalfRoundRoad final : public Road {
 };
 
 /// A measured profile through points (x_k, y_k), x strictly increasing, fitted
-/// either by a C1 monotone piecewise cubic (Fritsch-Carlson PCHIP, end slopes 0
-/// so that the flat continuation joins C1) or piecewise linearly. Outside
-/// [x_0, x_n] the road continues flat at the end heights.
+/// by a C1 monotone piecewise cubic (Fritsch-Carlson PCHIP, which does not
+/// overshoot a step), by a C2 cubic spline (its curvature continuous at the
+/// points: for smooth, band-limited profiles such as the random roads, whose
+/// curvature the wheel inertia feels), both with end slopes 0 so that the
+/// flat continuation joins C1, or piecewise linearly. Outside [x_0, x_n] the
+/// road continues flat at the end heights.
 class ProfileRoad final : public Road {
  public:
-  enum class Interpolation { kCubic, kLinear };
+  enum class Interpolation { kCubic, kLinear, kSpline };
   /// Throws std::invalid_argument naming the first bad point.
   ProfileRoad(std::vector<double> x_m, std::vector<double> y_m, Interpolation interpolation);
   using Road::at;
@@ -103,6 +107,7 @@ class ProfileRoad final : public Road {
 
  private:
   std::size_t locate(double x_m, std::size_t hint) const;
+  void spline_slopes();
   std::vector<double> x_, y_, dydx_;  // dydx_: node slopes of the cubic
   Interpolation interpolation_;
 };

@@ -62,6 +62,36 @@ TEST(Road, CubicProfileDoesNotOvershootAStep) {
   }
 }
 
+// The C2 spline (random roads): through the points, its curvature continuous
+// at every interior point (the C1 cubic's jumps there), end slopes 0, and on
+// samples of a smooth road its curvature is the road's to h^2.
+TEST(Road, SplineProfileIsC2) {
+  std::vector<double> x, y;
+  for (int k = 0; k <= 400; ++k) {
+    x.push_back(0.05 * k + (k % 3 == 1 ? 0.01 : 0.0));  // uneven spacing
+    y.push_back(0.05 * std::sin(2 * std::numbers::pi * 0.7 * x.back()));
+  }
+  const ProfileRoad spline(x, y, ProfileRoad::Interpolation::kSpline);
+  const ProfileRoad pchip(x, y, ProfileRoad::Interpolation::kCubic);
+  double spline_jump = 0.0, pchip_jump = 0.0;
+  for (std::size_t k = 1; k + 1 < x.size(); ++k) {
+    EXPECT_NEAR(spline.at(x[k]).y_m, y[k], 1e-15);
+    const double e = 1e-9;
+    spline_jump = std::max(spline_jump, std::abs(spline.at(x[k] + e).curvature_per_m - spline.at(x[k] - e).curvature_per_m));
+    pchip_jump = std::max(pchip_jump, std::abs(pchip.at(x[k] + e).curvature_per_m - pchip.at(x[k] - e).curvature_per_m));
+    EXPECT_NEAR(spline.at(x[k] + e).slope, spline.at(x[k] - e).slope, 1e-7);
+    if (k > 20 && k + 20 < x.size()) {  // away from the clamped ends
+      const double k_road = -std::pow(2 * std::numbers::pi * 0.7, 2) * y[k];
+      EXPECT_NEAR(spline.at(x[k]).curvature_per_m, k_road, 0.01 * 0.05 * std::pow(2 * std::numbers::pi * 0.7, 2));
+    }
+  }
+  EXPECT_LT(spline_jump, 1e-6);  // the cubic's on 1e-9 m: rounding
+  EXPECT_GT(pchip_jump, 1e-2);
+  EXPECT_EQ(spline.at(x.front()).slope, 0.0);
+  EXPECT_EQ(spline.at(x.back() + 1.0).slope, 0.0);
+  EXPECT_TRUE(spline.kinks_m().empty());
+}
+
 TEST(Road, LinearProfileHasKinksAtItsVertices) {
   const ProfileRoad road({0.0, 1.0, 2.0}, {0.0, 0.5, 0.0}, ProfileRoad::Interpolation::kLinear);
   EXPECT_NEAR(road.at(0.5).y_m, 0.25, 1e-15);

@@ -75,7 +75,7 @@ Trajectory listing_trajectory(const Scenario& s, const ListingRequest& r, const 
   constexpr std::size_t kChunkNodes = std::size_t{1} << 16;
   try {
     return Trajectory::windowed(s.road, s.vehicle.wheel_radius_m, g.begin_m, g.end_m, g.step_m, kChunkNodes,
-                                g.begin_m, g.begin_m, {}, stop);
+                                g.begin_m, g.begin_m, {}, stop, s.trajectory_fit());
   } catch (const Interrupted&) {
     throw;
   } catch (const std::logic_error& e) {  // too many nodes, or a road it cannot resolve
@@ -151,7 +151,7 @@ std::shared_ptr<Trajectory> make_trajectory(const Scenario& s) {
       return std::make_shared<Trajectory>(Trajectory::windowed(
           s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m, chunk,
           s.start_x_m - reach, s.start_x_m + reach, wall_check(s, range.begin_m, s.trajectory_step_m),
-          s.solver.stop_signal));
+          s.solver.stop_signal, s.trajectory_fit()));
     } catch (const std::domain_error& e) {  // a road it cannot resolve
       throw InputError(s.file, "road", e.what());
     } catch (const std::invalid_argument& e) {  // more nodes than the limit

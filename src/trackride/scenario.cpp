@@ -142,8 +142,8 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
                                      r.number("center_m", Range::kAny));
   } else if (type == "profile") {
     const std::string interp = r.string_or("interpolation", "cubic");
-    if (interp != "cubic" && interp != "linear")
-      r.fail("interpolation", "must be \"cubic\" or \"linear\", got \"" + interp + "\"");
+    if (interp != "cubic" && interp != "linear" && interp != "spline")
+      r.fail("interpolation", "must be \"cubic\", \"spline\" or \"linear\", got \"" + interp.substr(0, 16) + "\"");
     std::vector<double> x, y;
     if (r.has("file")) {
       std::string f = r.string("file");
@@ -159,8 +159,9 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
           r.fail("x_m", "not strictly increasing at point " + std::to_string(k + 1));
     }
     road = std::make_shared<ProfileRoad>(std::move(x), std::move(y),
-                                         interp == "linear" ? ProfileRoad::Interpolation::kLinear
-                                                            : ProfileRoad::Interpolation::kCubic);
+                                         interp == "linear"   ? ProfileRoad::Interpolation::kLinear
+                                         : interp == "spline" ? ProfileRoad::Interpolation::kSpline
+                                                              : ProfileRoad::Interpolation::kCubic);
   } else if (type == "half_round") {
     road = std::make_shared<HalfRoundRoad>(r.number("height_m", Range::kPositive), r.number("center_m", Range::kAny));
   } else if (type == "rms_course") {
@@ -188,7 +189,9 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
     course.stop = stop;
     std::vector<double> x, y;
     generated(r, [&] { rms_course_profile(course, x, y); });
-    road = std::make_shared<ProfileRoad>(std::move(x), std::move(y), ProfileRoad::Interpolation::kCubic);
+    // A band-limited random profile: the C2 spline, so that the wheel
+    // inertia meets no curvature jump at its 5 cm points (MODEL.md s3).
+    road = std::make_shared<ProfileRoad>(std::move(x), std::move(y), ProfileRoad::Interpolation::kSpline);
   } else if (type == "iso8608") {
     Iso8608Spec spec;
     if (r.has("class") == r.has("gd_n0_m3")) {
@@ -209,7 +212,7 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
     spec.stop = stop;
     std::vector<double> x, y;
     generated(r, [&] { iso8608_profile(spec, x, y); });
-    road = std::make_shared<ProfileRoad>(std::move(x), std::move(y), ProfileRoad::Interpolation::kCubic);
+    road = std::make_shared<ProfileRoad>(std::move(x), std::move(y), ProfileRoad::Interpolation::kSpline);
   } else {
     r.fail("type", "unknown road type \"" + type + "\" (flat, sine, pit, profile, half_round, iso8608, rms_course)");
   }
@@ -348,6 +351,15 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
     auto reduced = r.object("reduced");
     s.wheel_inertia_on_road = reduced.boolean_or("wheel_inertia", s.wheel_inertia_on_road);
     reduced.finish();
+  }
+  // The wheel inertia on the road feels the trajectory's curvature: its
+  // default trajectory is the C2 quintic; the paper's model keeps the
+  // paper's C1 cubic (MODEL.md s4; Scenario::trajectory_fit).
+  if (r.has("trajectory_fit")) {
+    const std::string fit = r.string("trajectory_fit");
+    if (fit != "cubic" && fit != "quintic")
+      r.fail("trajectory_fit", "must be \"cubic\" or \"quintic\", got \"" + fit.substr(0, 16) + "\"");
+    s.trajectory_fit_key = fit == "quintic" ? TrajectoryFit::kQuintic : TrajectoryFit::kCubic;
   }
   if (r.has("sweep")) r.raw("sweep");  // read by `trackride sweep` (sweep.hpp); a run takes the base values
   if (r.has("solver")) {

@@ -5,11 +5,13 @@
 #include <atomic>
 #include <istream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "trackride/integrator.hpp"
 #include "trackride/road.hpp"
+#include "trackride/trajectory.hpp"
 #include "trackride/vehicle.hpp"
 
 namespace trackride {
@@ -40,11 +42,20 @@ struct Scenario {
   std::string trajectory_file;   ///< optional precomputed trajectory (trackride trajectory)
   ModelKind model = ModelKind::kReduced;
   /// reduced.wheel_inertia: the reduced model keeps J_w of the wheels on the
-  /// road (Model::set_wheel_inertia_on_road; docs/MODEL.md s7b). Off by
-  /// default, as in the paper: on, it agrees with the full model at k = 1e9
-  /// N/m within about 1 % where J_w = 0 is 2-10 % off, but CVODE's BDF fails
-  /// with it and results move with the trajectory's grid (docs/MODEL.md s7b).
-  bool wheel_inertia_on_road = false;
+  /// road (Model::set_wheel_inertia_on_road; docs/MODEL.md s7b). On by
+  /// default: it agrees with the full model at k = 1e9 N/m within 2 % where
+  /// the paper's J_w = 0 (false) is up to 10 % off.
+  bool wheel_inertia_on_road = true;
+  /// trajectory_fit, if the scenario gives it (else trajectory_fit() follows
+  /// the model).
+  std::optional<TrajectoryFit> trajectory_fit_key;
+  /// How the trajectory is held between its nodes: as given, else the C2
+  /// quintic with the wheel inertia on the road and the paper's C1 cubic
+  /// without it (and for the traditional model, which uses it only to start).
+  TrajectoryFit trajectory_fit() const {
+    if (trajectory_fit_key) return *trajectory_fit_key;
+    return wheel_inertia_on_road && model == ModelKind::kReduced ? TrajectoryFit::kQuintic : TrajectoryFit::kCubic;
+  }
   double road_stiffness_N_per_m = 1e7;  ///< full model: k of eq 8, > 0
   double road_damping_Ns_per_m = 5e4;   ///< full model: c of eq 8, >= 0
   SolverOptions solver;

@@ -12,7 +12,9 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -21,6 +23,17 @@
 
 namespace trackride {
 namespace {
+
+// Where a node's highest candidate touches the road: the abscissa, whether
+// on a kink's arc (the road point is then the corner), and the smooth piece
+// of road [lo, hi] it lies on.
+// (Trivially constructible: a part's array of them is written by the
+// rasteriser, node by node, never cleared.)
+struct NodeContact {
+  double s;
+  double lo, hi;
+  bool arc;
+};
 
 // A point of the offset curve (eq 15): the centre of a wheel touching the
 // road at abscissa s, with the road's height there, and dx/ds of the centre.
@@ -56,10 +69,13 @@ class Rasteriser {
   // Nodes k0 .. k0 + n - 1 of the grid x_begin + k step of `total` nodes,
   // written into y[0, n) and slope[0, n) (the caller's storage, so that no
   // part needs a buffer of its own).
+  // With `contact` (n entries, or null), each node also keeps where its
+  // winning candidate touches the road and whether on a kink's arc, for the
+  // exact envelope of the quintic fit (polish_node).
   Rasteriser(double radius, double x_begin, double step, std::size_t total, std::size_t k0,
-             std::size_t n, double* y, double* slope)
+             std::size_t n, double* y, double* slope, NodeContact* contact = nullptr)
       : radius_(radius), x_begin_(x_begin), step_(step), inv_step_(1.0 / step), total_(total),
-        k0_(k0), n_(n), y_(y), slope_(slope) {
+        k0_(k0), n_(n), y_(y), slope_(slope), contact_(contact) {
     std::fill(y_, y_ + n_, -std::numeric_limits<double>::infinity());
     std::fill(slope_, slope_ + n_, 0.0);
   }
@@ -79,7 +95,7 @@ class Rasteriser {
                        (-2 * t3 + 3 * t2) * b.road_y + (t3 - t2) * h * b.road_slope;
       const double fp = ((6 * t2 - 6 * t) * (a.road_y - b.road_y)) / h +
                         (3 * t2 - 4 * t + 1) * a.road_slope + (3 * t2 - 2 * t) * b.road_slope;
-      offer(j, x, a.s + t * h, f, fp);
+      offer(j, x, a.s + t * h, f, fp, false);
     }
   }
 
@@ -90,12 +106,17 @@ class Rasteriser {
     for (std::size_t j = j0; j <= j1; ++j) {
       const double x = node_x(j);
       const double h = std::sqrt(std::max(radius_ * radius_ - (x - a.s) * (x - a.s), 0.0));
-      offer(j, x, a.s, a.road_y, h > 0.0 ? (a.s - x) / h : 0.0);
+      offer(j, x, a.s, a.road_y, h > 0.0 ? (a.s - x) / h : 0.0, true);
     }
   }
 
   const double* y() const { return y_; }
   std::size_t size() const { return n_; }
+  // The smooth piece of road the chords offered next lie on.
+  void set_piece(double lo, double hi) {
+    piece_lo_ = lo;
+    piece_hi_ = hi;
+  }
 
  private:
   // j is a global node index.
@@ -123,12 +144,13 @@ class Rasteriser {
 
   // Candidate: circle about road point (s, road_y) at node x, with the
   // envelope slope there (the road slope at the contact point).
-  void offer(std::size_t j, double x, double s, double road_y, double slope) {
+  void offer(std::size_t j, double x, double s, double road_y, double slope, bool arc) {
     const double d = x - s;
     const double y = road_y + std::sqrt(std::max(radius_ * radius_ - d * d, 0.0));
     if (y > y_[j - k0_]) {
       y_[j - k0_] = y;
       slope_[j - k0_] = slope;
+      if (contact_) contact_[j - k0_] = {s, piece_lo_, piece_hi_, arc};
     }
   }
 
@@ -136,7 +158,75 @@ class Rasteriser {
   std::size_t total_, k0_;
   std::size_t n_;
   double *y_, *slope_;
+  NodeContact* contact_;
+  double piece_lo_ = 0.0, piece_hi_ = 0.0;
 };
+
+// The exact envelope at node x (the quintic fit's node values), from the
+// candidate that won it. On a smooth piece the contact abscissa solves eq 17,
+// x(s) = s - R f'/q = x: one Newton step from the candidate's (a secant's,
+// within about 1e-8 m) leaves an error of order R f(3) ds^2, below rounding,
+// and the road at the new abscissa is the evaluation's carried over that step
+// by Taylor's series to f(3). A candidate further off (beyond 1e-9 m, as on a
+// rough profile) is stepped with fresh evaluations first: 1.5 evaluations a
+// node on the ISO roads. Then the height is eq 15's f + R/q,
+// the slope the road's f', the curvature d(f')/dx = f''/(dx/ds) =
+// f'' / (1 - R f''/q^3). On a kink's arc it is the circle of radius R about
+// the corner. A candidate at a cusp of the offset curve (dx/ds near 0, the
+// road's curvature radius R there) keeps its height and slope, with the
+// curvature of dx/ds = 1e-6; so does one whose contact point would leave its
+// piece of road (the node then lies where the piece's offset ends, at a kink).
+void polish_node(const Road& road, double radius, double x, const NodeContact& c, std::size_t& hint, double& y,
+                 double& slope, double& curvature) {
+  if (c.arc) {
+    const double d = x - c.s, h2 = radius * radius - d * d;
+    if (!(h2 > 1e-12 * radius * radius)) return;  // an arc's vertical end never carries a node's maximum
+    const double h = std::sqrt(h2);
+    y = road.at(c.s, hint).y_m + h;
+    slope = -d / h;
+    curvature = -radius * radius / (h2 * h);
+    return;
+  }
+  constexpr double kCusp = 1e-6, kNear_m = 1e-9;
+  // The road as the piece has it: its ends are kinks, where at() gives the
+  // next piece's slope, so it is looked at just inside them.
+  const double inside = 1e-12 * std::max(1.0, std::abs(c.s));
+  double s = c.s;
+  for (int iteration = 0;; ++iteration) {
+    const RoadSample r = road.at(std::clamp(s, c.lo + inside, c.hi - inside), hint);
+    const double iq = 1.0 / std::sqrt(1.0 + r.slope * r.slope);
+    const double dx_ds = 1.0 - radius * r.curvature_per_m * iq * iq * iq;
+    if (!(dx_ds > kCusp)) {
+      curvature = r.curvature_per_m / kCusp;
+      return;
+    }
+    const double ds = (s - radius * r.slope * iq - x) / dx_ds;
+    if (!(s - ds >= c.lo && s - ds <= c.hi)) {
+      curvature = r.curvature_per_m / dx_ds;
+      return;
+    }
+    if (std::abs(ds) > kNear_m) {
+      if (iteration < 4) {
+        s -= ds;
+        continue;
+      }
+      // Not converged (Newton hopping over a point where the road's
+      // curvature jumps, at a C1 profile's knot): the candidate's height and
+      // slope stay, with this evaluation's curvature.
+      curvature = r.curvature_per_m / dx_ds;
+      return;
+    }
+    // The road at s - ds by Taylor's series to its third derivative (the
+    // remainders f(4) ds^4/24, ds^3/6, ds^2/2: below rounding).
+    const double f2 = r.curvature_per_m - ds * r.third_per_m2;
+    const double f1 = r.slope - ds * (r.curvature_per_m - 0.5 * ds * r.third_per_m2);
+    const double q1 = std::sqrt(1.0 + f1 * f1);
+    y = r.y_m - ds * (r.slope - ds * (0.5 * r.curvature_per_m - ds * r.third_per_m2 / 6.0)) + radius / q1;
+    slope = f1;
+    curvature = f2 / (1.0 - radius * f2 / (q1 * q1 * q1));
+    return;
+  }
+}
 
 // The road is sampled every two grid steps; a chord longer than four grid
 // steps is bisected (where the road bends sharply, e.g. a fitted step, the
@@ -185,6 +275,7 @@ void refine_chord(const Road& road, const Centre& from, const Centre& to, double
 // neighbours), so that a window's nodes see the same chords as the whole grid's.
 void rasterise_piece(const Road& road, double a, double b, double s_lo, double s_hi,
                      double radius, double step, Rasteriser& raster) {
+  raster.set_piece(a, b);
   const auto pieces =
       static_cast<std::size_t>(std::max(1.0, std::ceil((b - a) / (kSampleSteps * step))));
   const double ds = (b - a) / static_cast<double>(pieces);
@@ -241,16 +332,21 @@ void rasterise_kink(const Road& road, double xk, double radius, double step,
 
 double normal_angle_rad(double slope) { return std::atan2(1.0, -slope); }
 
-Trajectory::Trajectory(double wheel_radius_m, double x_begin_m, double step_m,
-                       std::vector<double> y_m, std::vector<double> slope)
-    : Trajectory(wheel_radius_m, x_begin_m, step_m, NodeVector(y_m.begin(), y_m.end()),
-                 NodeVector(slope.begin(), slope.end())) {}
+const char* trajectory_fit_name(TrajectoryFit fit) { return fit == TrajectoryFit::kQuintic ? "quintic" : "cubic"; }
 
-Trajectory::Trajectory(double wheel_radius_m, double x_begin_m, double step_m, NodeVector y_m, NodeVector slope)
+Trajectory::Trajectory(double wheel_radius_m, double x_begin_m, double step_m, std::vector<double> y_m,
+                       std::vector<double> slope, std::vector<double> curvature)
+    : Trajectory(wheel_radius_m, x_begin_m, step_m, NodeVector(y_m.begin(), y_m.end()),
+                 NodeVector(slope.begin(), slope.end()), NodeVector(curvature.begin(), curvature.end())) {}
+
+Trajectory::Trajectory(double wheel_radius_m, double x_begin_m, double step_m, NodeVector y_m, NodeVector slope,
+                       NodeVector curvature)
     : wheel_radius_m_(wheel_radius_m), x_begin_m_(x_begin_m), step_m_(step_m),
       inv_step_(1.0 / step_m), last_(static_cast<double>(y_m.size()) - 1.0), nodes_(y_m.size()),
-      y_(std::move(y_m)), slope_(std::move(slope)) {
-  if (!(wheel_radius_m > 0.0) || !(step_m > 0.0) || y_.size() < 2 || y_.size() != slope_.size())
+      fit_(curvature.empty() ? TrajectoryFit::kCubic : TrajectoryFit::kQuintic), y_(std::move(y_m)),
+      slope_(std::move(slope)), curvature_(std::move(curvature)) {
+  if (!(wheel_radius_m > 0.0) || !(step_m > 0.0) || y_.size() < 2 || y_.size() != slope_.size() ||
+      (!curvature_.empty() && curvature_.size() != y_.size()))
     throw std::invalid_argument("trajectory needs a positive radius and step and >= 2 nodes");
 }
 
@@ -343,6 +439,7 @@ struct Trajectory::Source {
   std::shared_ptr<const Road> owned;  // a windowed trajectory keeps its road
   double radius = 0, x_begin = 0, step = 0;
   std::size_t nodes = 0, chunk = 0;
+  TrajectoryFit fit = TrajectoryFit::kCubic;
   std::vector<double> cuts;  // the pieces' ends: the range's ends and the kinks between
   TrajectoryCheck check;
   const std::atomic<int>* stop = nullptr;
@@ -374,20 +471,24 @@ struct Trajectory::Source {
     cuts.push_back(b);
   }
 
-  // Nodes [k0, k1) into y[0, k1 - k0) and slope[...], in parts of a few ms
+  // Nodes [k0, k1) into y[0, k1 - k0), slope[...] and (quintic) curvature[...], in parts of a few ms
   // of work with a look at the stop flag before each. The parts are
   // independent, so they are built on up to trajectory_build_threads()
   // threads, each writing its own slice: the same nodes as one thread's, bit
   // for bit; of several failures the first part's is thrown, as one thread
   // would throw it.
-  void build(std::size_t k0, std::size_t k1, double* y, double* slope) const {
+  void build(std::size_t k0, std::size_t k1, double* y, double* slope, double* curvature) const {
     constexpr std::size_t kPart = 1 << 16;
     const std::size_t parts = (k1 - k0 + kPart - 1) / kPart;
     const unsigned threads = static_cast<unsigned>(std::min<std::size_t>(trajectory_build_threads(), parts));
+    auto part = [&](std::size_t k) {
+      build_part(k, std::min(k1, k + kPart), y + (k - k0), slope + (k - k0),
+                 curvature ? curvature + (k - k0) : nullptr);
+    };
     if (threads <= 1) {
       for (std::size_t k = k0; k < k1; k += kPart) {
         if (stop && stop->load() != 0) throw Interrupted(stop->load());
-        build_part(k, std::min(k1, k + kPart), y + (k - k0), slope + (k - k0));
+        part(k);
       }
       return;
     }
@@ -400,7 +501,7 @@ struct Trajectory::Source {
         if (stop && stop->load() != 0) return;
         const std::size_t k = k0 + p * kPart;
         try {
-          build_part(k, std::min(k1, k + kPart), y + (k - k0), slope + (k - k0));
+          part(k);
           built[p] = 1;
         } catch (...) {
           errors[p] = std::current_exception();
@@ -418,9 +519,11 @@ struct Trajectory::Source {
   }
 
   // The pieces and kinks within 2R of nodes [k0, k1), in the whole build's
-  // order, so that the values are the whole build's.
-  void build_part(std::size_t k0, std::size_t k1, double* y, double* slope) const {
-    Rasteriser raster(radius, x_begin, step, nodes, k0, k1 - k0, y, slope);
+  // order, so that the values are the whole build's; with `curvature` (the
+  // quintic fit) every node then polished to the exact envelope.
+  void build_part(std::size_t k0, std::size_t k1, double* y, double* slope, double* curvature) const {
+    const std::unique_ptr<NodeContact[]> contact(curvature ? new NodeContact[k1 - k0] : nullptr);
+    Rasteriser raster(radius, x_begin, step, nodes, k0, k1 - k0, y, slope, contact.get());
     const double s_lo = x_begin + static_cast<double>(k0) * step - 2.0 * radius;
     const double s_hi = x_begin + static_cast<double>(k1 - 1) * step + 2.0 * radius;
     // The pieces [cuts[p], cuts[p + 1]] that reach [s_lo, s_hi].
@@ -439,22 +542,30 @@ struct Trajectory::Source {
                                 std::to_string(x_begin + static_cast<double>(k0 + k) * step) +
                                 " m: the road rises or turns there too sharply for a grid step of " +
                                 std::to_string(step) + " m");
+    if (!curvature) return;
+    std::size_t hint = 0;
+    for (std::size_t k = 0; k < k1 - k0; ++k) {
+      curvature[k] = 0.0;
+      polish_node(*road, radius, x_begin + static_cast<double>(k0 + k) * step, contact[k], hint, y[k], slope[k],
+                  curvature[k]);
+    }
   }
 };
 
 Trajectory Trajectory::build(const Road& road, double wheel_radius_m, double x_begin_m,
-                             double x_end_m, double step_m, const std::atomic<int>* stop) {
+                             double x_end_m, double step_m, const std::atomic<int>* stop, TrajectoryFit fit) {
   Source src(road, wheel_radius_m, x_begin_m, x_end_m, step_m, kMaxTrajectoryNodes);
   src.stop = stop;
-  NodeVector y(src.nodes), slope(src.nodes);
-  src.build(0, src.nodes, y.data(), slope.data());
-  return Trajectory(wheel_radius_m, x_begin_m, step_m, std::move(y), std::move(slope));
+  const bool quintic = fit == TrajectoryFit::kQuintic;
+  NodeVector y(src.nodes), slope(src.nodes), curvature(quintic ? src.nodes : 0);
+  src.build(0, src.nodes, y.data(), slope.data(), quintic ? curvature.data() : nullptr);
+  return Trajectory(wheel_radius_m, x_begin_m, step_m, std::move(y), std::move(slope), std::move(curvature));
 }
 
 Trajectory Trajectory::windowed(std::shared_ptr<const Road> road, double wheel_radius_m,
                                 double x_begin_m, double x_end_m, double step_m,
                                 std::size_t chunk_nodes, double x_from_m, double x_to_m, TrajectoryCheck check,
-                                const std::atomic<int>* stop) {
+                                const std::atomic<int>* stop, TrajectoryFit fit) {
   if (!road) throw std::invalid_argument("windowed trajectory needs a road");
   if (chunk_nodes < 2) throw std::invalid_argument("trajectory chunks need at least 2 nodes");
   auto src = std::make_shared<Source>(*road, wheel_radius_m, x_begin_m, x_end_m, step_m, kMaxWindowedTrajectoryNodes);
@@ -462,7 +573,9 @@ Trajectory Trajectory::windowed(std::shared_ptr<const Road> road, double wheel_r
   src->chunk = chunk_nodes;
   src->check = std::move(check);
   src->stop = stop;
+  src->fit = fit;
   Trajectory t;
+  t.fit_ = fit;
   t.wheel_radius_m_ = wheel_radius_m;
   t.x_begin_m_ = x_begin_m;
   t.step_m_ = step_m;
@@ -490,19 +603,23 @@ void Trajectory::cover(double x_lo_m, double x_hi_m) {
   if (k_hi >= end)
     throw std::logic_error("trajectory window of " + std::to_string(kChunksHeld * c) +
                            " nodes is shorter than the span asked for");
-  NodeVector y(end - begin), slope(end - begin);
+  const bool quintic = fit_ == TrajectoryFit::kQuintic;
+  NodeVector y(end - begin), slope(end - begin), curvature(quintic ? end - begin : 0);
   std::vector<std::size_t> built;
   for (std::size_t k0 = begin; k0 < end; k0 += c) {
     const std::size_t k1 = std::min(end, k0 + c);
     if (!y_.empty() && k0 >= first_ && k1 <= first_ + y_.size()) {  // held already
-      std::copy(y_.begin() + static_cast<std::ptrdiff_t>(k0 - first_), y_.begin() + static_cast<std::ptrdiff_t>(k1 - first_),
-                y.begin() + static_cast<std::ptrdiff_t>(k0 - begin));
-      std::copy(slope_.begin() + static_cast<std::ptrdiff_t>(k0 - first_),
-                slope_.begin() + static_cast<std::ptrdiff_t>(k1 - first_),
-                slope.begin() + static_cast<std::ptrdiff_t>(k0 - begin));
+      auto keep = [&](const NodeVector& from, NodeVector& to) {
+        std::copy(from.begin() + static_cast<std::ptrdiff_t>(k0 - first_),
+                  from.begin() + static_cast<std::ptrdiff_t>(k1 - first_), to.begin() + static_cast<std::ptrdiff_t>(k0 - begin));
+      };
+      keep(y_, y);
+      keep(slope_, slope);
+      if (quintic) keep(curvature_, curvature);
       continue;
     }
-    src.build(k0, k1, y.data() + (k0 - begin), slope.data() + (k0 - begin));
+    src.build(k0, k1, y.data() + (k0 - begin), slope.data() + (k0 - begin),
+              quintic ? curvature.data() + (k0 - begin) : nullptr);
     built.push_back(k0);
   }
   // Each new chunk is checked with its neighbours' nodes, where held, so that
@@ -514,28 +631,37 @@ void Trajectory::cover(double x_lo_m, double x_hi_m) {
     }
   y_ = std::move(y);
   slope_ = std::move(slope);
+  curvature_ = std::move(curvature);
   first_ = begin;
 }
 
 void write_trajectory_csv(Trajectory& trajectory, const std::string& path, const std::atomic<int>* stop) {
   AtomicFile file(path);
   std::FILE* f = file.handle();
-  std::fprintf(f, "# trackride nominal wheel-centre trajectory\n# wheel_radius_m=%.17g\n",
-               trajectory.wheel_radius_m());
-  std::fputs("x_m,y_m,normal_angle_rad\n", f);
+  const bool quintic = trajectory.fit() == TrajectoryFit::kQuintic;
+  std::fprintf(f, "# trackride nominal wheel-centre trajectory\n# wheel_radius_m=%.17g\n# x_begin_m=%.17g\n"
+               "# step_m=%.17g\n# fit=%s\n",
+               trajectory.wheel_radius_m(), trajectory.x_begin_m(), trajectory.step_m(),
+               trajectory_fit_name(trajectory.fit()));
+  std::fputs(quintic ? "x_m,y_m,normal_angle_rad,slope,curvature_per_m\n" : "x_m,y_m,normal_angle_rad,slope\n", f);
   for_each_trajectory_node(
-      trajectory, [f](double x, double y, double angle) { std::fprintf(f, "%.17g,%.12g,%.12g\n", x, y, angle); },
+      trajectory,
+      [f, quintic](const TrajectoryNode& n) {
+        std::fprintf(f, "%.17g,%.17g,%.17g,%.17g", n.x_m, n.y_m, normal_angle_rad(n.slope), n.slope);
+        if (quintic) std::fprintf(f, ",%.17g", n.curvature_per_m);
+        std::fputc('\n', f);
+      },
       stop);
   file.commit();
 }
 
-void for_each_trajectory_node(Trajectory& trajectory, const std::function<void(double, double, double)>& fn,
+void for_each_trajectory_node(Trajectory& trajectory, const std::function<void(const TrajectoryNode&)>& fn,
                               const std::atomic<int>* stop) {
   for (std::size_t k = 0; k < trajectory.size(); ++k) {
     const double x = trajectory.x_begin_m() + static_cast<double>(k) * trajectory.step_m();
     if (k >= trajectory.window_end()) trajectory.cover(x, x);
     if (stop && k % 65536 == 0 && stop->load() != 0) throw Interrupted(stop->load());
-    fn(x, trajectory.node_y_m(k), normal_angle_rad(trajectory.node_slope(k)));
+    fn({x, trajectory.node_y_m(k), trajectory.node_slope(k), trajectory.node_curvature_per_m(k)});
   }
 }
 
@@ -544,49 +670,62 @@ Trajectory read_trajectory_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open trajectory file");
   std::string line;
-  double radius = 0.0;
-  std::vector<double> x, y, slope;
-  std::size_t line_no = 0;
-  bool header = false;
+  std::optional<double> radius, x_begin, step;
+  std::vector<double> x, y, slope, curvature;
+  std::size_t line_no = 0, columns = 0;
   auto fail = [&](const std::string& what) {
     throw std::runtime_error(path + ": line " + std::to_string(line_no) + ": " + what);
   };
+  // "# key=number" lines: the radius, and the grid written exactly.
+  auto comment_number = [&](const std::string& key, std::optional<double>& value) {
+    const auto pos = line.find(key + "=");
+    if (pos == std::string::npos) return;
+    char* end = nullptr;
+    const std::string text = line.substr(pos + key.size() + 1);
+    value = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || !std::isfinite(*value)) fail(key + "= is not a number");
+  };
   while (std::getline(in, line)) {
     ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     if (line[0] == '#') {
-      const auto pos = line.find("wheel_radius_m=");
-      if (pos != std::string::npos) {
-        char* end = nullptr;
-        const std::string value = line.substr(pos + 15);
-        radius = std::strtod(value.c_str(), &end);
-        if (end == value.c_str() || !std::isfinite(radius)) fail("wheel_radius_m= is not a number");
-      }
+      comment_number("wheel_radius_m", radius);
+      comment_number("x_begin_m", x_begin);
+      comment_number("step_m", step);
       continue;
     }
-    if (!header) {
-      if (line != "x_m,y_m,normal_angle_rad") fail("expected header x_m,y_m,normal_angle_rad");
-      header = true;
+    if (columns == 0) {
+      if (line == "x_m,y_m,normal_angle_rad") columns = 3;  // earlier versions', 12 digits
+      else if (line == "x_m,y_m,normal_angle_rad,slope") columns = 4;
+      else if (line == "x_m,y_m,normal_angle_rad,slope,curvature_per_m") columns = 5;
+      else fail("expected header x_m,y_m,normal_angle_rad[,slope[,curvature_per_m]]");
       continue;
     }
-    double xv, yv, av;
-    char c1, c2;
     std::istringstream row(line);
-    if (!(row >> xv >> c1 >> yv >> c2 >> av) || c1 != ',' || c2 != ',' || !std::isfinite(xv) ||
-        !std::isfinite(yv) || !(av > 0.0 && av < 3.14159265358979))
-      fail("expected three finite numbers x_m,y_m,normal_angle_rad in (0, pi)");
-    x.push_back(xv);
-    y.push_back(yv);
-    slope.push_back(-std::cos(av) / std::sin(av));
+    double v[5];
+    char comma = ',';
+    bool ok = static_cast<bool>(row >> v[0]);
+    for (std::size_t c = 1; ok && c < columns; ++c) ok = (row >> comma >> v[c]) && comma == ',';
+    std::string rest;
+    if (!ok || (row >> rest) || !std::all_of(v, v + columns, [](double d) { return std::isfinite(d); }) ||
+        !(v[2] > 0.0 && v[2] < 3.14159265358979))
+      fail("expected " + std::to_string(columns) + " finite numbers, normal_angle_rad in (0, pi)");
+    x.push_back(v[0]);
+    y.push_back(v[1]);
+    slope.push_back(columns >= 4 ? v[3] : -std::cos(v[2]) / std::sin(v[2]));
+    if (columns == 5) curvature.push_back(v[4]);
   }
-  if (!(radius > 0.0)) throw std::runtime_error(path + ": missing '# wheel_radius_m=' line");
+  if (!radius || !(*radius > 0.0)) throw std::runtime_error(path + ": missing '# wheel_radius_m=' line");
   if (x.size() < 2) throw std::runtime_error(path + ": fewer than 2 trajectory rows");
-  const double step = (x.back() - x.front()) / static_cast<double>(x.size() - 1);
-  for (std::size_t k = 1; k < x.size(); ++k)
-    if (std::abs(x[k] - x[k - 1] - step) > 1e-6 * step)
-      throw std::runtime_error(path + ": x_m is not uniformly spaced at row " +
-                               std::to_string(k + 1));
-  return Trajectory(radius, x.front(), step, std::move(y), std::move(slope));
+  // The grid: as written (exactly), or from the first and last x of an earlier version's file.
+  const double x0 = x_begin.value_or(x.front());
+  const double h = step.value_or((x.back() - x.front()) / static_cast<double>(x.size() - 1));
+  if (!(h > 0.0)) throw std::runtime_error(path + ": step_m= must be positive");
+  for (std::size_t k = 0; k < x.size(); ++k)
+    if (std::abs(x[k] - (x0 + static_cast<double>(k) * h)) > 1e-6 * h)
+      throw std::runtime_error(path + ": x_m is not uniformly spaced at row " + std::to_string(k + 1));
+  return Trajectory(*radius, x0, h, std::move(y), std::move(slope), std::move(curvature));
 }
 
 }  // namespace trackride

@@ -22,8 +22,25 @@ struct TrajectorySample {
   double y_m = 0.0;             ///< centre height f_wc(x), m
   double slope = 0.0;           ///< d f_wc / dx; equals the road slope at the contact point
   double curvature_per_m = 0.0; ///< d^2 f_wc / dx^2, 1/m
-  double third_per_m2 = 0.0;    ///< d^3 f_wc / dx^3 of the node interval's cubic, 1/m^2
+  double third_per_m2 = 0.0;    ///< d^3 f_wc / dx^3 of the node interval's polynomial, 1/m^2
+  double fourth_per_m3 = 0.0;   ///< d^4, 1/m^3 (the quintic's; 0 for the cubic)
+  double fifth_per_m4 = 0.0;    ///< d^5, 1/m^4 (constant over a node interval of the quintic)
 };
+
+/// How a trajectory is held between its nodes (docs/MODEL.md s4).
+enum class TrajectoryFit {
+  /// The paper's "piecewise cubic fitted C1": heights and slopes at the
+  /// nodes, a cubic Hermite between them, whose curvature jumps at every
+  /// node. The paper's model (no wheel inertia on the road) does not feel it.
+  kCubic,
+  /// Heights, slopes and curvatures at the nodes, each the exact envelope's
+  /// (the contact point solved to rounding), and a quintic Hermite between
+  /// them: C2 between the kinks and steps the road really has, for the wheel
+  /// inertia, whose right-hand side holds the curvature.
+  kQuintic,
+};
+/// The name scenario and trajectory files use ("cubic", "quintic").
+const char* trajectory_fit_name(TrajectoryFit fit);
 
 /// The most nodes a trajectory may have (16 bytes each: 800 MB), so that a
 /// long run or a fine grid is refused with a message rather than exhausting
@@ -93,7 +110,8 @@ class Trajectory {
   /// of more than kMaxTrajectoryNodes, Interrupted when `stop` is
   /// set (checked every chunk, a few ms).
   static Trajectory build(const Road& road, double wheel_radius_m, double x_begin_m,
-                          double x_end_m, double step_m, const std::atomic<int>* stop = nullptr);
+                          double x_end_m, double step_m, const std::atomic<int>* stop = nullptr,
+                          TrajectoryFit fit = TrajectoryFit::kCubic);
   /// The same grid, held in windows of 3 chunks of `chunk_nodes` nodes (at
   /// least 2), first built to cover [x_from_m, x_to_m]. `check` sees every
   /// chunk as it is built. Throws as build().
@@ -101,10 +119,11 @@ class Trajectory {
                              double x_begin_m, double x_end_m, double step_m,
                              std::size_t chunk_nodes, double x_from_m, double x_to_m,
                              TrajectoryCheck check = {},
-                             const std::atomic<int>* stop = nullptr);
-  /// From tabulated nodes; slopes are d f_wc/dx at the nodes.
+                             const std::atomic<int>* stop = nullptr, TrajectoryFit fit = TrajectoryFit::kCubic);
+  /// From tabulated nodes; slopes are d f_wc/dx at the nodes; with
+  /// curvatures (d^2 f_wc/dx^2 at the nodes, as many) a quintic, else a cubic.
   Trajectory(double wheel_radius_m, double x_begin_m, double step_m, std::vector<double> y_m,
-             std::vector<double> slope);
+             std::vector<double> slope, std::vector<double> curvature = {});
 
   TrajectorySample at(double x_m) const {
     const double u = (x_m - x_begin_m_) * inv_step_;
@@ -114,6 +133,7 @@ class Trajectory {
     const std::size_t j = k - first_;  // wraps below the window
     if (j + 1 >= y_.size()) return miss(k < first_ ? 0 : y_.size() - 1);
     const double t = u - static_cast<double>(k);
+    if (!curvature_.empty() && quintic_fits(j)) return quintic_at(j, t);
     const double y0 = y_[j], y1 = y_[j + 1];
     const double m0 = slope_[j] * step_m_, m1 = slope_[j + 1] * step_m_;
     const double t2 = t * t, t3 = t2 * t;
@@ -136,6 +156,7 @@ class Trajectory {
   /// Lookups that fell outside the window (always 0 for a whole trajectory).
   std::size_t misses() const { return misses_; }
   bool is_windowed() const { return source_ != nullptr; }
+  TrajectoryFit fit() const { return fit_; }
 
   double wheel_radius_m() const { return wheel_radius_m_; }
   double x_begin_m() const { return x_begin_m_; }
@@ -149,6 +170,8 @@ class Trajectory {
   /// Node k (global index, within the window).
   double node_y_m(std::size_t k) const { return y_[k - first_]; }
   double node_slope(std::size_t k) const { return slope_[k - first_]; }
+  /// Node k's curvature (a quintic's; 0 for a cubic, which holds none).
+  double node_curvature_per_m(std::size_t k) const { return curvature_.empty() ? 0.0 : curvature_[k - first_]; }
   /// The heights of the nodes held, from window_begin().
   const double* window_heights_m() const { return y_.data(); }
 
@@ -156,15 +179,53 @@ class Trajectory {
 
  private:
   Trajectory() = default;
-  Trajectory(double wheel_radius_m, double x_begin_m, double step_m, NodeVector y_m, NodeVector slope);
+  Trajectory(double wheel_radius_m, double x_begin_m, double step_m, NodeVector y_m, NodeVector slope,
+             NodeVector curvature);
   TrajectorySample miss(std::size_t j) const {
     ++misses_;
     return {y_[j], 0.0, 0.0};
   }
+  // Whether node interval j's curvatures agree with its slopes, as a smooth
+  // function's do (the slope's change is the mean curvature times the step,
+  // to h^3 f^(4) / 12): not where the interval holds a kink of the
+  // trajectory or a jump of the road's curvature (a C1 profile's points),
+  // where the nodes' one-sided curvatures would make the quintic swing
+  // (0.05 m on the ISO road, beside a cusp's 3.5e6 1/m). There the cubic of
+  // the same heights and slopes serves.
+  bool quintic_fits(std::size_t j) const {
+    const double h = step_m_;
+    const double dm = (slope_[j + 1] - slope_[j]) * h;
+    const double mean_c = 0.5 * (curvature_[j] + curvature_[j + 1]) * h * h;
+    const double scale = std::abs(dm) + 0.5 * (std::abs(curvature_[j]) + std::abs(curvature_[j + 1])) * h * h;
+    return std::abs(dm - mean_c) <= 1e-2 * scale;
+  }
+  // The quintic Hermite of node interval j (window index) at t in [0, 1):
+  // y = sum a_i t^i with a_0..a_2 from node j's height, slope and curvature
+  // and a_3..a_5 from node j + 1's.
+  TrajectorySample quintic_at(std::size_t j, double t) const {
+    const double h = step_m_;
+    const double p0 = y_[j], m0 = slope_[j] * h, c0 = curvature_[j] * h * h;
+    const double p1 = y_[j + 1], m1 = slope_[j + 1] * h, c1 = curvature_[j + 1] * h * h;
+    const double d0 = p1 - p0 - m0 - 0.5 * c0, d1 = m1 - m0 - c0, d2 = c1 - c0;
+    const double a3 = 10.0 * d0 - 4.0 * d1 + 0.5 * d2;
+    const double a4 = -15.0 * d0 + 7.0 * d1 - d2;
+    const double a5 = 6.0 * d0 - 3.0 * d1 + 0.5 * d2;
+    const double a2 = 0.5 * c0;
+    TrajectorySample s;
+    s.y_m = p0 + t * (m0 + t * (a2 + t * (a3 + t * (a4 + t * a5))));
+    s.slope = (m0 + t * (2.0 * a2 + t * (3.0 * a3 + t * (4.0 * a4 + t * 5.0 * a5)))) * inv_step_;
+    s.curvature_per_m = (2.0 * a2 + t * (6.0 * a3 + t * (12.0 * a4 + t * 20.0 * a5))) * inv_step_ * inv_step_;
+    const double i3 = inv_step_ * inv_step_ * inv_step_;
+    s.third_per_m2 = (6.0 * a3 + t * (24.0 * a4 + t * 60.0 * a5)) * i3;
+    s.fourth_per_m3 = (24.0 * a4 + t * 120.0 * a5) * i3 * inv_step_;
+    s.fifth_per_m4 = 120.0 * a5 * i3 * inv_step_ * inv_step_;
+    return s;
+  }
 
   double wheel_radius_m_ = 0, x_begin_m_ = 0, step_m_ = 0, inv_step_ = 0, last_ = 0;
   std::size_t nodes_ = 0, first_ = 0;
-  NodeVector y_, slope_;
+  TrajectoryFit fit_ = TrajectoryFit::kCubic;
+  NodeVector y_, slope_, curvature_;  // curvature_: the quintic's only
   std::shared_ptr<const Source> source_;
   mutable std::size_t misses_ = 0;
 };
@@ -172,10 +233,13 @@ class Trajectory {
 /// Contact-normal angle (rad, from +x, counter-clockwise) for a centre slope.
 double normal_angle_rad(double slope);
 
-/// CSV `x_m,y_m,normal_angle_rad` after a `# wheel_radius_m=R` comment line.
-/// Writes to `path` via a temporary file, a window at a time for a windowed
-/// trajectory (which it moves); throws std::runtime_error on failure, and
-/// Interrupted (nothing written) once `stop` is set.
+/// CSV `x_m,y_m,normal_angle_rad,slope` (and `,curvature_per_m` for a
+/// quintic) after comment lines `# wheel_radius_m=`, `# x_begin_m=`,
+/// `# step_m=` and `# fit=`, every number with 17 digits, so that reading it
+/// back gives the same trajectory bit for bit. Writes to `path` via a
+/// temporary file, a window at a time for a windowed trajectory (which it
+/// moves); throws std::runtime_error on failure, and Interrupted (nothing
+/// written) once `stop` is set.
 void write_trajectory_csv(Trajectory& trajectory, const std::string& path, const std::atomic<int>* stop = nullptr);
 /// Threads a trajectory build may use: every core, unless the calling
 /// thread holds a SerialTrajectoryBuilds (it is one of a pool already: a
@@ -195,14 +259,20 @@ class SerialTrajectoryBuilds {
   bool previous_;
 };
 
-/// Calls fn(x_m, y_m, normal_angle_rad) for every node in order, moving a
-/// windowed trajectory along; throws Interrupted once *stop is set
-/// (checked every 65536 nodes).
-void for_each_trajectory_node(Trajectory& trajectory,
-                              const std::function<void(double x_m, double y_m, double normal_angle_rad)>& fn,
+/// One node of a trajectory (ground frame).
+struct TrajectoryNode {
+  double x_m = 0, y_m = 0, slope = 0;
+  double curvature_per_m = 0;  ///< a quintic's node curvature; 0 for a cubic
+};
+
+/// Calls fn(node) for every node in order, moving a windowed trajectory
+/// along; throws Interrupted once *stop is set (checked every 65536 nodes).
+void for_each_trajectory_node(Trajectory& trajectory, const std::function<void(const TrajectoryNode&)>& fn,
                               const std::atomic<int>* stop = nullptr);
-/// Reads what write_trajectory_csv wrote; throws std::runtime_error naming the
-/// file and line on malformed input.
+/// Reads what write_trajectory_csv wrote, or the 12-digit `x_m,y_m,
+/// normal_angle_rad` files of earlier versions (a cubic, its slopes from the
+/// angles); throws std::runtime_error naming the file and line on malformed
+/// input.
 Trajectory read_trajectory_csv(const std::string& path);
 
 }  // namespace trackride

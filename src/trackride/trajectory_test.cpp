@@ -11,6 +11,7 @@ namespace trackride {
 namespace {
 
 constexpr double kRadius = 0.3;
+constexpr TrajectoryFit kFits[] = {TrajectoryFit::kCubic, TrajectoryFit::kQuintic};
 
 // Brute force: the highest centre of a disk of radius R resting on the road
 // above x is max over s in [x-R, x+R] of f(s) + sqrt(R^2 - (s-x)^2). Dense
@@ -42,27 +43,42 @@ std::pair<double, double> brute_force(const Road& road, double x, double radius)
   return {y_best, s_best};
 }
 
-// Checks every node (heights) and, where the road is smooth, the contact
-// normal: the stored slope is the road slope at the brute-force contact.
+// Checks every node (heights) of both fits and, where the road is smooth
+// (`check_slope`), the contact normal: the stored slope is the road slope at
+// the brute-force contact. There the quintic's node curvature is also the
+// envelope's, f''/(1 - R f''/q^3) at that contact, and its lookups halfway
+// between nodes hold the brute-force height to 1e-11 m (the cubic's, 1e-9).
 void expect_matches_brute_force(const Road& road, double x0, double x1, double tol_m,
                                 bool check_slope) {
-  const Trajectory t = Trajectory::build(road, kRadius, x0, x1, 0.001);
-  double worst = 0.0, worst_x = 0.0;
-  const std::size_t stride = std::max<std::size_t>(1, t.size() / 1500);
-  for (std::size_t k = 0; k < t.size(); k += stride) {
-    const double x = t.x_begin_m() + k * t.step_m();
-    const auto [y, s] = brute_force(road, x, kRadius);
-    if (std::abs(t.node_y_m(k) - y) > worst) {
-      worst = std::abs(t.node_y_m(k) - y);
-      worst_x = x;
+  for (const TrajectoryFit fit : kFits) {
+    SCOPED_TRACE(trajectory_fit_name(fit));
+    const Trajectory t = Trajectory::build(road, kRadius, x0, x1, 0.001, nullptr, fit);
+    double worst = 0.0, worst_x = 0.0, worst_between = 0.0;
+    const std::size_t stride = std::max<std::size_t>(1, t.size() / 1500);
+    for (std::size_t k = 0; k < t.size(); k += stride) {
+      const double x = t.x_begin_m() + k * t.step_m();
+      const auto [y, s] = brute_force(road, x, kRadius);
+      if (std::abs(t.node_y_m(k) - y) > worst) {
+        worst = std::abs(t.node_y_m(k) - y);
+        worst_x = x;
+      }
+      if (check_slope && std::abs(s - x) < 0.95 * kRadius) {
+        // Contact normal from the brute-force geometry: (W - P) / R.
+        const double nx = (x - s) / kRadius, ny = (y - road.at(s).y_m) / kRadius;
+        EXPECT_NEAR(normal_angle_rad(t.node_slope(k)), std::atan2(ny, nx), 2e-5) << "x = " << x;
+        if (fit == TrajectoryFit::kQuintic) {
+          const RoadSample r = road.at(s);
+          const double q3 = std::pow(1.0 + r.slope * r.slope, 1.5);
+          const double envelope = r.curvature_per_m / (1.0 - kRadius * r.curvature_per_m / q3);
+          EXPECT_NEAR(t.node_curvature_per_m(k), envelope, 1e-6 * (1.0 + std::abs(envelope))) << "x = " << x;
+          const double xm = x + 0.5 * t.step_m();
+          if (xm < x1) worst_between = std::max(worst_between, std::abs(t.at(xm).y_m - brute_force(road, xm, kRadius).first));
+        }
+      }
     }
-    if (check_slope && std::abs(s - x) < 0.95 * kRadius) {
-      // Contact normal from the brute-force geometry: (W - P) / R.
-      const double nx = (x - s) / kRadius, ny = (y - road.at(s).y_m) / kRadius;
-      EXPECT_NEAR(normal_angle_rad(t.node_slope(k)), std::atan2(ny, nx), 2e-5) << "x = " << x;
-    }
+    EXPECT_LT(worst, tol_m) << "at x = " << worst_x;
+    EXPECT_LT(worst_between, 1e-11);
   }
-  EXPECT_LT(worst, tol_m) << "at x = " << worst_x;
 }
 
 TEST(Trajectory, FlatRoadIsLiftedByTheRadius) {
@@ -155,6 +171,28 @@ TEST(Trajectory, AgreesWithPaperNormalOffsetConstruction) {
   }
 }
 
+// On a smooth road (no bridging: the pit wide, its floor wider than the
+// wheel) the quintic is C2: its curvature continuous across every
+// node (the cubic's jumps there), and every node interval takes the quintic.
+// With the curvature in the wheel inertia's right-hand side this is what
+// lets Adams and BDF take their steps (MODEL.md s4).
+TEST(Trajectory, QuinticIsC2WhereTheRoadIsSmooth) {
+  for (const auto& road : {std::shared_ptr<Road>(new SineRoad(0.05, 0.2)), std::shared_ptr<Road>(new PitRoad(0.5, 2.0, 2.5))}) {
+    const Trajectory q = Trajectory::build(*road, kRadius, 0.0, 5.0, 0.001, nullptr, TrajectoryFit::kQuintic);
+    const Trajectory c = Trajectory::build(*road, kRadius, 0.0, 5.0, 0.001);
+    double quintic_jump = 0.0, cubic_jump = 0.0;
+    for (std::size_t k = 100; k + 100 < q.size(); ++k) {
+      const double x = q.x_begin_m() + static_cast<double>(k) * q.step_m(), e = 1e-12;
+      const double scale = 1.0 + std::abs(q.node_curvature_per_m(k));
+      quintic_jump = std::max(quintic_jump, std::abs(q.at(x + e).curvature_per_m - q.at(x - e).curvature_per_m) / scale);
+      cubic_jump = std::max(cubic_jump, std::abs(c.at(x + e).curvature_per_m - c.at(x - e).curvature_per_m) / scale);
+      EXPECT_NEAR(q.at(x).curvature_per_m, q.node_curvature_per_m(k), 1e-9 * scale);
+    }
+    EXPECT_LT(quintic_jump, 1e-9);
+    EXPECT_GT(cubic_jump, 1e3 * quintic_jump);
+  }
+}
+
 TEST(Trajectory, HermiteLookupIsC1AndAccurateBetweenNodes) {
   const SineRoad road(0.05, 0.2);
   const Trajectory t = Trajectory::build(road, kRadius, 0.0, 5.0, 0.001);
@@ -183,9 +221,10 @@ TEST(Trajectory, WindowedIsTheWholeBuildBitForBit) {
   const std::vector<std::shared_ptr<const Road>> roads = {
       std::make_shared<ProfileRoad>(x, y, I::kLinear), std::make_shared<ProfileRoad>(x, y, I::kCubic),
       std::make_shared<SineRoad>(0.05, 0.7)};
-  for (const auto& road : roads) {
-    const Trajectory whole = Trajectory::build(*road, kRadius, -1.0, 21.0, 0.001);
-    Trajectory window = Trajectory::windowed(road, kRadius, -1.0, 21.0, 0.001, 997, -1.0, -0.5);
+  for (const auto& [road, fit] : {std::pair{roads[0], kFits[0]}, std::pair{roads[1], kFits[0]}, std::pair{roads[2], kFits[0]},
+                                  std::pair{roads[0], kFits[1]}, std::pair{roads[1], kFits[1]}, std::pair{roads[2], kFits[1]}}) {
+    const Trajectory whole = Trajectory::build(*road, kRadius, -1.0, 21.0, 0.001, nullptr, fit);
+    Trajectory window = Trajectory::windowed(road, kRadius, -1.0, 21.0, 0.001, 997, -1.0, -0.5, {}, nullptr, fit);
     ASSERT_EQ(window.size(), whole.size());
     std::uniform_real_distribution<double> within(-0.9, 0.9);
     for (double c = -0.5; c < 21.0; c += 0.37) {
@@ -194,6 +233,7 @@ TEST(Trajectory, WindowedIsTheWholeBuildBitForBit) {
       for (std::size_t k = window.window_begin(); k < window.window_end(); ++k) {
         ASSERT_EQ(window.node_y_m(k), whole.node_y_m(k)) << "node " << k;
         ASSERT_EQ(window.node_slope(k), whole.node_slope(k)) << "node " << k;
+        ASSERT_EQ(window.node_curvature_per_m(k), whole.node_curvature_per_m(k)) << "node " << k;
       }
       for (int i = 0; i < 20; ++i) {
         const double xq = c + within(rng);
@@ -238,17 +278,20 @@ TEST(Trajectory, BuiltOnEveryCoreIsBuiltOnOneBitForBit) {
     y.push_back(0.05 * std::sin(0.37 * k) + 0.02 * std::sin(1.9 * k));
   }
   const ProfileRoad road(x, y, ProfileRoad::Interpolation::kCubic);
-  const Trajectory parallel = Trajectory::build(road, kRadius, 0.0, 300.0, 0.001);  // 5 parts
-  Trajectory serial = parallel;
-  {
-    const SerialTrajectoryBuilds one;
-    EXPECT_EQ(trajectory_build_threads(), 1u);
-    serial = Trajectory::build(road, kRadius, 0.0, 300.0, 0.001);
-  }
-  ASSERT_EQ(parallel.size(), serial.size());
-  for (std::size_t k = 0; k < serial.size(); ++k) {
-    ASSERT_EQ(parallel.node_y_m(k), serial.node_y_m(k)) << k;
-    ASSERT_EQ(parallel.node_slope(k), serial.node_slope(k)) << k;
+  for (const TrajectoryFit fit : kFits) {
+    const Trajectory parallel = Trajectory::build(road, kRadius, 0.0, 300.0, 0.001, nullptr, fit);  // 5 parts
+    Trajectory serial = parallel;
+    {
+      const SerialTrajectoryBuilds one;
+      EXPECT_EQ(trajectory_build_threads(), 1u);
+      serial = Trajectory::build(road, kRadius, 0.0, 300.0, 0.001, nullptr, fit);
+    }
+    ASSERT_EQ(parallel.size(), serial.size());
+    for (std::size_t k = 0; k < serial.size(); ++k) {
+      ASSERT_EQ(parallel.node_y_m(k), serial.node_y_m(k)) << k;
+      ASSERT_EQ(parallel.node_slope(k), serial.node_slope(k)) << k;
+      ASSERT_EQ(parallel.node_curvature_per_m(k), serial.node_curvature_per_m(k)) << k;
+    }
   }
   const ProfileRoad walls({0.0, 10.0, 15.0, 200.0, 205.0, 300.0}, {0.0, 0.0, 1e8, 1e8, 2e8, 2e8},
                           ProfileRoad::Interpolation::kLinear);
@@ -293,19 +336,27 @@ TEST(Trajectory, ABuildIntoReusedMemoryIsAFreshBuild) {
   }
 }
 
-TEST(Trajectory, SavesAndLoads) {
-  Trajectory t = Trajectory::build(PitRoad(0.5, 0.2, 1.0), kRadius, 0.0, 2.0, 0.002);
-  const std::string path = testing::TempDir() + "trajectory_roundtrip.csv";
-  write_trajectory_csv(t, path);
-  const Trajectory u = read_trajectory_csv(path);
-  ASSERT_EQ(u.size(), t.size());
-  EXPECT_EQ(u.wheel_radius_m(), kRadius);
-  EXPECT_NEAR(u.step_m(), t.step_m(), 1e-12);
-  for (double x = 0.0; x < 2.0; x += 0.0137) {
-    EXPECT_NEAR(u.at(x).y_m, t.at(x).y_m, 1e-10);
-    EXPECT_NEAR(u.at(x).slope, t.at(x).slope, 1e-8);
+// Written and read back, a trajectory is the same bit for bit, on a grid
+// that is no round decimal (every number with 17 digits, the grid exactly).
+TEST(Trajectory, SavesAndLoadsBitForBit) {
+  for (const TrajectoryFit fit : kFits) {
+    Trajectory t = Trajectory::build(PitRoad(0.5, 0.2, 1.0), kRadius, -0.123456789, 2.0, 0.0017, nullptr, fit);
+    const std::string path = testing::TempDir() + "trajectory_roundtrip.csv";
+    write_trajectory_csv(t, path);
+    const Trajectory u = read_trajectory_csv(path);
+    ASSERT_EQ(u.size(), t.size());
+    EXPECT_EQ(u.fit(), fit);
+    EXPECT_EQ(u.wheel_radius_m(), kRadius);
+    EXPECT_EQ(u.x_begin_m(), t.x_begin_m());
+    EXPECT_EQ(u.step_m(), t.step_m());
+    for (double x = -0.1; x < 2.0; x += 0.0137) {
+      const TrajectorySample a = u.at(x), b = t.at(x);
+      ASSERT_EQ(a.y_m, b.y_m) << x;
+      ASSERT_EQ(a.slope, b.slope) << x;
+      ASSERT_EQ(a.curvature_per_m, b.curvature_per_m) << x;
+    }
+    std::remove(path.c_str());
   }
-  std::remove(path.c_str());
 }
 
 TEST(Trajectory, LoadRejectsMalformedFiles) {

@@ -76,9 +76,9 @@ std::vector<ConvergenceRow> convergence_study(const Scenario& base,
     reduced.vehicle.wheel_inertia_scale = setting.inertia_scale;
     Scenario full = reduced;
     full.model = ModelKind::kFull;
-    // Each model on its own default method at the base's tolerances (CVODE's
-    // BDF of order 4-5 fails on the reduced model with the wheel inertia on the
-    // road: docs/MODEL.md s13).
+    // The limit k -> infinity, J_w -> 0 is the paper's reduced model (eq 19,
+    // no wheel inertia on the road), each model on its own default method.
+    reduced.wheel_inertia_on_road = false;
     reduced.solver.method = SolverMethod::kDopri;
     full.road_stiffness_N_per_m = setting.stiffness_N_per_m;
     // Same damping ratio at every step: c ~ sqrt(k m_eff), m_eff ~ s.
