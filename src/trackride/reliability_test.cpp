@@ -162,6 +162,25 @@ TEST(Reliability, ErkRunsTheIsoRoadWithTheWheelInertia) {
   EXPECT_TRUE(run.failure.empty()) << run.failure;
 }
 
+// CVODE's BDF at orders 4-5 stopped within its first 55 steps with the wheel
+// inertia on the road, even on a flat road ("error test failed repeatedly"
+// at t = 0.138 s, rtol 1e-7 and 1e-8), in the working tree of 2026-12-16; no
+// commit reproduces it (7d539bf and b220092, where it was written down, run
+// these cases). BDF of every order, with the inertia and its quintic
+// trajectory, runs the flat road and the pit's lead-in at both tolerances.
+TEST(Reliability, BdfOfEveryOrderRunsWithTheWheelInertia) {
+  for (const char* road : {R"({"type": "flat"})", R"({"type": "pit", "depth_m": 2.0, "sigma2_m2": 0.5, "center_m": 10.0})"})
+    for (const char* rtol : {"1e-7", "1e-8"})
+      for (int order = 1; order <= 5; ++order) {
+        const Scenario s = scenario_from_json(scenario_json(nlohmann::json::parse(road), 30, 0.5), "s.json", kSource,
+                                              {"solver.method=bdf", std::string("solver.rtol=") + rtol,
+                                               "solver.max_order=" + std::to_string(order)});
+        ASSERT_TRUE(s.wheel_inertia_on_road && s.trajectory_fit() == TrajectoryFit::kQuintic);
+        const RunArtifacts run = run_scenario(s);
+        EXPECT_TRUE(run.failure.empty()) << road << " rtol " << rtol << " order " << order << ": " << run.failure;
+      }
+}
+
 TEST(Reliability, AMillionPointProfileIsTheRoadItSamples) {
   // 1 km of the 0.2 1/m Table 2 sine sampled every mm (10^6 points, 20 MB):
   // the measured-profile path must give the analytic road's answer.
