@@ -47,6 +47,7 @@ add_library(trackride_lib
   src/trackride/terrain.cpp
   src/trackride/trajectory.cpp
   src/trackride/contact.cpp
+  src/trackride/ground.cpp
   src/trackride/geometry.cpp
   src/trackride/band.cpp
   src/trackride/tension.cpp
@@ -99,7 +100,7 @@ trackride_warnings(trackride)
 # for find_package(trackride) (target trackride::trackride).
 include(GNUInstallDirs)
 set(TRACKRIDE_PUBLIC_HEADERS
-  trackride band calibration contact dynamics equilibrium errors geometry impact integrator output road
+  trackride band calibration contact dynamics equilibrium errors geometry ground impact integrator output road
   mobility ride run scenario scene sweep sweep_store sweep_table switching tension terrain trajectory validation vehicle version)
 foreach(h ${TRACKRIDE_PUBLIC_HEADERS})
   install(FILES src/trackride/${h}.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackride)
@@ -188,6 +189,7 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/terrain_test.cpp
     src/trackride/trajectory_test.cpp
     src/trackride/contact_test.cpp
+    src/trackride/ground_test.cpp
     src/trackride/band_test.cpp
     src/trackride/geometry_test.cpp
     src/trackride/dynamics_test.cpp

@@ -25,19 +25,25 @@ sys.exit(0 if abs(v - $3) <= 0.02 * $3 else 1)" \
 check "$tmp/m/ride_limited_speed.csv" absorbed_power_W 6
 check "$tmp/m/obstacle_speed.csv" peak_accel_g 2.5
 # Interrupted: exit 130, no table, the finished courses kept; --resume runs the
-# rest and gives the uninterrupted tables; other settings are refused.
-"$exe" mobility "$src/vehicles/m113.json" --roughness-in 0.5 --obstacles-in 8 --window-m 200 --jobs 1 --out "$tmp/i" >/dev/null 2>"$tmp/err" & pid=$!
+# rest and gives the uninterrupted tables; other settings are refused. On
+# short courses (50 m, up to 10 km/h), so that the first course is kept
+# within the wait under the sanitizers too (it takes 0.6 s here, about 10 s
+# there; the 200 m courses above take 7 s here).
+quick=(--roughness-in 0.5 --window-m 50 --top-speed-kmh 10)
+"$exe" mobility "$src/vehicles/m113.json" "${quick[@]}" --obstacles-in 8 --jobs 1 --out "$tmp/q" >/dev/null 2>&1 \
+  || { echo "FAIL quick mobility"; fail=1; }
+"$exe" mobility "$src/vehicles/m113.json" "${quick[@]}" --obstacles-in 8 --jobs 1 --out "$tmp/i" >/dev/null 2>"$tmp/err" & pid=$!
 # SIGINT once the first course is kept, whatever this machine's speed.
 until_seen compgen -G "$tmp/i/rows/*.json" >/dev/null || { echo "FAIL no course kept in 60 s"; fail=1; }
 kill -INT $pid; wait $pid; rc=$?
 [ $rc -eq 130 ] && grep -q 'mobility interrupted by signal 2' "$tmp/err" || { echo "FAIL interrupted mobility: rc $rc $(cat "$tmp/err")"; fail=1; }
 [ -e "$tmp/i/ride_limited_speed.csv" ] && { echo "FAIL an interrupted mobility wrote a table"; fail=1; }
-"$exe" mobility "$src/vehicles/m113.json" --roughness-in 0.5 --obstacles-in 8 --window-m 200 --jobs 1 --resume --out "$tmp/i" >/dev/null 2>&1 \
+"$exe" mobility "$src/vehicles/m113.json" "${quick[@]}" --obstacles-in 8 --jobs 1 --resume --out "$tmp/i" >/dev/null 2>&1 \
   || { echo "FAIL resume"; fail=1; }
 for t in ride_limited_speed obstacle_speed; do
-  cmp -s "$tmp/i/$t.csv" "$tmp/m/$t.csv" || { echo "FAIL resumed $t differs: $(cat "$tmp/i/$t.csv")"; fail=1; }
+  cmp -s "$tmp/i/$t.csv" "$tmp/q/$t.csv" || { echo "FAIL resumed $t differs: $(cat "$tmp/i/$t.csv")"; fail=1; }
 done
-"$exe" mobility "$src/vehicles/m113.json" --roughness-in 0.5 --obstacles-in 8 --window-m 200 --top-speed-kmh 60 --resume --out "$tmp/i" >/dev/null 2>"$tmp/err"; rc=$?
+"$exe" mobility "$src/vehicles/m113.json" --roughness-in 0.5 --window-m 50 --top-speed-kmh 60 --obstacles-in 8 --resume --out "$tmp/i" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q 'made for another vehicle file, other settings' "$tmp/err" || { echo "FAIL resume with other settings: rc $rc $(cat "$tmp/err")"; fail=1; }
 # Bad settings: one line, exit 2.
 "$exe" mobility "$src/vehicles/m113.json" --point gunner --out "$tmp/bad" >/dev/null 2>"$tmp/err"; rc=$?
@@ -58,7 +64,6 @@ rm -rf "$tmp/keep/rows"; echo x >"$tmp/keep/rows"
 [ $rc -eq 2 ] && grep -q "keep/rows: cannot prepare the output directory" "$tmp/err" && [ "$(wc -l <"$tmp/err")" -eq 1 ] \
   || { echo "FAIL rows a file: rc $rc $(cat "$tmp/err")"; fail=1; }
 # Levels that differ beyond 6 digits have files of their own, so a resume finds both.
-quick=(--roughness-in 0.5 --window-m 50 --top-speed-kmh 10)
 "$exe" mobility "$src/vehicles/m113.json" "${quick[@]}" --obstacles-in 6,6.0000001 --out "$tmp/close" >/dev/null 2>&1
 [ -e "$tmp/close/rows/obstacle_6in.json" ] && [ -e "$tmp/close/rows/obstacle_6p0000001in.json" ] \
   || { echo "FAIL close levels share a file: $(ls "$tmp/close/rows")"; fail=1; }

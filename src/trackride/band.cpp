@@ -12,6 +12,8 @@ void BandPath::resize(std::size_t circles) {
   arrive_m.resize(circles);
   direction.resize(circles);
   normal.resize(circles);
+  arrive_direction.resize(circles);
+  arrive_normal.resize(circles);
   span_m.resize(circles);
   wrap_rad.resize(circles);
   segment_m.resize(circles);
@@ -59,7 +61,6 @@ bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
   // Neighbours round the loop without `%`: an integer division each, which
   // the loads of the next circle waited on.
   auto next_of = [k_count](std::size_t k) { return k + 1 == k_count ? 0 : k + 1; };
-  auto previous_of = [k_count](std::size_t k) { return k == 0 ? k_count - 1 : k - 1; };
   for (std::size_t j = 0; j < k_count; ++j) {
     const Circle& a = circles[j];
     const Circle& b = circles[next_of(j)];
@@ -81,14 +82,24 @@ bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
     path.span_m[j] = dist * sin_beta;
     // arrive - depart = d - (r_a - r_b) m = |d| sin(beta) (sin(beta) e - cos(beta) right).
     path.direction[j] = sin_beta * e - cos_beta * right;
+    path.arrive_direction[j] = path.direction[j];
+    path.arrive_normal[j] = m;
   }
+  finish_band_path(circles, path);
+  return true;
+}
+
+void finish_band_path(const std::vector<Circle>& circles, BandPath& path) {
+  const std::size_t k_count = circles.size();
+  auto next_of = [k_count](std::size_t k) { return k + 1 == k_count ? 0 : k + 1; };
+  auto previous_of = [k_count](std::size_t k) { return k == 0 ? k_count - 1 : k - 1; };
   // The wrap on circle k turns its incoming span's normal into its outgoing
   // one. The turns of a loop sum to 2 pi, which gives the last circle's wrap
   // without an atan2 whenever that closure lands in its range (in range, it
   // can differ from the atan2 only by a multiple of 2 pi, so it is the same).
   // The wrap on circle k by `angle`(sin, cos) of its normals' turn.
   auto wrap_on = [&](std::size_t k, auto angle) {
-    const Vec2& m_in = path.normal[previous_of(k)];
+    const Vec2& m_in = path.arrive_normal[previous_of(k)];
     const Vec2& m_out = path.normal[k];
     return angle(cross(m_in, m_out), m_in.dot(m_out));
   };
@@ -97,9 +108,13 @@ bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
     path.wrap_rad[k] = k == 0 ? wrap_on(k, end_wrap) : wrap_on(k, turn_angle);
     turned += path.wrap_rad[k];
   }
+  // A span resting on the ground turns the band between its circles, and
+  // the circles' turns no longer make up 2 pi alone.
+  bool straight = true;
+  for (std::size_t j = 0; j < k_count; ++j) straight = straight && path.arrive_normal[j] == path.normal[j];
   double& last = path.wrap_rad[k_count - 1];
   last = 2.0 * kPi - turned;
-  if (!(last >= -0.5 * kPi && last <= 1.5 * kPi)) last = wrap_on(k_count - 1, end_wrap);
+  if (!straight || !(last >= -0.5 * kPi && last <= 1.5 * kPi)) last = wrap_on(k_count - 1, end_wrap);
   path.total_m = 0.0;
   for (std::size_t k = 0; k < k_count; ++k) path.total_m += path.span_m[k] + circles[k].radius_m * path.wrap_rad[k];
   for (std::size_t j = 0; j < k_count; ++j) {
@@ -107,7 +122,6 @@ bool compute_band_path(const std::vector<Circle>& circles, BandPath& path) {
     path.segment_m[j] = path.span_m[j] + 0.5 * (circles[j].radius_m * path.wrap_rad[j] +
                                                 circles[next].radius_m * path.wrap_rad[next]);
   }
-  return true;
 }
 
 }  // namespace trackride

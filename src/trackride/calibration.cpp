@@ -6,15 +6,21 @@
 
 namespace trackride {
 
-VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle) {
+VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle, bool compliant_wheels) {
   VehicleCalibration out;
   try {
     const double extent = vehicle.half_length_m() + 1.0;
     auto flat = std::make_shared<Trajectory>(
         Trajectory::build(FlatRoad(0.0), vehicle.wheel_radius_m, -extent, extent, 0.01));
+    auto set_contact = [&](Model& model) {
+      if (compliant_wheels && vehicle.wheel_contact)
+        model.use_penalty_contact(
+            {nullptr, vehicle.wheel_contact->stiffness_N_per_m, vehicle.wheel_contact->damping_Ns_per_m, true});
+    };
     {
       // S_0 = S - sum T_k S_k / K_es at rest with T_1 prescribed.
       Model model(vehicle, flat, 0.0, 0.0);
+      set_contact(model);
       model.prescribe_rear_tension(vehicle.track_pretension_N);
       const InitialState s = static_equilibrium(model, 0.0, 0.0);
       Evaluation ev = model.make_evaluation();
@@ -25,7 +31,8 @@ VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle) {
       out.unstretched_band_length_m = ev.band.total_m - stretch;
     }
     // The vehicle with that band, standing at rest.
-    const Model model(vehicle, flat, 0.0, out.unstretched_band_length_m);
+    Model model(vehicle, flat, 0.0, out.unstretched_band_length_m);
+    set_contact(model);
     const InitialState s = static_equilibrium(model, 0.0, 0.0);
     Evaluation ev = model.make_evaluation();
     if (!model.evaluate(s.y.data(), s.modes, ev)) {

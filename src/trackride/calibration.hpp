@@ -19,7 +19,9 @@ struct VehicleCalibration {
   std::string problem, problem_key;
 };
 
-/// Both from two static solves on flat ground (one flat trajectory).
-VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle);
+/// Both from two static solves on flat ground (one flat trajectory), the
+/// wheels on rigid ground or, with `compliant_wheels`, pressed into it by
+/// the vehicle's road_wheels.contact (docs/MODEL.md s8c).
+VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle, bool compliant_wheels = false);
 
 }  // namespace trackride

@@ -74,4 +74,35 @@ bool find_road_contacts(const Road& road, const Vec2& c, double radius_m, WheelC
   return true;
 }
 
+void trajectory_contact(const Trajectory& trajectory, const Vec2& c, double radius_m, WheelContacts& out) {
+  out.count = 0;
+  TrajectorySample at = trajectory.at(c.x());
+  const double gap = c.y() - at.y_m;
+  if (gap >= 0.0) {
+    out.clearance_m = gap / std::sqrt(1.0 + at.slope * at.slope);
+    return;
+  }
+  // Foot point of W on the curve: stationary distance, Newton from x_W.
+  double x = c.x();
+  for (int it = 0; it < 8; ++it) {
+    const double dy = at.y_m - c.y();
+    const double g = (x - c.x()) + dy * at.slope;
+    const double dg = 1.0 + at.slope * at.slope + dy * at.curvature_per_m;
+    const double step = dg > 0.0 ? g / dg : g / (1.0 + at.slope * at.slope);
+    x -= step;
+    at = trajectory.at(x);
+    if (std::abs(step) <= 1e-13 * (1.0 + std::abs(x))) break;
+  }
+  const double n_y = 1.0 / std::sqrt(1.0 + at.slope * at.slope);
+  const Vec2 n{-at.slope * n_y, n_y};
+  const double delta = n.dot(Vec2{x, at.y_m} - c);
+  out.clearance_m = -delta;
+  if (!(delta > 0.0)) return;
+  RoadContact& contact = out.contact[0];
+  contact.normal = n;
+  contact.penetration_m = delta;
+  contact.road_point = c - (radius_m - delta) * n;
+  out.count = 1;
+}
+
 }  // namespace trackride

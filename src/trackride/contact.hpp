@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "trackride/road.hpp"
+#include "trackride/trajectory.hpp"
 #include "trackride/vehicle.hpp"
 
 namespace trackride {
@@ -39,5 +40,16 @@ struct WheelContacts {
 /// the road surface (no outward normal exists there).
 bool find_road_contacts(const Road& road, const Vec2& centre_m, double radius_m,
                         WheelContacts& out);
+
+/// The same contact read off the precomputed trajectory, the road dilated by
+/// the wheel (docs/MODEL.md s8c): a centre W below the trajectory curve
+/// penetrates the road by its distance delta to that curve along the
+/// curve's normal n at the foot point F (Newton on (x - x_W) + (f_wc(x) -
+/// y_W) f_wc'(x) = 0 from x_W; on the smooth parts of the dilation F + (-R) n
+/// is the road point P closest to W and delta = R - |W - P|). At most one
+/// contact, none when W is on or above the curve; clearance_m is -delta, or
+/// the gap above the curve times cos of its slope. `radius_m` must be the
+/// trajectory's wheel radius.
+void trajectory_contact(const Trajectory& trajectory, const Vec2& centre_m, double radius_m, WheelContacts& out);
 
 }  // namespace trackride

@@ -17,15 +17,19 @@ namespace {
 
 // Eq 8 and eqs 9-11 for one penalty wheel whose centre state is set in w;
 // false when its centre is below the road.
-bool penalty_forces(const VehicleParams& p, const PenaltyContact& penalty, const ChassisMotion& chassis,
-                    WheelState& w, WheelLoadTerms& terms) {
-  if (!find_road_contacts(*penalty.road, w.p_W, p.wheel_radius_m, w.contacts)) return false;
+bool penalty_forces(const VehicleParams& p, const PenaltyContact& penalty, const Trajectory& trajectory,
+                    const ChassisMotion& chassis, WheelState& w, WheelLoadTerms& terms) {
+  if (penalty.on_trajectory)
+    trajectory_contact(trajectory, w.p_W, p.wheel_radius_m, w.contacts);
+  else if (!find_road_contacts(*penalty.road, w.p_W, p.wheel_radius_m, w.contacts))
+    return false;
   w.gap_m = w.contacts.clearance_m;
   w.load_N = w.friction_N = w.road_moment_B_Nm = w.penetration_m = w.slip_speed_mps = 0.0;
   w.road_force = Vec2{0.0, 0.0};
-  // Frame for the outputs: the deepest contact's, else the road's under W.
-  const RoadSample under = penalty.road->at(w.p_W.x());
-  w.normal = Vec2{-under.slope, 1.0}.normalized();
+  // Frame for the outputs: the deepest contact's, else the road's (or the
+  // trajectory's) under W.
+  const double slope_under = penalty.on_trajectory ? trajectory.at(w.p_W.x()).slope : penalty.road->at(w.p_W.x()).slope;
+  w.normal = Vec2{-slope_under, 1.0}.normalized();
   for (int k = 0; k < w.contacts.count; ++k) {
     const RoadContact& c = w.contacts.contact[k];
     // Eq 8 with the sign from the force balance: the road pushes the wheel out
@@ -96,6 +100,11 @@ Evaluation Model::make_evaluation() const {
   ev.theta_acc_gain.assign(n, ChassisAcc::Zero());
   ev.response_moment_Nm.assign(n, 0.0);
   for (auto& column : ev.load_response_N) column.assign(n, 0.0);
+  ev.ground.resize(n + 1);
+  ev.ground_load.resize(n + 1);
+  ev.ground_slip_mps.assign(n + 1, 0.0);
+  ev.weighted_segment_m.assign(n + 2, 0.0);
+  for (auto& chain : ev.ground_chain) chain.assign(n + 1, 0.0);
   return ev;
 }
 
@@ -107,6 +116,9 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   if (!arm_kinematics_stage(y, chassis, modes, ev)) return false;
   if (!band_stage(ev)) return false;
   if (!road_contact_stage(chassis, modes, ev)) return false;
+  track_ground_stage(chassis, modes, ev);
+  band_terms(ev);
+  road_friction_stage(modes, ev);
   suspension_stage(ev);
   if (!tension_stage(chassis, modes, ev)) return false;
   force_stage(chassis, modes, ev);
@@ -180,8 +192,9 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
     WheelLoadTerms& t = ev.terms[i];
     t.loaded = modes[i] == WheelMode::kContact;
     t.given_friction_N = t.a = t.phi = 0.0;
+    t.rho_in = 1.0;
     if (modes[i] == WheelMode::kPenalty) {
-      if (!penalty_forces(p, penalty_, chassis, w, t)) {
+      if (!penalty_forces(p, penalty_, *trajectory_, chassis, w, t)) {
         ev.unreachable_wheel = i;
         return false;
       }
@@ -199,9 +212,16 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
     w.p_G = w.p_W - p.wheel_radius_m * w.normal;
     w.slip_speed_mps = chassis.slip_speed(w.p_G, w.tangent);
   }
-  // The friction in a second pass over the wheels: each wheel's chain of
-  // latencies (a square root, a division, an exp) is then short enough for
-  // the processor to run the wheels' chains side by side.
+  return true;
+}
+
+// Wheel slips, band terms => terms[i].{phi, a}, friction_held: the friction
+// in a pass of its own over the wheels (each wheel's chain of latencies, a
+// square root, a division, an exp, is then short enough for the processor
+// to run the wheels' chains side by side), after the band's moments, which
+// its hold needs.
+void Model::road_friction_stage(const std::vector<WheelMode>& modes, Evaluation& ev) const {
+  const VehicleParams& p = vehicle_;
   ev.friction_held = 0;
   for (int i = 0; i < wheel_count(); ++i) {
     // Penalty wheels have their friction from penalty_forces; airborne ones
@@ -234,7 +254,6 @@ bool Model::road_contact_stage(const ChassisMotion& chassis, const std::vector<W
     ev.friction_held += held;
     t.a = cross(r_BG, w.normal + t.phi * w.tangent);  // eq 11 per newton
   }
-  return true;
 }
 
 // Wheel kinematics => wheels[i].moment_known_Nm, terms[i].m_known.
@@ -253,16 +272,91 @@ void Model::suspension_stage(Evaluation& ev) const {
   }
 }
 
-// circles => band, terms[i].{b, c}: the band's path in the chassis frame and
-// the tension moments per newton about each pivot (eq 14). False: no path.
-bool Model::band_stage(Evaluation& ev) const {
-  if (!compute_band_path(ev.circles, ev.band)) return false;
+// circles => band: the band's straight path in the chassis frame. False: no path.
+bool Model::band_stage(Evaluation& ev) const { return compute_band_path(ev.circles, ev.band); }
+
+// band => terms[i].{b, c}: the tension moments per newton about each pivot
+// (eq 14), from the spans' directions where they meet and leave the wheel.
+void Model::band_terms(Evaluation& ev) const {
   for (int i = 0; i < wheel_count(); ++i) {
     const Vec2& pivot = vehicle_.p_CB_C[i];
-    ev.terms[i].b = cross(ev.band.arrive_m[i] - pivot, -ev.band.direction[i]);
+    ev.terms[i].b = cross(ev.band.arrive_m[i] - pivot, -ev.band.arrive_direction[i]);
     ev.terms[i].c = cross(ev.band.depart_m[i + 1] - pivot, ev.band.direction[i + 1]);
   }
-  return true;
+}
+
+// Band, wheel penetrations => ground, ground_load, ground_slip_mps,
+// on_ground, weighted_segment_m, terms[i].rho_in, band (the spans that rest
+// on the ground rewritten, docs/MODEL.md s8b): each lower span's band as a
+// taut string over the road, its friction (eq 9 at the slip of eq 10 in the
+// middle of its contact) and what the ground does to it per newton.
+void Model::track_ground_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                               Evaluation& ev) const {
+  ev.on_ground = false;
+  if (!ground_road_) return;
+  const VehicleParams& p = vehicle_;
+  const int n = wheel_count();
+  BandPath& band = ev.band;
+  auto ground = [&](const Vec2& chassis_point) { return Vec2(chassis.r_c + chassis.rotation * chassis_point); };
+  // The ground beside a wheel is pressed in as deep as the wheel is in it:
+  // a penalty wheel's penetration, or a free wheel's depth below the
+  // trajectory within the landing hysteresis (round-off for one on it).
+  auto end_of = [&](int k) {
+    const Circle& c = ev.circles[k];
+    SpanEnd end{ground(c.centre_m), c.radius_m, 0.0, false, {0.0, 0.0}};
+    if (k >= 1 && k <= n) {
+      const WheelState& w = ev.wheels[k - 1];
+      const WheelMode mode = modes[k - 1];
+      end.pressed_m = mode == WheelMode::kPenalty ? w.penetration_m : std::max(0.0, -w.gap_m);
+      end.touching = mode == WheelMode::kContact || mode == WheelMode::kHeld ||
+                     (mode == WheelMode::kPenalty && w.penetration_m > 0.0);
+      end.contact_m = w.p_G;
+    }
+    return end;
+  };
+  for (int k = 0; k <= n; ++k) {
+    SpanOnGround& span = ev.ground[k];
+    find_span_on_ground(*ground_road_, end_of(k), end_of(k + 1), ground(band.depart_m[k]), ground(band.arrive_m[k]),
+                        span);
+    ev.ground_load[k] = SpanGroundLoad{};
+    if (span.count == 0) continue;
+    ev.on_ground = true;
+    auto local = [&](const Vec2& v) { return Vec2(chassis.rotation.inverse(v)); };
+    band.depart_m[k] = local(span.depart_m - chassis.r_c);
+    band.arrive_m[k] = local(span.arrive_m - chassis.r_c);
+    band.direction[k] = local(span.depart_dir);
+    band.arrive_direction[k] = local(span.arrive_dir);
+    band.normal[k] = Vec2{band.direction[k].y(), -band.direction[k].x()};
+    band.arrive_normal[k] = Vec2{band.arrive_direction[k].y(), -band.arrive_direction[k].x()};
+    band.span_m[k] = span.length_m();
+    // Eq 9 regularised at the band's slip in the middle of its contact.
+    const Vec2& first = span.vertex_m[0];
+    const Vec2& last = span.vertex_m[span.count - 1];
+    const Vec2 along = span.count > 1 ? Vec2((last - first).normalized()) : Vec2((span.depart_dir + span.arrive_dir).normalized());
+    ev.ground_slip_mps[k] = chassis.slip_speed(0.5 * (first + last), along);
+    const double phi = -p.road_friction_coefficient * friction_tanh(ev.ground_slip_mps[k] / p.friction_slip_speed_mps);
+    span_ground_load(span, phi, kFrictionHold, chassis.r_c, ev.ground_load[k]);
+  }
+  if (!ev.on_ground) return;
+  finish_band_path(ev.circles, band);
+  // Eq 13's weight of each span per newton leaving its rear circle: the half
+  // wraps at its ends at the tensions there and its pieces at theirs.
+  for (int k = 0; k < n + 2; ++k) {
+    ev.weighted_segment_m[k] = band.segment_m[k];
+    if (k > n || ev.ground[k].count == 0) continue;
+    const double rho = ev.ground_load[k].rho;
+    ev.weighted_segment_m[k] = 0.5 * ev.circles[k].radius_m * band.wrap_rad[k] + ev.ground_load[k].weighted_length_m +
+                               rho * 0.5 * ev.circles[k + 1].radius_m * band.wrap_rad[k + 1];
+  }
+  for (int i = 0; i < n; ++i) ev.terms[i].rho_in = ev.ground[i].count ? ev.ground_load[i].rho : 1.0;
+}
+
+// The chassis accelerations per newton of span tension leaving the rear
+// circle of a span on the ground: the ground's force on the band in eq 1
+// and its moment about C in eq 2.
+ChassisAcc Model::ground_gain(const SpanGroundLoad& load) const {
+  return ChassisAcc{load.force_per_N.x() / vehicle_.total_mass_kg(), load.force_per_N.y() / vehicle_.total_mass_kg(),
+                    load.moment_per_N_m / vehicle_.chassis_pitch_inertia_kgm2};
 }
 
 // terms, band => tension_N, load_N, slack, wheels[i].contact_load_N of held
@@ -277,6 +371,10 @@ bool Model::tension_stage(const ChassisMotion& chassis, const std::vector<WheelM
   const int n = wheel_count();
   TensionInputs inputs = tension_inputs_;
   inputs.prescribed_rear_tension_N = prescribed_tension_N_;
+  if (ev.on_ground) {
+    inputs.weighted_segment_m = &ev.weighted_segment_m;
+    inputs.rho_front = ev.ground[n].count ? ev.ground_load[n].rho : 1.0;
+  }
   bool solved = false;  // the inertia's solve leaves the final tensions and loads
   if (inertia_on_road_ && !inertial_loads(chassis, modes, inputs, ev, solved)) return false;
   for (int i = 0; i < n; ++i) {
@@ -293,8 +391,9 @@ bool Model::tension_stage(const ChassisMotion& chassis, const std::vector<WheelM
   if (!solved && !solve_tension_and_loads(ev.terms, ev.band, inputs, ev.tension_ws, ev.tension_N,
                                           ev.load_N, ev.slack))
     return false;
-  // The sprocket winds the band from its incoming span into its outgoing one.
-  ev.sprocket_torque_Nm = (p.sprocket_at_front ? ev.tension_N[n + 1] - ev.tension_N[n]
+  // The sprocket winds the band from its incoming span (at the tension with
+  // which that span meets it) into its outgoing one.
+  ev.sprocket_torque_Nm = (p.sprocket_at_front ? ev.tension_N[n + 1] - inputs.rho_front * ev.tension_N[n]
                                                : ev.tension_N[0] - ev.tension_N[n + 1]) *
                           p.sprocket_radius_m;
   return true;
@@ -354,6 +453,21 @@ bool Model::inertial_loads(const ChassisMotion& chassis, const std::vector<Wheel
     a -= gain * u_row(i).transpose();
     rhs_a += gain * ws.u[i];
     rhs_b -= gain * ws.v[i];
+  }
+  if (ev.on_ground) {
+    // The ground's force on the band is linear in the span tensions
+    // T_k = p_k + q_k T_1 + r_k . q (span_tensions of u, v and of U's columns).
+    std::array<std::vector<double>, 5>& chain = ev.ground_chain;
+    span_tensions(ev.terms, ws.u.data(), ws.v.data(), true, 0.0, 1.0, chain[0].data(), chain[1].data());
+    for (int j = 0; j < 3; ++j)
+      span_tensions(ev.terms, ev.load_response_N[j].data(), nullptr, false, 0.0, 0.0, chain[2 + j].data(), nullptr);
+    for (int k = 0; k <= n; ++k) {
+      if (ev.ground[k].count == 0) continue;
+      const ChassisAcc gain = ground_gain(ev.ground_load[k]);
+      a -= gain * ChassisAcc{chain[2][k], chain[3][k], chain[4][k]}.transpose();
+      rhs_a += gain * chain[0][k];
+      rhs_b += gain * chain[1][k];
+    }
   }
   const Eigen::PartialPivLU<Eigen::Matrix3d> lu(a);
   const ChassisAcc q_a = lu.solve(rhs_a), q_b = lu.solve(rhs_b);
@@ -426,10 +540,24 @@ void Model::force_stage(const ChassisMotion& chassis, const std::vector<WheelMod
       if (w.load_N != 0.0) q += w.load_N * load_gain(chassis, w, ev.terms[i]);
     }
     if (modes[i] != WheelMode::kHeld) w.contact_load_N = w.load_N;
-    w.moment_tension_Nm = ev.terms[i].b * ev.tension_N[i] + ev.terms[i].c * ev.tension_N[i + 1];
+    // Eq 14: the rear span at the tension with which it meets the wheel.
+    const double arriving_N = ev.terms[i].rho_in != 1.0 ? ev.terms[i].rho_in * ev.tension_N[i] : ev.tension_N[i];
+    w.moment_tension_Nm = ev.terms[i].b * arriving_N + ev.terms[i].c * ev.tension_N[i + 1];
     dissipated += p.torsion_damping_Nms_per_rad * w.alpha_rate_radps * w.alpha_rate_radps -
                   w.friction_N * w.slip_speed_mps;
   }
+  // The ground under the band (s8b): its force at the span tensions, and the
+  // power its friction phi N takes at the band's slip.
+  ev.ground_force = Vec2{0.0, 0.0};
+  if (ev.on_ground)
+    for (int k = 0; k <= wheel_count(); ++k) {
+      if (ev.ground[k].count == 0) continue;
+      const SpanGroundLoad& load = ev.ground_load[k];
+      const double t = ev.tension_N[k];
+      q += t * ground_gain(load);
+      ev.ground_force += t * load.force_per_N;
+      dissipated -= load.phi * load.normal_per_N * t * ev.ground_slip_mps[k];
+    }
   ev.chassis_acc = Vec2{q.x(), q.y()};
   ev.pitch_acc = q.z();
   ev.sprocket_power_W = ev.sprocket_torque_Nm * sprocket_speed_radps_;

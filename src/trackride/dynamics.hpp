@@ -17,6 +17,7 @@
 #include "trackride/band.hpp"
 #include "trackride/contact.hpp"
 #include "trackride/geometry.hpp"
+#include "trackride/ground.hpp"
 #include "trackride/tension.hpp"
 #include "trackride/trajectory.hpp"
 #include "trackride/vehicle.hpp"
@@ -118,6 +119,15 @@ struct Evaluation {
   std::vector<ChassisAcc> theta_acc_gain;
   std::vector<double> response_moment_Nm;            ///< scratch of the inertia solve
   std::array<std::vector<double>, 3> load_response_N;  ///< dN/dq, one column per q_j
+  /// The band's lower spans on the ground (Model::set_track_on_ground): span
+  /// k runs from circle k to circle k + 1, k = 0 .. N (ground frame).
+  std::vector<SpanOnGround> ground;
+  std::vector<SpanGroundLoad> ground_load;   ///< what the ground does to each, per newton
+  std::vector<double> ground_slip_mps;       ///< the band's slip at each span's contact (eq 10)
+  std::vector<double> weighted_segment_m;    ///< eq 13's weights of the spans (N + 2)
+  std::array<std::vector<double>, 5> ground_chain;  ///< scratch of the inertia solve's span tensions
+  bool on_ground = false;                    ///< some span rests on the ground now
+  Vec2 ground_force{0, 0};                   ///< the ground's force on the band, all spans, N
   int unreachable_wheel = -1;      ///< after a failed evaluate: the wheel whose arm missed
   int friction_held = 0;           ///< wheels whose friction is held (kFrictionHold)
   Vec2 chassis_acc{0, 0};          ///< m/s^2, ground frame
@@ -163,13 +173,16 @@ inline ChassisAcc arm_chassis_gain(const WheelState& w, const Vec2& r_c, double 
 /// of an evaluation cheaper than glibc's tanh, which goes through expm1.
 double friction_tanh(double x);
 
-/// The traditional model's road: penalty force F_N = k delta + c delta_dot
+/// A compliant wheel-road contact: penalty force F_N = k delta + c delta_dot
 /// along the normal while delta > 0, never pulling (eq 8, sign as derived in
-/// docs/MODEL.md).
+/// docs/MODEL.md). The traditional model measures delta against `road`
+/// itself (find_road_contacts); the reduced model with compliant wheels
+/// (`road` null, docs/MODEL.md s8c) against its trajectory (trajectory_contact).
 struct PenaltyContact {
   std::shared_ptr<const Road> road;
   double stiffness_N_per_m = 0;  ///< k, > 0
   double damping_Ns_per_m = 0;   ///< c, >= 0
+  bool on_trajectory = false;    ///< delta from the trajectory (road null)
 };
 
 class Model {
@@ -194,13 +207,16 @@ class Model {
   void set_landing_depth(double depth_m) { landing_depth_m_ = depth_m; }
   double landing_depth_m() const { return landing_depth_m_; }
 
-  /// Makes this the traditional model: every wheel in kPenalty mode pushes
-  /// against `contact.road` (the trajectory then only serves the start-up).
+  /// Makes every wheel a kPenalty wheel: the traditional model, pushing
+  /// against `contact.road` (the trajectory then only serves the start-up),
+  /// or the reduced model with compliant wheels (contact.on_trajectory).
   void use_penalty_contact(PenaltyContact contact) { penalty_ = std::move(contact); }
   bool full() const { return penalty_.road != nullptr; }
+  /// The wheels are penalty wheels (integrated arms, no switching).
+  bool penalty_wheels() const { return full() || penalty_.on_trajectory; }
   const PenaltyContact& penalty_contact() const { return penalty_; }
-  /// Root functions the integrator must watch: none in the full model.
-  int active_root_count() const { return full() ? 0 : root_count(); }
+  /// Root functions the integrator must watch: none with penalty wheels.
+  int active_root_count() const { return penalty_wheels() ? 0 : root_count(); }
 
   /// Keeps the inertia J_w of the arms and wheels on the road (the paper
   /// drops it, eq 19): a wheel on the road turns with theta''_c, so its load
@@ -208,6 +224,12 @@ class Model {
   /// (docs/MODEL.md s7b). Off by default, as in the paper.
   void set_wheel_inertia_on_road(bool on) { inertia_on_road_ = on; }
   bool wheel_inertia_on_road() const { return inertia_on_road_; }
+
+  /// Lets the band's lower run rest on `road` between and beyond the road
+  /// wheels as a taut string (ground.hpp, docs/MODEL.md s8b), in either
+  /// model; null: the paper's straight band.
+  void set_track_on_ground(std::shared_ptr<const Road> road) { ground_road_ = std::move(road); }
+  bool track_on_ground() const { return ground_road_ != nullptr; }
 
   /// Replaces eq 13 by T_1 = value (calibration of S_0 at a given pretension).
   void prescribe_rear_tension(std::optional<double> tension_N) { prescribed_tension_N_ = tension_N; }
@@ -236,8 +258,13 @@ class Model {
                             const std::vector<WheelMode>& modes, Evaluation& ev) const;
   bool road_contact_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
                           Evaluation& ev) const;
+  void track_ground_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
+                          Evaluation& ev) const;
+  void band_terms(Evaluation& ev) const;
+  void road_friction_stage(const std::vector<WheelMode>& modes, Evaluation& ev) const;
   void suspension_stage(Evaluation& ev) const;
   bool band_stage(Evaluation& ev) const;
+  ChassisAcc ground_gain(const SpanGroundLoad& load) const;
   bool tension_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
                      Evaluation& ev) const;
   bool inertial_loads(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
@@ -258,6 +285,7 @@ class Model {
   double landing_depth_m_ = 1e-6;
   bool inertia_on_road_ = false;
   PenaltyContact penalty_;
+  std::shared_ptr<const Road> ground_road_;
 };
 
 }  // namespace trackride

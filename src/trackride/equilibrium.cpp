@@ -284,7 +284,7 @@ InitialState reduced_equilibrium(const Model& model, double x_m, double vx_mps, 
 
 InitialState static_equilibrium(const Model& model, double x_m, double vx_mps, const std::atomic<int>* stop) {
   InitialState s = reduced_equilibrium(model, x_m, vx_mps, stop);
-  return model.full() ? settle_penalty_contact(model, std::move(s)) : s;
+  return model.penalty_wheels() ? settle_penalty_contact(model, std::move(s)) : s;
 }
 
 }  // namespace trackride

@@ -7,6 +7,11 @@
 
 namespace trackride {
 
+void Road::heights_m(double x0_m, double dx_m, int count, double* out) const {
+  std::size_t hint = 0;
+  for (int k = 0; k < count; ++k) out[k] = at(x0_m + k * dx_m, hint).y_m;
+}
+
 RoadSample FlatRoad::at(double, std::size_t&) const { return {height_m_, 0.0, 0.0}; }
 
 SineRoad::SineRoad(double amplitude_m, double frequency_per_m)
@@ -18,6 +23,20 @@ RoadSample SineRoad::at(double x_m, std::size_t&) const {
   const double y = amplitude_m_ * std::sin(phase);
   const double slope = amplitude_m_ * k * std::cos(phase);
   return {y, slope, -k * k * y, -k * k * slope};
+}
+
+void SineRoad::heights_m(double x0_m, double dx_m, int count, double* out) const {
+  // sin(a + k d) as the imaginary part of e^{ia} (e^{id})^k: the rounding
+  // grows by about 1e-16 per step, far below the nodes' 1e-9 m tolerance.
+  const double a = wavenumber_rad_per_m_ * x0_m, d = wavenumber_rad_per_m_ * dx_m;
+  double s = std::sin(a), c = std::cos(a);
+  const double sd = std::sin(d), cd = std::cos(d);
+  for (int k = 0; k < count; ++k) {
+    out[k] = amplitude_m_ * s;
+    const double s_next = s * cd + c * sd;
+    c = c * cd - s * sd;
+    s = s_next;
+  }
 }
 
 PitRoad::PitRoad(double depth_m, double sigma2_m2, double center_m)

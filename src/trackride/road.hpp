@@ -30,6 +30,11 @@ class Road {
     std::size_t hint = 0;
     return at(x_m, hint);
   }
+  /// Heights f(x0 + k dx), k = 0 .. count - 1, into `out`: at(x).y_m to
+  /// rounding, for the nodes of the band resting on the ground (ground.hpp),
+  /// which need no derivatives (a sine's override steps its phase by a
+  /// rotation instead of a sine per node).
+  virtual void heights_m(double x0_m, double dx_m, int count, double* out) const;
   /// Left-hand slope at x (differs from at(x).slope only at a kink).
   virtual double slope_left(double x_m) const { return at(x_m).slope; }
   /// Abscissae (m, ascending) where the slope is discontinuous.
@@ -55,6 +60,7 @@ class SineRoad final : public Road {
   SineRoad(double amplitude_m, double frequency_per_m);
   using Road::at;
   RoadSample at(double x_m, std::size_t& hint) const override;
+  void heights_m(double x0_m, double dx_m, int count, double* out) const override;
  private:
   double amplitude_m_, wavenumber_rad_per_m_;
 };

@@ -185,9 +185,16 @@ std::unique_ptr<Model> make_model(const Scenario& s, std::shared_ptr<const Traje
   // Landing hysteresis: a few times the wheel-centre error the tolerances
   // allow on an arm angle of order 1 rad.
   model->set_landing_depth(4.0 * s.vehicle.arm_length_m * (s.solver.rtol + s.solver.atol));
-  model->set_wheel_inertia_on_road(s.wheel_inertia_on_road && s.model == ModelKind::kReduced);
-  if (s.model == ModelKind::kFull)
+  model->set_wheel_inertia_on_road(s.wheel_inertia_on_road && s.model == ModelKind::kReduced &&
+                                    !s.wheel_compliance);
+  if (s.track_on_ground) model->set_track_on_ground(s.road);
+  const bool full = s.model == ModelKind::kFull;
+  if (s.wheel_compliance) {
+    const VehicleParams::WheelContact& c = *s.vehicle.wheel_contact;
+    model->use_penalty_contact({full ? s.road : nullptr, c.stiffness_N_per_m, c.damping_Ns_per_m, !full});
+  } else if (full) {
     model->use_penalty_contact({s.road, s.road_stiffness_N_per_m, s.road_damping_Ns_per_m});
+  }
   return model;
 }
 

@@ -308,7 +308,11 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
   if (!vehicle.is_object()) r.fail("vehicle", "must be a file path or an object");
   s.vehicle = read_vehicle(vehicle, vehicle_file, vehicle_prefix);
   s.vehicle.wheel_inertia_scale = r.number_or("wheel_inertia_scale", Range::kPositive, 1.0);
-  const VehicleCalibration calibration = calibrate_vehicle(s.vehicle);
+  s.track_on_ground = r.boolean_or("track_on_ground", s.vehicle.track_ground_contact);
+  s.wheel_compliance = r.boolean_or("wheel_compliance", s.vehicle.wheel_contact.has_value());
+  if (s.wheel_compliance && !s.vehicle.wheel_contact)
+    r.fail("wheel_compliance", "the vehicle gives no road_wheels.contact (its stiffness and damping)");
+  const VehicleCalibration calibration = calibrate_vehicle(s.vehicle, s.wheel_compliance);
   if (!calibration.problem.empty())
     throw InputError(vehicle_file,
                      calibration.problem_key.empty() || vehicle_prefix.empty()

@@ -56,8 +56,17 @@ struct Scenario {
     if (trajectory_fit_key) return *trajectory_fit_key;
     return wheel_inertia_on_road && model == ModelKind::kReduced ? TrajectoryFit::kQuintic : TrajectoryFit::kCubic;
   }
-  double road_stiffness_N_per_m = 1e7;  ///< full model: k of eq 8, > 0
-  double road_damping_Ns_per_m = 5e4;   ///< full model: c of eq 8, >= 0
+  /// full model with rigid wheels: the penalty k, c of eq 8 that stands in
+  /// for rigid ground (a vehicle's road_wheels.contact replaces them where
+  /// wheel_compliance is on).
+  double road_stiffness_N_per_m = 1e7;  ///< > 0
+  double road_damping_Ns_per_m = 5e4;   ///< >= 0
+  /// track_on_ground: the band's lower run rests on the ground (docs/MODEL.md
+  /// s8b); default the vehicle's track.ground_contact.
+  bool track_on_ground = false;
+  /// wheel_compliance: the vehicle's road_wheels.contact under the wheels, in
+  /// either model (s8c); default on where the vehicle gives it. Off: rigid.
+  bool wheel_compliance = false;
   SolverOptions solver;
 
   double speed_mps() const { return speed_kmh / 3.6; }

@@ -8,6 +8,8 @@ namespace trackride {
 void TensionWorkspace::resize(int wheels) {
   u.assign(wheels, 0.0);
   v.assign(wheels, 0.0);
+  chain_p.assign(wheels + 2, 0.0);
+  chain_q.assign(wheels + 2, 0.0);
 }
 
 bool forward_loads(const std::vector<WheelLoadTerms>& wheels, TensionWorkspace& ws) {
@@ -19,9 +21,16 @@ bool forward_loads(const std::vector<WheelLoadTerms>& wheels, TensionWorkspace& 
   //   (b_i + c_i) (T_1 - sum_{j<i} phi_j N_j) + (a_i - c_i phi_i) N_i = -M_known,i.
   // With N = u - v T_1, forward substitution carries the friction taken out
   // so far, sum_{j<i} phi_j u_j and sum_{j<i} phi_j v_j.
+  // Where the band rests on the ground before wheel i, the tension meeting
+  // it is rho_in times the tension leaving the circle behind: -taken_u and
+  // 1 + taken_v scale by rho.
   double taken_u = 0.0, taken_v = 0.0;
   for (int i = 0; i < n; ++i) {
     const WheelLoadTerms& w = wheels[i];
+    if (w.rho_in != 1.0) {
+      taken_u *= w.rho_in;
+      taken_v = w.rho_in * taken_v + (w.rho_in - 1.0);
+    }
     if (w.loaded) {
       const double bc = w.b + w.c;
       const double diagonal = w.a - w.c * w.phi;
@@ -44,9 +53,30 @@ void load_response(const std::vector<WheelLoadTerms>& wheels, const std::vector<
   double taken = 0.0;
   for (std::size_t i = 0; i < wheels.size(); ++i) {
     const WheelLoadTerms& w = wheels[i];
+    taken *= w.rho_in;
     response_N[i] = w.loaded ? (-moment_Nm[i] + (w.b + w.c) * taken) / (w.a - w.c * w.phi) : 0.0;
     taken += w.loaded ? w.phi * response_N[i] : 0.0;
   }
+}
+
+void span_tensions(const std::vector<WheelLoadTerms>& wheels, const double* u, const double* v, bool given,
+                   double p0, double q0, double* p_out, double* q_out) {
+  double p = p0, q = q0;
+  for (std::size_t i = 0; i < wheels.size(); ++i) {
+    const WheelLoadTerms& w = wheels[i];
+    p_out[i] = p;
+    if (q_out) q_out[i] = q;
+    p *= w.rho_in;
+    q *= w.rho_in;
+    if (w.loaded) {
+      p -= w.phi * u[i];
+      q += v ? w.phi * v[i] : 0.0;
+    } else if (given) {
+      p -= w.given_friction_N;
+    }
+  }
+  p_out[wheels.size()] = p;
+  if (q_out) q_out[wheels.size()] = q;
 }
 
 bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
@@ -55,6 +85,30 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
                              BandSlack& result) {
   return forward_loads(wheels, ws) && close_band_loop(wheels, band, in, ws, tension_N, load_N, result);
 }
+
+namespace {
+
+// Eq 13 for T_1 with the band resting on the ground (rho and eq 13's
+// weights per span, TensionInputs): sum_k w_k T_k = K_es (S - S_0), every
+// T_k = p_k + q_k T_1 from span_tensions. NaN where singular.
+double ground_eq13(const std::vector<WheelLoadTerms>& wheels, const TensionInputs& in, const BandPath& band,
+                   const TensionWorkspace& ws) {
+  const int n = static_cast<int>(wheels.size());
+  std::vector<double>& p = ws.chain_p;
+  std::vector<double>& q = ws.chain_q;
+  span_tensions(wheels, ws.u.data(), ws.v.data(), true, 0.0, 1.0, p.data(), q.data());
+  const std::vector<double>& w = *in.weighted_segment_m;
+  p[n + 1] = in.drive_at_front ? in.idler_jump_N : in.rho_front * p[n] - in.idler_jump_N;
+  q[n + 1] = in.drive_at_front ? 1.0 : in.rho_front * q[n];
+  double a00 = 0.0, r0 = in.axial_stiffness_N * (band.total_m - in.unstretched_length_m);
+  for (int k = 0; k < n + 2; ++k) {
+    a00 += w[k] * q[k];
+    r0 -= w[k] * p[k];
+  }
+  return std::abs(a00) > 0.0 ? r0 / a00 : std::nan("");
+}
+
+}  // namespace
 
 bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
                      const TensionInputs& in, const TensionWorkspace& ws,
@@ -65,28 +119,33 @@ bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& 
   if (in.prescribed_rear_tension_N) {
     t1 = *in.prescribed_rear_tension_N;
   } else {
-    // Eq 13: sum_k T_k S_k / K_es = S - S_0, i.e.
-    //   S T_1 - sum_i phi_i tail_i N_i = K_es (S - S_0) + idler_jump S_{N+2},
-    // tail_i the length of the spans ahead of wheel i.
-    // With the drive at the front the top span follows the rear idler,
-    // T_{N+2} = T_1 + jump, and no wheel's friction reaches it.
-    const double top = band.segment_m[n + 1];
-    double a00 = band.total_m;
-    double r0 = in.axial_stiffness_N * (band.total_m - in.unstretched_length_m) +
-                (in.drive_at_front ? -1.0 : 1.0) * in.idler_jump_N * top;
-    double tail = in.drive_at_front ? band.total_m - top : band.total_m;
-    for (int i = 0; i < n; ++i) {
-      tail -= band.segment_m[i];
-      if (!wheels[i].loaded) {
-        r0 += wheels[i].given_friction_N * tail;
-        continue;
+    if (in.weighted_segment_m) {
+      t1 = ground_eq13(wheels, in, band, ws);
+      if (!std::isfinite(t1)) return false;
+    } else {
+      // Eq 13: sum_k T_k S_k / K_es = S - S_0, i.e.
+      //   S T_1 - sum_i phi_i tail_i N_i = K_es (S - S_0) + idler_jump S_{N+2},
+      // tail_i the length of the spans ahead of wheel i.
+      // With the drive at the front the top span follows the rear idler,
+      // T_{N+2} = T_1 + jump, and no wheel's friction reaches it.
+      const double top = band.segment_m[n + 1];
+      double a00 = band.total_m;
+      double r0 = in.axial_stiffness_N * (band.total_m - in.unstretched_length_m) +
+                  (in.drive_at_front ? -1.0 : 1.0) * in.idler_jump_N * top;
+      double tail = in.drive_at_front ? band.total_m - top : band.total_m;
+      for (int i = 0; i < n; ++i) {
+        tail -= band.segment_m[i];
+        if (!wheels[i].loaded) {
+          r0 += wheels[i].given_friction_N * tail;
+          continue;
+        }
+        const double a0i = -wheels[i].phi * tail;
+        a00 -= a0i * ws.v[i];
+        r0 -= a0i * ws.u[i];
       }
-      const double a0i = -wheels[i].phi * tail;
-      a00 -= a0i * ws.v[i];
-      r0 -= a0i * ws.u[i];
+      if (!(std::abs(a00) > 0.0)) return false;
+      t1 = r0 / a00;
     }
-    if (!(std::abs(a00) > 0.0)) return false;
-    t1 = r0 / a00;
     // Unilateral band (docs/MODEL.md s8a): every span tension is affine in
     // T_1, T_k = p_k + q_k T_1. A span cannot push: where eq 13's T_1 would
     // leave one in compression, the band is longer than its path, eq 13
@@ -103,6 +162,10 @@ bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& 
     };
     for (int i = 0; i < n; ++i) {
       bound(i);
+      if (wheels[i].rho_in != 1.0) {
+        p *= wheels[i].rho_in;
+        q *= wheels[i].rho_in;
+      }
       p -= wheels[i].loaded ? wheels[i].phi * ws.u[i] : wheels[i].given_friction_N;
       q += wheels[i].loaded ? wheels[i].phi * ws.v[i] : 0.0;
     }
@@ -111,6 +174,10 @@ bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& 
       p = in.idler_jump_N;
       q = 1.0;
     } else {
+      if (in.rho_front != 1.0) {
+        p *= in.rho_front;
+        q *= in.rho_front;
+      }
       p -= in.idler_jump_N;
     }
     bound(n + 1);
@@ -124,15 +191,18 @@ bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& 
     tension_N[i] = t;
     load_N[i] = wheels[i].loaded ? ws.u[i] - ws.v[i] * t1 : 0.0;
     if (!std::isfinite(load_N[i])) return false;
+    if (wheels[i].rho_in != 1.0) t *= wheels[i].rho_in;
     t -= wheels[i].loaded ? wheels[i].phi * load_N[i] : wheels[i].given_friction_N;
   }
   tension_N[n] = t;
-  tension_N[n + 1] = in.drive_at_front ? t1 + in.idler_jump_N : t - in.idler_jump_N;
+  tension_N[n + 1] = in.drive_at_front ? t1 + in.idler_jump_N
+                                       : (in.rho_front != 1.0 ? in.rho_front * t : t) - in.idler_jump_N;
   if (result.span >= 0) {
     // The material the slack span holds beyond its straight path: the
     // band's elastic stretch minus the stretch its path needs (eq 13's S - S_0).
+    const std::vector<double>& weight = in.weighted_segment_m ? *in.weighted_segment_m : band.segment_m;
     double stretch_m = 0.0;
-    for (int k = 0; k < n + 2; ++k) stretch_m += tension_N[k] * band.segment_m[k];
+    for (int k = 0; k < n + 2; ++k) stretch_m += tension_N[k] * weight[k];
     result.length_m =
         std::max(0.0, stretch_m / in.axial_stiffness_N - (band.total_m - in.unstretched_length_m));
     // The slack span reads 0 exactly; a span equal to it (across an airborne

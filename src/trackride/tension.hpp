@@ -20,6 +20,9 @@ struct WheelLoadTerms {
   double m_known = 0;   ///< torsion bar plus weight moment, M_tb + M_G (eqs 6, 7), N m
   double given_friction_N = 0;  ///< unloaded wheels: road friction along t already known (0 for
                                 ///< an airborne wheel, the penalty contact's in the full model)
+  /// Tension meeting this wheel per newton leaving the circle behind it: 1
+  /// unless the band rests on the ground in between (ground.hpp, rho).
+  double rho_in = 1.0;
 };
 
 struct TensionInputs {
@@ -30,6 +33,13 @@ struct TensionInputs {
   double idler_jump_N = 0;
   std::optional<double> prescribed_rear_tension_N;  ///< replaces eq 13 by T_1 = value
   bool drive_at_front = false;      ///< sprocket at circle N+1, idler at circle 0
+  /// Where the band rests on the ground (ground.hpp): eq 13's weight of each
+  /// span per newton leaving its rear circle (N + 2 entries; the top span's
+  /// is its segment_m), and the tension meeting the front circle per newton
+  /// leaving the last wheel. Null: every span is straight and eq 13 weighs
+  /// BandPath::segment_m.
+  const std::vector<double>* weighted_segment_m = nullptr;
+  double rho_front = 1.0;
 };
 
 /// Preallocated storage so that the per-step solve does not allocate.
@@ -37,6 +47,8 @@ struct TensionWorkspace {
   /// The loads as affine functions of the rear tension, N_i = u_i - v_i T_1
   /// (N); v_i per newton of T_1.
   std::vector<double> u, v;
+  /// Scratch of the eq 13 solve where the band rests on the ground (N + 2).
+  mutable std::vector<double> chain_p, chain_q;
   void resize(int wheels);
 };
 
@@ -78,6 +90,13 @@ bool forward_loads(const std::vector<WheelLoadTerms>& wheels, TensionWorkspace& 
 bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& band,
                      const TensionInputs& inputs, const TensionWorkspace& ws,
                      std::vector<double>& tension_N, std::vector<double>& load_N, BandSlack& slack);
+/// Span k's tension where it leaves its rear circle, as p_k + q_k T_1
+/// (k = 0 .. N), for loads N_i = u_i - v_i T_1 of the loaded wheels (v null:
+/// 0) starting from p_0 + q_0 T_1, through eq 3 and each wheel's rho_in; the
+/// unloaded wheels take out their given friction where `given` is true.
+/// q_out may be null.
+void span_tensions(const std::vector<WheelLoadTerms>& wheels, const double* u, const double* v, bool given,
+                   double p0, double q0, double* p_out, double* q_out);
 /// How the loads of the loaded wheels (at T_1 = 0) change with extra moments
 /// `moment_Nm` (N m, per wheel, on top of M_known): linear, response_N per
 /// wheel (0 for unloaded ones). Call after forward_loads has checked the rows.

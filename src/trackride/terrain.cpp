@@ -77,6 +77,44 @@ bool kissfft_is_quick(std::size_t n) {
   return static_cast<double>(n) * generic <= 1e7;
 }
 
+// The forward DFT X_k = sum_j x_j e^{-2 pi i j k / m} of a power-of-2 length
+// m, in pieces that look at the stop flag: one kissfft call on 2^21 points
+// runs for 0.35 s here (1.5 s under the sanitizers), longer than a stop may
+// take. Beyond 2^16 points, by the four-step split m = m1 m2 with j = j1 +
+// m1 j2 and k = k2 + m2 k1: m1 transforms of length m2 over j2, the twiddle
+// e^{-2 pi i j1 k2 / m}, then m2 transforms of length m1 over j1.
+std::vector<std::complex<double>> stoppable_forward_fft(const std::vector<std::complex<double>>& x,
+                                                        const std::atomic<int>* stop) {
+  const std::size_t m = x.size();
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> out;
+  if (m <= (std::size_t{1} << 16)) {
+    fft.fwd(out, x);
+    return out;
+  }
+  std::size_t m1 = 1;
+  while (m1 * m1 < m) m1 *= 2;
+  const std::size_t m2 = m / m1;
+  std::vector<std::complex<double>> column(m2), row(m1), transformed, inner(m);
+  for (std::size_t j1 = 0; j1 < m1; ++j1) {
+    if (j1 % 64 == 0) check_stop(stop);
+    for (std::size_t j2 = 0; j2 < m2; ++j2) column[j2] = x[j1 + m1 * j2];
+    fft.fwd(transformed, column);
+    for (std::size_t k2 = 0; k2 < m2; ++k2) {
+      const auto turns = static_cast<double>((j1 * k2) % m);  // exact in integers
+      inner[j1 * m2 + k2] = transformed[k2] * std::polar(1.0, -2.0 * std::numbers::pi * turns / static_cast<double>(m));
+    }
+  }
+  out.resize(m);
+  for (std::size_t k2 = 0; k2 < m2; ++k2) {
+    if (k2 % 64 == 0) check_stop(stop);
+    for (std::size_t j1 = 0; j1 < m1; ++j1) row[j1] = inner[j1 * m2 + k2];
+    fft.fwd(transformed, row);
+    for (std::size_t k1 = 0; k1 < m1; ++k1) out[k2 + m2 * k1] = transformed[k1];
+  }
+  return out;
+}
+
 // z_j = (1/M) sum_k Z_k e^{2 pi i j k / M} by Bluestein: with jk = (j^2 + k^2 -
 // (k - j)^2) / 2 and w_m = e^{i pi m^2 / M}, z_j = (w_j / M) sum_k (Z_k w_k)
 // conj(w_{j-k}), a convolution done with power-of-2 FFTs.
@@ -91,8 +129,7 @@ std::vector<std::complex<double>> bluestein_inverse(const std::vector<std::compl
     const auto r = static_cast<double>((static_cast<std::uint64_t>(k) * k) % (2 * n));
     return std::polar(1.0, std::numbers::pi * r / static_cast<double>(n));
   };
-  Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> a(m, 0.0), b(m, 0.0), fa, fb;
+  std::vector<std::complex<double>> a(m, 0.0), b(m, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
     if (k % 65536 == 0) check_stop(stop);
     const std::complex<double> wk = w(k);
@@ -100,14 +137,16 @@ std::vector<std::complex<double>> bluestein_inverse(const std::vector<std::compl
     b[k] = std::conj(wk);
     if (k > 0) b[m - k] = b[k];  // conj(w_{-k}) = conj(w_k)
   }
-  fft.fwd(fa, a);
-  check_stop(stop);
-  fft.fwd(fb, b);
-  check_stop(stop);
-  for (std::size_t k = 0; k < m; ++k) fa[k] *= fb[k];
-  fft.inv(a, fa);  // the circular convolution (Eigen scales by 1 / m)
+  std::vector<std::complex<double>> fa = stoppable_forward_fft(a, stop);
+  const std::vector<std::complex<double>> fb = stoppable_forward_fft(b, stop);
+  // The circular convolution's inverse transform as conj(fwd(conj(.))) / m.
+  for (std::size_t k = 0; k < m; ++k) fa[k] = std::conj(fa[k] * fb[k]);
+  a = stoppable_forward_fft(fa, stop);
   std::vector<std::complex<double>> z(n);
-  for (std::size_t j = 0; j < n; ++j) z[j] = w(j) * a[j] / static_cast<double>(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    if (j % 65536 == 0) check_stop(stop);
+    z[j] = w(j) * std::conj(a[j]) / (static_cast<double>(m) * static_cast<double>(n));
+  }
   return z;
 }
 

@@ -131,9 +131,10 @@ TEST(Terrain, AnRmsCourseHasItsRatingAsItsRmsAndTheSourcedBand) {
 // points, and for lengths whose FFT length has large prime factors, which
 // take another route to the same inverse DFT, the complex one of half the
 // length, by kissfft (6404 = 4 x 1601 points) or by Bluestein's convolution
-// (6334 = 2 x 3167).
+// (6334 = 2 x 3167; 80018 = 2 x 40009, whose convolution of 2^17 points is
+// done in the four-step pieces that look at the stop flag).
 TEST(Terrain, FixedAmplitudesPutThePsdItselfInEveryBin) {
-  for (std::size_t points : {2000u, 6404u, 6334u}) {
+  for (std::size_t points : {2000u, 6404u, 6334u, 80018u}) {
     Iso8608Spec spec;
     spec.random_amplitudes = false;
     spec.fade_m = 0.0;
@@ -141,14 +142,25 @@ TEST(Terrain, FixedAmplitudesPutThePsdItselfInEveryBin) {
     std::vector<double> x, y;
     iso8608_profile(spec, x, y);
     ASSERT_EQ(y.size(), points);
+    // The periodogram by kissfft at every bin of the short grids, by the
+    // DFT's definition at every 97th of the long one (kissfft would take 20 s).
+    const bool long_grid = points > 10000;
+    const std::size_t stride = long_grid ? 97 : 1;
     std::vector<std::complex<double>> spectrum;
     Eigen::FFT<double> fft;
-    fft.fwd(spectrum, y);
+    if (!long_grid) fft.fwd(spectrum, y);
+    auto bin = [&](std::size_t k) {
+      if (!long_grid) return spectrum[k];
+      std::complex<double> sum = 0.0;
+      for (std::size_t j = 0; j < points; ++j)
+        sum += y[j] * std::polar(1.0, -2.0 * std::numbers::pi * static_cast<double>((j * k) % points) / static_cast<double>(points));
+      return sum;
+    };
     const double n = static_cast<double>(y.size()), dn = 1.0 / (n * spec.spacing_m);
-    for (std::size_t k = 1; k < y.size() / 2; ++k) {
+    for (std::size_t k = 1; k < y.size() / 2; k += stride) {
       const double f = static_cast<double>(k) * dn;
       // Bin energy (a^2 + b^2) / 2 is the band's variance within the bin.
-      const double energy = 2.0 * std::norm(spectrum[k]) / (n * n);
+      const double energy = 2.0 * std::norm(bin(k)) / (n * n);
       ASSERT_NEAR(energy, iso8608_band_variance_m2(spec, f - 0.5 * dn, f + 0.5 * dn), 1e-12 * spec.gd_n0_m3)
           << points << " points, bin " << k;
     }

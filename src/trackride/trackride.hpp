@@ -11,6 +11,7 @@
 #include "trackride/trajectory.hpp"
 #include "trackride/contact.hpp"
 #include "trackride/geometry.hpp"
+#include "trackride/ground.hpp"
 #include "trackride/band.hpp"
 #include "trackride/tension.hpp"
 #include "trackride/dynamics.hpp"

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <optional>
 #include <vector>
 
 namespace trackride {
@@ -70,6 +71,16 @@ struct VehicleParams {
   double track_mass_kg = 0;            ///< counted in the weight (at C); the band stays massless
   double road_friction_coefficient = 0;  ///< mu, >= 0
   double friction_slip_speed_mps = 0;    ///< slip speed scale of the regularised Coulomb law, > 0
+  /// track.ground_contact: the band's lower run rests on the ground as a taut
+  /// string (docs/MODEL.md s8b); false: the paper's straight band.
+  bool track_ground_contact = false;
+  /// road_wheels.contact: the radial compliance under each road-wheel station
+  /// (tyre, track pad and ground in series, docs/MODEL.md s8c); none: rigid.
+  struct WheelContact {
+    double stiffness_N_per_m = 0;  ///< > 0
+    double damping_Ns_per_m = 0;   ///< >= 0
+  };
+  std::optional<WheelContact> wheel_contact;
 
   int wheel_count() const { return static_cast<int>(p_CB_C.size()); }
   double sense(int wheel) const { return arm_sense.empty() ? 1.0 : arm_sense[static_cast<std::size_t>(wheel)]; }

@@ -103,6 +103,14 @@ void read_road_wheels(JsonObjectReader wheels, VehicleParams& v) {
     v.rebound_stop_stiffness_Nm_per_rad = stop.number("stiffness_Nm_per_rad", Range::kPositive);
     stop.finish();
   }
+  if (wheels.has("contact")) {
+    auto contact = wheels.object("contact");
+    VehicleParams::WheelContact c;
+    c.stiffness_N_per_m = contact.number("stiffness_N_per_m", Range::kPositive);
+    c.damping_Ns_per_m = contact.number_or("damping_Ns_per_m", Range::kNonNegative, 0.0);
+    contact.finish();
+    v.wheel_contact = c;
+  }
   wheels.finish();
   if (v.bump_stop_stiffness_Nm_per_rad > 0 && v.rebound_stop_stiffness_Nm_per_rad > 0 &&
       !(v.bump_stop_angle_rad < v.rebound_stop_angle_rad))
@@ -142,6 +150,7 @@ TrackSection read_track(JsonObjectReader track, VehicleParams& v) {
   v.road_friction_coefficient = track.number("road_friction_coefficient", Range::kNonNegative);
   v.friction_slip_speed_mps = track.number("friction_slip_speed_mps", Range::kPositive);
   v.track_mass_kg = track.number_or("mass_kg", Range::kNonNegative, 0.0);
+  v.track_ground_contact = track.boolean_or("ground_contact", false);
   track.finish();
   return out;
 }
