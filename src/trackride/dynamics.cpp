@@ -296,18 +296,18 @@ void Model::track_ground_stage(const ChassisMotion& chassis, const std::vector<W
   if (!ground_road_) return;
   const VehicleParams& p = vehicle_;
   const int n = wheel_count();
+  for (int i = 0; i < n; ++i) ev.terms[i].rho_in = 1.0;  // no span on the ground until found
   BandPath& band = ev.band;
   auto ground = [&](const Vec2& chassis_point) { return Vec2(chassis.r_c + chassis.rotation * chassis_point); };
-  // The ground beside a wheel is pressed in as deep as the wheel is in it:
-  // a penalty wheel's penetration, or a free wheel's depth below the
-  // trajectory within the landing hysteresis (round-off for one on it).
+  // A wheel presses the ground in where it is in it: a penalty wheel, or a
+  // free wheel below the trajectory within the landing hysteresis.
   auto end_of = [&](int k) {
     const Circle& c = ev.circles[k];
-    SpanEnd end{ground(c.centre_m), c.radius_m, 0.0, false, {0.0, 0.0}};
+    SpanEnd end{ground(c.centre_m), c.radius_m, false, false, {0.0, 0.0}};
     if (k >= 1 && k <= n) {
       const WheelState& w = ev.wheels[k - 1];
       const WheelMode mode = modes[k - 1];
-      end.pressed_m = mode == WheelMode::kPenalty ? w.penetration_m : std::max(0.0, -w.gap_m);
+      end.presses_ground = true;
       end.touching = mode == WheelMode::kContact || mode == WheelMode::kHeld ||
                      (mode == WheelMode::kPenalty && w.penetration_m > 0.0);
       end.contact_m = w.p_G;

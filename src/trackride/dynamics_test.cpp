@@ -21,8 +21,8 @@ namespace {
 const std::string kSource = TRACKRIDE_SOURCE_DIR;
 
 Scenario scenario(nlohmann::json road, double speed_kmh, double duration_s,
-                  std::vector<std::string> overrides = {}) {
-  nlohmann::json j = {{"vehicle", "vehicles/paper.json"}, {"road", road},
+                  std::vector<std::string> overrides = {}, const std::string& vehicle = "vehicles/paper.json") {
+  nlohmann::json j = {{"vehicle", vehicle}, {"road", road},
                       {"speed_kmh", speed_kmh}, {"duration_s", duration_s},
                       {"amplitude_after_s", 0.0}};
   return scenario_from_json(j, "test scenario", kSource, overrides);
@@ -483,6 +483,75 @@ TEST(Dynamics, AnyNumberOfRoadWheels) {
         {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.15}}, 60.0, 4.0, set));
     EXPECT_GT(sine.summary.vertical_amplitude_m, 0.02) << n << " wheels";
     EXPECT_GE(sine.summary.min_normal_force_N, 0.0) << n << " wheels";
+  }
+}
+
+// The track on flat ground lies straight between the wheels' contact
+// points, as the paper's band does: with the ground on, every sample is the
+// same to the last bit, in both models.
+TEST(Dynamics, TrackOnFlatGroundIsThePapersStraightBand) {
+  for (const char* model : {"reduced", "full"}) {
+    const std::vector<std::string> m = {std::string("model=") + model};
+    std::vector<std::string> on = m;
+    on.push_back("track_on_ground=true");
+    const RunArtifacts a = run_scenario(scenario({{"type", "flat"}}, 30.0, 2.0, m));
+    const RunArtifacts b = run_scenario(scenario({{"type", "flat"}}, 30.0, 2.0, on));
+    ASSERT_TRUE(a.failure.empty() && b.failure.empty()) << a.failure << b.failure;
+    ASSERT_EQ(a.rows.size(), b.rows.size());
+    for (std::size_t k = 0; k < a.rows.size(); ++k) ASSERT_EQ(a.rows[k], b.rows[k]) << model << " row " << k;
+    EXPECT_EQ(b.summary.max_ground_force_N, 0.0);
+  }
+}
+
+// The M113 standing with a 3 cm half-round under the middle of the span
+// between wheels 3 and 4, clear of both wheels: the tensioned track drapes
+// over it and the bump carries part of the weight, so that the road wheels'
+// loads and the ground's force on the band together balance it (eqs 1-2 at
+// rest, vertically; the bump's horizontal push is not held at rest, as the
+// vehicle is free to roll). Without the track on the ground the wheels carry
+// it all.
+TEST(Dynamics, TheTrackOnABumpCarriesPartOfTheWeight) {
+  const nlohmann::json bump = {{"type", "half_round"}, {"height_m", 0.03}, {"center_m", 0.335}};
+  for (const bool ground : {false, true}) {
+    const Scenario s = scenario(bump, 0.0, 1.0, {std::string("track_on_ground=") + (ground ? "true" : "false")},
+                                "vehicles/m113.json");
+    const Built b = build(s);
+    const InitialState start = static_equilibrium(*b.model, 0.0, 0.0);
+    Evaluation ev = b.model->make_evaluation();
+    ASSERT_TRUE(b.model->evaluate(start.y.data(), start.modes, ev));
+    Vec2 support = ev.ground_force;
+    for (const WheelState& w : ev.wheels) support += w.road_force;
+    const double weight = s.vehicle.total_mass_kg() * s.vehicle.gravity_mps2;
+    EXPECT_NEAR(support.y(), weight, 1e-6 * weight) << ground;
+    EXPECT_NEAR(ev.pitch_acc, 0.0, 1e-9);
+    if (ground) {
+      // The band turns by about 2 x 0.03 / 0.17 rad over the bump at about
+      // 2e5 N: tens of kN, taken from the wheels.
+      EXPECT_GT(ev.ground_force.y(), 0.1 * weight);
+    } else {
+      EXPECT_EQ(ev.ground_force.y(), 0.0);
+    }
+  }
+}
+
+// Compliant wheels in the reduced model (penetration measured from the
+// trajectory, docs/MODEL.md s8c) are the traditional model's penalty contact
+// with the same spring and damper: the M113 with 2e6 N/m under its wheels on
+// a 4 m sine at 20 km/h, both models, the track on the ground or not, agree
+// in heave and pitch to 1e-3.
+TEST(Dynamics, CompliantWheelsAreTheTraditionalModelsPenaltyContact) {
+  const nlohmann::json sine = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.25}};
+  for (const char* ground : {"track_on_ground=false", "track_on_ground=true"}) {
+    RunSummary by[2];
+    for (int full = 0; full < 2; ++full) {
+      std::vector<std::string> o = {ground, full ? "model=full" : "model=reduced", "amplitude_after_s=3"};
+      const RunArtifacts r = run_scenario(scenario(sine, 20.0, 6.0, o, "vehicles/m113_fielded.json"));
+      ASSERT_TRUE(r.failure.empty()) << r.failure;
+      EXPECT_TRUE(r.summary.wheel_compliance);
+      by[full] = r.summary;
+    }
+    EXPECT_NEAR(by[0].vertical_amplitude_m, by[1].vertical_amplitude_m, 1e-3 * by[1].vertical_amplitude_m) << ground;
+    EXPECT_NEAR(by[0].pitch_amplitude_rad, by[1].pitch_amplitude_rad, 1e-3 * by[1].pitch_amplitude_rad) << ground;
   }
 }
 

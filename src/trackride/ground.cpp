@@ -64,13 +64,19 @@ void find_span_on_ground(const Road& road, const SpanEnd& rear, const SpanEnd& f
     const double s = (q.x() - depart_m.x()) / chord.x();
     return s > 0.0 && s < 1.0 && q.y() - (depart_m.y() + s * chord.y()) > kGroundTolerance_m;
   };
-  const bool rear_first = rear.touching && rises(rear.contact_m);
-  const bool front_last = front.touching && rises(front.contact_m);
+  auto depth = [&](const SpanEnd& end, const Vec2& band_end) {
+    return end.presses_ground ? std::max(0.0, road.at(band_end.x()).y_m - band_end.y()) : 0.0;
+  };
+  const double rear_depth = depth(rear, depart_m), front_depth = depth(front, arrive_m);
+  // A wheel standing on the road holds the band against it at its contact
+  // point; one pressed into it has pressed the ground in to the band.
+  const bool rear_first = rear.touching && !(rear_depth > kGroundTolerance_m) && rises(rear.contact_m);
+  const bool front_last = front.touching && !(front_depth > kGroundTolerance_m) && rises(front.contact_m);
   if (rear_first) above[n_above++] = rear.contact_m;
   for (int j = 1; j <= nodes; ++j) {
     const double s = j * step;
     const Vec2 on_chord = depart_m + s * chord;
-    const double y = height[j - 1] - ((1.0 - s) * rear.pressed_m + s * front.pressed_m);
+    const double y = height[j - 1] - ((1.0 - s) * rear_depth + s * front_depth);
     if (!(y - on_chord.y() > kGroundTolerance_m)) continue;
     const Vec2 q{on_chord.x(), y};
     if ((q - rear.centre_m).squaredNorm() <= rear.radius_m * rear.radius_m ||

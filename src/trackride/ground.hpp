@@ -28,13 +28,14 @@ constexpr double kGroundNodeSpacing_m = 0.025;
 constexpr double kGroundTolerance_m = 1e-9;
 
 /// One end of a lower span: the circle the band leaves (the rear one) or
-/// meets (the front one), ground frame, and how far the ground is pressed in
-/// under it (a penetrating wheel's depth, m; 0 for a rigid wheel, the
-/// sprocket and the idler).
+/// meets (the front one), ground frame.
 struct SpanEnd {
   Vec2 centre_m{0, 0};
   double radius_m = 0;
-  double pressed_m = 0;
+  /// A road wheel: where the band leaves (meets) it below the road, as under
+  /// a compliant wheel pressed in, the ground is pressed in to that point
+  /// (not the sprocket or the idler, which never press it).
+  bool presses_ground = false;
   /// A road wheel standing on the ground: where it touches it (on its
   /// circle), the first node the band may rest on, so that a band leaving
   /// the wheel onto a crest follows the road from there.
@@ -57,8 +58,10 @@ struct SpanOnGround {
 /// (straight from `depart_m` to `arrive_m`, their common tangent's points,
 /// ground frame, m) rests on `road`. Nodes sit at equal steps along the
 /// straight span (about kGroundNodeSpacing_m, at least 3); the road under each
-/// is lowered by the ends' pressed_m, interpolated linearly along the span
-/// (the ground beside a penetrating wheel is pressed in with it). The band is
+/// is lowered by the depths of the band's ends below the road where an end
+/// presses the ground, interpolated linearly along the span (the ground
+/// beside a penetrating wheel is pressed in with it, and a straight band
+/// between pressed wheels on flat ground lies exactly on it). The band is
 /// the upper hull of the rear circle, the nodes above the straight band and
 /// the front circle: it leaves the rear circle on the tangent to the first
 /// node it rests on and meets the front one on the tangent from the last.

@@ -32,7 +32,7 @@ SpanEnd wheel_on(const Road& road, double x) {
   const TrajectorySample at = t.at(x);
   const Vec2 n = Vec2{-at.slope, 1.0}.normalized();
   const Vec2 centre{x, at.y_m};
-  return SpanEnd{centre, kR, 0.0, true, centre - kR * n};
+  return SpanEnd{centre, kR, true, true, centre - kR * n};
 }
 
 // The taut string from circle a to circle b over `points` (x ascending) by
@@ -223,24 +223,26 @@ TEST(Ground, NoContactWhereTheStraightBandIsAlreadyTaut) {
   SpanOnGround s;
   Vec2 depart, arrive;
   for (const double x : {0.0, 1e3, -7.3}) {
-    const SpanEnd a{{x, kR}, kR, 0.0, true, {x, 0.0}}, b{{x + 0.667, kR}, kR, 0.0, true, {x + 0.667, 0.0}};
+    const SpanEnd a{{x, kR}, kR, true, true, {x, 0.0}}, b{{x + 0.667, kR}, kR, true, true, {x + 0.667, 0.0}};
     straight_band(a, b, depart, arrive);
     find_span_on_ground(flat, a, b, depart, arrive, s);
     EXPECT_EQ(s.count, 0) << x;
   }
-  // A wheel pressed 1 cm into flat ground beside one on it: the ground
-  // between them is pressed in with the line between the two.
+  // Wheels pressed 1 cm into flat ground: the ground between them is
+  // pressed in to the line between the band's ends, so that the straight
+  // band rests on nothing.
   {
-    const SpanEnd a{{0.0, kR - 0.01}, kR, 0.01, true, {0.0, -0.01}}, b{{0.667, kR - 0.01}, kR, 0.01, true, {0.667, -0.01}};
+    const SpanEnd a{{0.0, kR - 0.01}, kR, true, true, {0.0, -0.01}}, b{{0.667, kR - 0.01}, kR, true, true, {0.667, -0.01}};
     straight_band(a, b, depart, arrive);
     find_span_on_ground(flat, a, b, depart, arrive, s);
     EXPECT_EQ(s.count, 0);
   }
-  // Beside a wheel pressed in by 1 cm the pressed ground rises to one that
-  // is not: the band lies on it and turns onto the upper wheel at its
-  // contact point by the ground's slope, 0.01 / 0.667.
+  // Beside a wheel pressed in by 1 cm, one that stands on the ground: the
+  // band passes between that wheel and the ground at its contact point,
+  // which the straight band would pass below, and turns onto the wheel
+  // there by the band's slope, 0.01 / 0.667.
   {
-    const SpanEnd a{{0.0, kR - 0.01}, kR, 0.01, true, {0.0, -0.01}}, b{{0.667, kR}, kR, 0.0, true, {0.667, 0.0}};
+    const SpanEnd a{{0.0, kR - 0.01}, kR, true, true, {0.0, -0.01}}, b{{0.667, kR}, kR, true, true, {0.667, 0.0}};
     straight_band(a, b, depart, arrive);
     find_span_on_ground(flat, a, b, depart, arrive, s);
     ASSERT_EQ(s.count, 1);
@@ -264,7 +266,7 @@ TEST(Ground, NoContactWhereTheStraightBandIsAlreadyTaut) {
     EXPECT_EQ(s.count, 0);
   }
   {
-    const SpanEnd a{{0.0, kR}, kR, 0.0}, b{{0.0, kR + 1.0}, kR, 0.0};  // a span that runs up, not forward
+    const SpanEnd a{{0.0, kR}, kR, true}, b{{0.0, kR + 1.0}, kR, true};  // a span that runs up, not forward
     find_span_on_ground(sine, a, b, a.centre_m + Vec2{kR, 0.0}, b.centre_m + Vec2{kR, 0.0}, s);
     EXPECT_EQ(s.count, 0);
   }
@@ -277,7 +279,7 @@ TEST(Ground, NoContactWhereTheStraightBandIsAlreadyTaut) {
 // against the obstacle.
 TEST(Ground, TheRunToTheSprocketRestsOnAnObstacle) {
   const HalfRoundRoad road(0.4, 0.9);
-  const SpanEnd wheel{{0.0, kR}, kR, 0.0, true, {0.0, 0.0}}, sprocket{{1.6, 0.85}, 0.25, 0.0};
+  const SpanEnd wheel{{0.0, kR}, kR, true, true, {0.0, 0.0}}, sprocket{{1.6, 0.85}, 0.25, false};
   const Vec2 d = sprocket.centre_m - wheel.centre_m;
   const double c = (kR - 0.25) / d.norm();
   const Vec2 e = d.normalized(), right{e.y(), -e.x()};

@@ -253,6 +253,7 @@ class RowBuilder {
       max_tension_N = std::max(max_tension_N, t);
     }
     row_.push_back(ev_.sprocket_torque_Nm);
+    max_ground_force_N = std::max(max_ground_force_N, ev_.ground_force.norm());
     // The ride points' accelerations from the model's own (eqs 1-2).
     if (!model_.vehicle().ride_points.empty()) {
       model_.derivatives(smp.y.data(), smp.modes, ev_, rate_.data());
@@ -272,7 +273,7 @@ class RowBuilder {
 
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   double min_load_N = kInf, max_load_N = 0.0, min_tension_N = kInf, max_tension_N = 0.0;
-  double max_penetration_m = 0.0, final_x_m = 0.0;
+  double max_penetration_m = 0.0, max_ground_force_N = 0.0, final_x_m = 0.0;
   long contact_flips = 0;  // full model: contact changes seen between output samples
   long count = 0;
 
@@ -439,10 +440,14 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream) {
   const bool any_row = rows && rows->count > 0;
   j.contact_switches = full ? (rows ? rows->contact_flips : 0) : run.result.stats.contact_switches;
   if (full) {
-    j.road_stiffness_N_per_m = s.road_stiffness_N_per_m;
-    j.road_damping_Ns_per_m = s.road_damping_Ns_per_m;
+    // The spring and damper the wheels pressed into the road with.
+    j.road_stiffness_N_per_m = s.wheel_compliance ? s.vehicle.wheel_contact->stiffness_N_per_m : s.road_stiffness_N_per_m;
+    j.road_damping_Ns_per_m = s.wheel_compliance ? s.vehicle.wheel_contact->damping_Ns_per_m : s.road_damping_Ns_per_m;
     j.max_penetration_m = rows ? rows->max_penetration_m : 0.0;
   }
+  j.track_on_ground = s.track_on_ground;
+  j.wheel_compliance = s.wheel_compliance;
+  j.max_ground_force_N = rows ? rows->max_ground_force_N : 0.0;
   j.wheel_inertia_scale = s.vehicle.wheel_inertia_scale;
   j.wheel_inertia_on_road = run.model && run.model->wheel_inertia_on_road();
   j.final_x_m = any_row ? rows->final_x_m : s.start_x_m;

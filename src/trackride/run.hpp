@@ -91,6 +91,9 @@ struct RunSummary {
   double pitch_amplitude_rad = 0;  ///< the same of psi
   double min_y_m = 0, max_y_m = 0, max_abs_pitch_rad = 0;
   long contact_switches = 0;       ///< full model: contact changes between output samples
+  bool track_on_ground = false;    ///< the track's lower run rests on the ground (docs/MODEL.md s8b)
+  bool wheel_compliance = false;   ///< compliant wheel contact (s8c): the vehicle's road_wheels.contact
+  double max_ground_force_N = 0;   ///< largest |force| of the ground on the lower run, output samples
   double wheel_inertia_scale = 1;
   bool wheel_inertia_on_road = false;  ///< reduced model: reduced.wheel_inertia
   double final_x_m = 0;

@@ -334,6 +334,10 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
       r.number_or("road_stiffness_N_per_m", Range::kPositive, s.road_stiffness_N_per_m);
   s.road_damping_Ns_per_m =
       r.number_or("road_damping_Ns_per_m", Range::kNonNegative, s.road_damping_Ns_per_m);
+  for (const char* key : {"road_stiffness_N_per_m", "road_damping_Ns_per_m"})
+    if (s.wheel_compliance && r.has(key))
+      r.fail(key, "the compliant wheels press into the road with the vehicle's road_wheels.contact; set "
+                  "wheel_compliance to false for this one");
   // Penalty contact is stiff: the traditional model defaults to BDF.
   if (s.model == ModelKind::kFull) s.solver.method = SolverMethod::kBdf;
   s.output_interval_s = r.number_or("output_interval_s", Range::kPositive, s.output_interval_s);

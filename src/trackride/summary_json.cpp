@@ -60,6 +60,9 @@ nlohmann::json summary_to_json(const RunSummary& r) {
     j["road_damping_Ns_per_m"] = r.road_damping_Ns_per_m;
     j["max_penetration_m"] = r.max_penetration_m;
   }
+  j["track_on_ground"] = r.track_on_ground;
+  j["wheel_compliance"] = r.wheel_compliance;
+  if (r.track_on_ground) j["max_ground_force_N"] = r.max_ground_force_N;
   j["wheel_inertia_scale"] = r.wheel_inertia_scale;
   if (r.model == ModelKind::kReduced) j["reduced_wheel_inertia"] = r.wheel_inertia_on_road;
   j["final_x_m"] = r.final_x_m;
