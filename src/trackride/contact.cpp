@@ -7,24 +7,25 @@
 namespace trackride {
 namespace {
 
-// Derivative of half the squared distance along the road, and its derivative.
+// Derivative g of half the squared distance from c to the curve (x, f(x))
+// along x, and its derivative: g = (x - x_c) + (f - y_c) f', dg = 1 + f'^2 +
+// (f - y_c) f''.
 struct DistanceSlope {
   double g, dg;
-  RoadSample road;
 };
 
-DistanceSlope distance_slope(const Road& road, const Vec2& c, double x, std::size_t& hint) {
-  const RoadSample s = road.at(x, hint);
-  const double dy = s.y_m - c.y();
-  return {(x - c.x()) + dy * s.slope, 1.0 + s.slope * s.slope + dy * s.curvature_per_m, s};
+DistanceSlope distance_slope(const Vec2& c, double x, double f, double slope, double curvature) {
+  const double dy = f - c.y();
+  return {(x - c.x()) + dy * slope, 1.0 + slope * slope + dy * curvature};
 }
 
 // Root of g in [a, b] with g(a) < 0 <= g(b): Newton kept inside the bracket,
 // bisection whenever Newton leaves it or the curvature term makes dg <= 0.
-double refine(const Road& road, const Vec2& c, double a, double b, std::size_t& hint) {
+template <class Slope>
+double refine(double a, double b, Slope slope) {
   double x = 0.5 * (a + b);
   for (int it = 0; it < 100 && b - a > 1e-13; ++it) {
-    const DistanceSlope d = distance_slope(road, c, x, hint);
+    const DistanceSlope d = slope(x);
     if (d.g < 0.0)
       a = x;
     else
@@ -36,6 +37,10 @@ double refine(const Road& road, const Vec2& c, double a, double b, std::size_t& 
   }
   return x;
 }
+
+// Samples of g between x_W and the far end of the foot point's bracket where
+// g has the same sign at both.
+constexpr int kFootScan = 16;
 
 }  // namespace
 
@@ -53,14 +58,18 @@ bool find_road_contacts(const Road& road, const Vec2& c, double radius_m, WheelC
   const std::size_t grid = xs.size();
   road.append_knots_m(xs.front(), xs.back(), xs);
   if (xs.size() > grid) std::inplace_merge(xs.begin(), xs.begin() + static_cast<long>(grid), xs.end());
+  auto road_slope = [&](double x) {
+    const RoadSample s = road.at(x, hint);
+    return distance_slope(c, x, s.y_m, s.slope, s.curvature_per_m);
+  };
   double x_prev = xs[0];
-  double g_prev = distance_slope(road, c, x_prev, hint).g;
+  double g_prev = road_slope(x_prev).g;
   for (std::size_t k = 1; k < xs.size(); ++k) {
     const double x = xs[k];
     if (!(x > x_prev)) continue;  // a knot on a grid point
-    const double g = distance_slope(road, c, x, hint).g;
+    const double g = road_slope(x).g;
     if (g_prev < 0.0 && g >= 0.0) {
-      const double xm = refine(road, c, x_prev, x, hint);
+      const double xm = refine(x_prev, x, road_slope);
       const Vec2 p{xm, road.at(xm, hint).y_m};
       const Vec2 d = c - p;
       const double dist = d.norm();
@@ -82,17 +91,34 @@ void trajectory_contact(const Trajectory& trajectory, const Vec2& c, double radi
     out.clearance_m = gap / std::sqrt(1.0 + at.slope * at.slope);
     return;
   }
-  // Foot point of W on the curve: stationary distance, Newton from x_W.
+  // The foot point F of W on the curve (|W - F| stationary). The nearest
+  // point lies within the vertical depth of W, and g at x_W says on which
+  // side of x_W the distance falls: the first sign change of g from x_W
+  // toward that side, refined by Newton kept in its bracket (a bare Newton
+  // cycled between node intervals whose curvatures differ).
+  auto slope = [&](double x) {
+    const TrajectorySample s = trajectory.at(x);
+    return distance_slope(c, x, s.y_m, s.slope, s.curvature_per_m);
+  };
+  const double depth = -gap;
   double x = c.x();
-  for (int it = 0; it < 8; ++it) {
-    const double dy = at.y_m - c.y();
-    const double g = (x - c.x()) + dy * at.slope;
-    const double dg = 1.0 + at.slope * at.slope + dy * at.curvature_per_m;
-    const double step = dg > 0.0 ? g / dg : g / (1.0 + at.slope * at.slope);
-    x -= step;
-    at = trajectory.at(x);
-    if (std::abs(step) <= 1e-13 * (1.0 + std::abs(x))) break;
+  const double g0 = slope(x).g;
+  if (g0 != 0.0) {
+    const double side = g0 > 0.0 ? -1.0 : 1.0;  // the distance falls this way
+    double near = x;
+    for (int k = 1; k <= kFootScan; ++k) {
+      // The far end first (one lookup where the curve is smooth), then the scan.
+      const double far = x + side * depth * (k == 1 ? 1.0 : static_cast<double>(k - 1) / kFootScan);
+      const double g = slope(far).g;
+      if ((g0 > 0.0 && g < 0.0) || (g0 < 0.0 && g >= 0.0)) {
+        x = side > 0.0 ? refine(near, far, slope) : refine(far, near, slope);
+        break;
+      }
+      if (k == 1) continue;
+      near = far;
+    }
   }
+  at = trajectory.at(x);
   const double n_y = 1.0 / std::sqrt(1.0 + at.slope * at.slope);
   const Vec2 n{-at.slope * n_y, n_y};
   const double delta = n.dot(Vec2{x, at.y_m} - c);

@@ -13,6 +13,8 @@
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/scenario_json.hpp"
+#include "trackride/terrain.hpp"
+#include "trackride/trajectory.hpp"
 #include "trackride/validation.hpp"
 
 namespace trackride {
@@ -116,6 +118,47 @@ Scenario full_scenario(nlohmann::json road, double speed_kmh, double duration_s,
                       {"speed_kmh", speed_kmh}, {"duration_s", duration_s},
                       {"amplitude_after_s", 0.0}, {"model", "full"}};
   return scenario_from_json(j, "test scenario", kSource, overrides);
+}
+
+// Compliant wheels in the reduced model (docs/MODEL.md s8c): the penetration
+// below the trajectory of a 1.5 in RMS course (waves down to 0.3 m, shorter
+// than the wheel: the trajectory bends sharply where the wheel bridges a
+// trough), against the smallest distance to the densely sampled trajectory,
+// for centres 0 to 3 cm below it, both fits. A bare Newton from x_W cycled
+// between node intervals there and missed by up to 0.4 mm.
+TEST(Contact, PenetrationBelowTheTrajectoryIsTheDistanceToIt) {
+  RmsCourseSpec course;  // the mobility command's 1.5 in course
+  course.rms_m = 1.5 * 0.0254;
+  course.length_m = 917.0;
+  course.start_m = 20.0;
+  std::vector<double> x, y;
+  rms_course_profile(course, x, y);
+  const ProfileRoad road(x, y, ProfileRoad::Interpolation::kSpline);
+  const double radius = 0.335;
+  for (const TrajectoryFit fit : {TrajectoryFit::kCubic, TrajectoryFit::kQuintic}) {
+    const Trajectory t = Trajectory::build(road, radius, 20.0, 30.0, 0.001, nullptr, fit);
+    std::mt19937 rng(7);
+    // Where the mobility run stopped (x = 23.61 m), and anywhere.
+    std::uniform_real_distribution<double> there(23.5, 23.7), along(20.5, 29.5), below(0.0, 0.03);
+    double worst = 0.0;
+    for (int k = 0; k < 600; ++k) {
+      const double xw = k < 200 ? there(rng) : along(rng);
+      const Vec2 w{xw, t.at(xw).y_m - below(rng)};
+      WheelContacts wc;
+      trajectory_contact(t, w, radius, wc);
+      // Every 1e-5 m, then every 1e-8 m about the best sample (the distance
+      // is stationary there, but curved like 1 / delta when delta is small).
+      auto distance = [&](double xs) { return std::hypot(xs - xw, t.at(xs).y_m - w.y()); };
+      double nearest = 1e300, at = xw;
+      for (double xs = xw - 0.04; xs <= xw + 0.04; xs += 1e-5)
+        if (distance(xs) < nearest) nearest = distance(at = xs);
+      for (double xs = at - 1e-5; xs <= at + 1e-5; xs += 1e-8) nearest = std::min(nearest, distance(xs));
+      const double delta = wc.count ? wc.contact[0].penetration_m : 0.0;
+      worst = std::max(worst, std::abs(delta - nearest));
+      ASSERT_NEAR(delta, nearest, 1e-7) << "centre " << w.transpose();
+    }
+    EXPECT_LT(worst, 1e-7);
+  }
 }
 
 TEST(FullModel, StaticEquilibriumPressesEachWheelInByItsLoadOverK) {

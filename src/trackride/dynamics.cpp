@@ -308,8 +308,10 @@ void Model::track_ground_stage(const ChassisMotion& chassis, const std::vector<W
       const WheelState& w = ev.wheels[k - 1];
       const WheelMode mode = modes[k - 1];
       end.presses_ground = true;
-      end.touching = mode == WheelMode::kContact || mode == WheelMode::kHeld ||
-                     (mode == WheelMode::kPenalty && w.penetration_m > 0.0);
+      // A rigid wheel on the road holds the band at its contact point; a
+      // penalty wheel's ground is the pressed ground under the nodes, so that
+      // its load does not jump as its penetration falls to 0.
+      end.touching = mode == WheelMode::kContact || mode == WheelMode::kHeld;
       end.contact_m = w.p_G;
     }
     return end;

@@ -48,15 +48,19 @@ void find_span_on_ground(const Road& road, const SpanEnd& rear, const SpanEnd& f
   out.count = 0;
   const Vec2 chord = arrive_m - depart_m;
   if (!(chord.x() > 0.0)) return;
-  const int nodes = std::clamp(static_cast<int>(std::ceil(chord.norm() / kGroundNodeSpacing_m)) - 1, 3,
+  // The road's grid nodes strictly between the ends, every `stride`-th one
+  // where the span holds more than the arrays do.
+  const int stride = 1 + static_cast<int>(chord.x() / (kGroundNodeSpacing_m * (kMaxGroundNodes - 2)));
+  const double spacing = stride * kGroundNodeSpacing_m;
+  const double first_index = std::floor(depart_m.x() / spacing) + 1.0;
+  const int nodes = std::clamp(static_cast<int>(std::ceil(arrive_m.x() / spacing) - first_index), 0,
                                kMaxGroundNodes - 2);
   // The nodes the band may rest on: the road under each, where it rises above
   // the straight band and lies outside both circles, between the wheels'
   // own contact points where they stand on the ground.
   std::array<Vec2, kMaxGroundNodes> above;
   std::array<double, kMaxGroundNodes> height;
-  const double step = 1.0 / (nodes + 1);
-  road.heights_m(depart_m.x() + step * chord.x(), step * chord.x(), nodes, height.data());
+  road.heights_m(first_index * spacing, spacing, nodes, height.data());
   int n_above = 0;
   // A contact point counts where it rises above the straight band (the
   // wheel's circle meets the road beyond the band's tangent point).
@@ -74,7 +78,7 @@ void find_span_on_ground(const Road& road, const SpanEnd& rear, const SpanEnd& f
   const bool front_last = front.touching && !(front_depth > kGroundTolerance_m) && rises(front.contact_m);
   if (rear_first) above[n_above++] = rear.contact_m;
   for (int j = 1; j <= nodes; ++j) {
-    const double s = j * step;
+    const double s = ((first_index + (j - 1)) * spacing - depart_m.x()) / chord.x();
     const Vec2 on_chord = depart_m + s * chord;
     const double y = height[j - 1] - ((1.0 - s) * rear_depth + s * front_depth);
     if (!(y - on_chord.y() > kGroundTolerance_m)) continue;

@@ -17,10 +17,12 @@
 
 namespace trackride {
 
-/// Nodes the band may bend over, fixed to the band along a span (so that the
-/// road slides under them continuously as the vehicle moves), at most this
-/// many per span and about kGroundNodeSpacing_m apart.
-constexpr int kMaxGroundNodes = 48;
+/// Nodes the band may bend over: fixed to the road, at x = k kGroundNodeSpacing_m
+/// (so that the band's string changes continuously as the vehicle moves: a
+/// node joins or leaves it where it is in line with its neighbours), at most
+/// kMaxGroundNodes - 2 per span (a longer span takes every second, third ..
+/// node of the grid).
+constexpr int kMaxGroundNodes = 64;
 constexpr double kGroundNodeSpacing_m = 0.025;
 /// A node touches the band only if the road under it rises above the
 /// straight band by more than this (round-off of a span lying on flat ground
@@ -56,8 +58,8 @@ struct SpanOnGround {
 
 /// Finds where the band stretched from circle `rear` to circle `front`
 /// (straight from `depart_m` to `arrive_m`, their common tangent's points,
-/// ground frame, m) rests on `road`. Nodes sit at equal steps along the
-/// straight span (about kGroundNodeSpacing_m, at least 3); the road under each
+/// ground frame, m) rests on `road`. Nodes sit on the road's grid of
+/// kGroundNodeSpacing_m strictly between the ends' x; the road under each
 /// is lowered by the depths of the band's ends below the road where an end
 /// presses the ground, interpolated linearly along the span (the ground
 /// beside a penetrating wheel is pressed in with it, and a straight band

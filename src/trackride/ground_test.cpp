@@ -101,15 +101,15 @@ DenseBand dense_band(const SpanEnd& a, const SpanEnd& b, const std::vector<Vec2>
   }
 }
 
-// The road under the span sampled like the band's nodes: at `count` equal
-// steps strictly between the straight band's ends, between the wheels'
-// contact points, which come first and last.
+// The road under the span sampled like the band's nodes: on the road's grid
+// of `spacing` strictly between the straight band's ends, between the
+// wheels' contact points, which come first and last.
 std::vector<Vec2> road_points(const Road& road, const SpanEnd& a, const SpanEnd& b, const Vec2& depart,
-                              const Vec2& arrive, int count) {
+                              const Vec2& arrive, double spacing) {
   std::vector<Vec2> p;
   if (a.touching) p.push_back(a.contact_m);
-  for (int j = 1; j <= count; ++j) {
-    const double x = depart.x() + (arrive.x() - depart.x()) * j / (count + 1);
+  for (double k = std::floor(depart.x() / spacing) + 1.0; k * spacing < arrive.x(); k += 1.0) {
+    const double x = k * spacing;
     if ((a.touching && x <= a.contact_m.x()) || (b.touching && x >= b.contact_m.x())) continue;
     p.push_back({x, road.at(x).y_m});
   }
@@ -148,8 +148,7 @@ TEST(Ground, BandOnACrestAgreesWithGiftWrapping) {
     SpanOnGround s;
     find_span_on_ground(road, a, b, depart, arrive, s);
     ASSERT_GT(s.count, 0) << centre;
-    const int nodes = static_cast<int>(std::ceil((arrive - depart).norm() / kGroundNodeSpacing_m)) - 1;
-    const DenseBand same = dense_band(a, b, road_points(road, a, b, depart, arrive, nodes));
+    const DenseBand same = dense_band(a, b, road_points(road, a, b, depart, arrive, kGroundNodeSpacing_m));
     ASSERT_EQ(static_cast<int>(same.vertex.size()), s.count) << centre;
     for (int k = 0; k < s.count; ++k) EXPECT_NEAR((same.vertex[k] - s.vertex_m[k]).norm(), 0.0, 1e-12);
     EXPECT_NEAR((same.depart_dir - s.depart_dir).norm(), 0.0, 1e-12);
@@ -158,7 +157,7 @@ TEST(Ground, BandOnACrestAgreesWithGiftWrapping) {
     EXPECT_NEAR(cross(s.depart_dir, a.centre_m - s.depart_m), a.radius_m, 1e-12);
     EXPECT_NEAR(cross(s.arrive_dir, b.centre_m - s.arrive_m), b.radius_m, 1e-12);
     // Against the string on the road itself.
-    const DenseBand exact = dense_band(a, b, road_points(road, a, b, depart, arrive, 5000));
+    const DenseBand exact = dense_band(a, b, road_points(road, a, b, depart, arrive, (arrive.x() - depart.x()) / 5000.0));
     const Vec2 about{centre, 0.0};
     const std::vector<Vec2> vertex(s.vertex_m.begin(), s.vertex_m.begin() + s.count);
     const Resultant nodes_r = resultant(vertex, s.depart_dir, s.arrive_dir, about);
