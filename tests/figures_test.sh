@@ -22,7 +22,7 @@ for text in "Table 2" "paper traditional" "Convergence" "The M113" "Time per stu
   grep -q "$text" "$tmp/results/index.html" || { echo "FAIL index.html lacks '$text'"; fail=1; }
 done
 [ "$(tail -n +2 "$tmp/results/fig5/sweep.csv" | grep -c ',ok,')" -eq 6 ] || { echo "FAIL quick sweep rows"; fail=1; }
-for v in paper m113; do
+for v in paper m113 m113_fielded; do
   [ "$(tail -n +2 "$tmp/results/mobility/$v/ride_limited_speed.csv" | wc -l)" -eq 2 ] || { echo "FAIL $v mobility rows"; fail=1; }
 done
 exit $fail

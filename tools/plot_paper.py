@@ -229,7 +229,7 @@ def pit_contacts(r):
     r.save(fig, "pit_contacts", "Road-wheel loads and contact states crossing the pit at 30 km/h.")
 
 
-MOBILITY_VEHICLES = [("paper", "Table 1's vehicle"), ("m113", "M113")]
+MOBILITY_VEHICLES = [("paper", "Table 1's vehicle"), ("m113", "M113"), ("m113_fielded", "M113, compliant wheels")]
 
 
 def mobility_rows(r, vehicle, table):

@@ -56,12 +56,12 @@ else
   sweep="$src/scenarios/sweeps/fig5.json"
 fi
 timed "Fig 5 sweep (parallel)" "$exe" sweep "$sweep" --out "$out/fig5"
-# NRMM-style ride limits (docs/RIDE.md §4) for both vehicles.
+# NRMM-style ride limits (docs/RIDE.md §4) for both vehicles, and the M113 with compliant wheels.
 mobility_limits=()
 [ "$quick" = quick ] && mobility_limits=(--roughness-in 0.5,1 --obstacles-in 6 --top-speed-kmh 40 --window-m 200)
 mobility_runs() {
   local v rc
-  for v in paper m113; do
+  for v in paper m113 m113_fielded; do
     # Exit 1: some course failed. That is a result (its row says why, and the
     # page shows it), not a failure of the demo; any other status is.
     rc=0
@@ -69,7 +69,7 @@ mobility_runs() {
     [ "$rc" -eq 0 ] || [ "$rc" -eq 1 ] || return "$rc"
   done
 }
-timed "mobility: 6 W and 2.5 g speeds, both vehicles (parallel)" mobility_runs
+timed "mobility: 6 W and 2.5 g speeds, three vehicle files (parallel)" mobility_runs
 mv "$timings" "$out/timings.csv"
 /usr/bin/python3 "$src/tools/plot_paper.py" "$out"
 echo "results page: $out/index.html"

@@ -19,11 +19,14 @@ DistanceSlope distance_slope(const Vec2& c, double x, double f, double slope, do
   return {(x - c.x()) + dy * slope, 1.0 + slope * slope + dy * curvature};
 }
 
-// Root of g in [a, b] with g(a) < 0 <= g(b): Newton kept inside the bracket,
-// bisection whenever Newton leaves it or the curvature term makes dg <= 0.
+// Root of g in [a, b] with g(a) < 0 <= g(b): Newton from `start` (the
+// bracket's middle if outside it) kept inside the bracket, bisection whenever
+// Newton leaves it or the curvature term makes dg <= 0. `converged_step`
+// > 0 ends it once a Newton step is that small (else it goes on until the
+// bracket is 1e-13 wide, as the traditional model's search always has).
 template <class Slope>
-double refine(double a, double b, Slope slope) {
-  double x = 0.5 * (a + b);
+double refine(double a, double b, Slope slope, double start = HUGE_VAL, double converged_step = 0.0) {
+  double x = start > a && start < b ? start : 0.5 * (a + b);
   for (int it = 0; it < 100 && b - a > 1e-13; ++it) {
     const DistanceSlope d = slope(x);
     if (d.g < 0.0)
@@ -31,6 +34,7 @@ double refine(double a, double b, Slope slope) {
     else
       b = x;
     const double newton = d.dg > 0.0 ? x - d.g / d.dg : a - 1.0;
+    if (d.dg > 0.0 && std::abs(newton - x) <= converged_step) return newton;
     const double next = (newton > a && newton < b) ? newton : 0.5 * (a + b);
     if (std::abs(next - x) < 1e-14) break;
     x = next;
@@ -102,7 +106,10 @@ void trajectory_contact(const Trajectory& trajectory, const Vec2& c, double radi
   };
   const double depth = -gap;
   double x = c.x();
-  const double g0 = slope(x).g;
+  const DistanceSlope d0 = distance_slope(c, x, at.y_m, at.slope, at.curvature_per_m);
+  const double g0 = d0.g;
+  // Newton's first step from x_W, where it stays in the bracket.
+  const double newton = d0.dg > 0.0 ? x - g0 / d0.dg : HUGE_VAL;
   if (g0 != 0.0) {
     const double side = g0 > 0.0 ? -1.0 : 1.0;  // the distance falls this way
     double near = x;
@@ -111,7 +118,8 @@ void trajectory_contact(const Trajectory& trajectory, const Vec2& c, double radi
       const double far = x + side * depth * (k == 1 ? 1.0 : static_cast<double>(k - 1) / kFootScan);
       const double g = slope(far).g;
       if ((g0 > 0.0 && g < 0.0) || (g0 < 0.0 && g >= 0.0)) {
-        x = side > 0.0 ? refine(near, far, slope) : refine(far, near, slope);
+        const double converged = 1e-13 * (1.0 + std::abs(x));
+        x = side > 0.0 ? refine(near, far, slope, newton, converged) : refine(far, near, slope, newton, converged);
         break;
       }
       if (k == 1) continue;
