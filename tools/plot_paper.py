@@ -263,7 +263,7 @@ MOBILITY_MARKERS = {"above": ("^", "limit above the top speed"), "at most": ("v"
 
 def mobility(r):
     """Speed at 6 W against RMS roughness, and at 2.5 g against half-round height, every row drawn."""
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.6))
     for k, (table, xlabel, title) in enumerate([
             ("ride_limited_speed.csv", "RMS roughness (in)", "Ride-limited speed (6 W at the driver)"),
             ("obstacle_speed.csv", "half-round height (in)", "Obstacle speed (2.5 g at the driver)")]):
@@ -290,7 +290,8 @@ def mobility(r):
         ax[k].set_ylim(bottom=0)
         ax[k].set_title(title)
         ax[k].grid(alpha=0.3)
-        ax[k].legend(fontsize=7)
+        # Where it hides the fewest points: three vehicles' legend is large.
+        ax[k].legend(fontsize=6.5, loc="best", framealpha=0.6)
     r.save(fig, "mobility", "NRMM-style ride limits from `trackride mobility` (reduced model). Dots: the speed where "
            "the limit is reached; triangles: bounded rows drawn at their bound (up: not reached below the top speed; "
            "down: reached at the slowest speed tried already); crosses: failed courses (the table gives the reason).")
