@@ -107,23 +107,22 @@ void trajectory_contact(const Trajectory& trajectory, const Vec2& c, double radi
   const double depth = -gap;
   double x = c.x();
   const DistanceSlope d0 = distance_slope(c, x, at.y_m, at.slope, at.curvature_per_m);
-  const double g0 = d0.g;
-  // Newton's first step from x_W, where it stays in the bracket.
-  const double newton = d0.dg > 0.0 ? x - g0 / d0.dg : HUGE_VAL;
-  if (g0 != 0.0) {
-    const double side = g0 > 0.0 ? -1.0 : 1.0;  // the distance falls this way
-    double near = x;
-    for (int k = 1; k <= kFootScan; ++k) {
-      // The far end first (one lookup where the curve is smooth), then the scan.
-      const double far = x + side * depth * (k == 1 ? 1.0 : static_cast<double>(k - 1) / kFootScan);
-      const double g = slope(far).g;
-      if ((g0 > 0.0 && g < 0.0) || (g0 < 0.0 && g >= 0.0)) {
-        const double converged = 1e-13 * (1.0 + std::abs(x));
-        x = side > 0.0 ? refine(near, far, slope, newton, converged) : refine(far, near, slope, newton, converged);
-        break;
-      }
-      if (k == 1) continue;
-      near = far;
+  if (d0.g != 0.0) {
+    const double side = d0.g > 0.0 ? -1.0 : 1.0;  // the distance falls this way
+    auto crosses = [&](double to) { return d0.g > 0.0 ? slope(to).g < 0.0 : slope(to).g >= 0.0; };
+    // The far end first (one lookup where the curve is smooth), else the
+    // first of kFootScan steps out to it where g has changed sign.
+    double near = x, far = x + side * depth;
+    bool found = crosses(far);
+    for (int k = 1; !found && k < kFootScan; ++k) {
+      const double next = x + side * depth * (static_cast<double>(k) / kFootScan);
+      found = crosses(next);
+      (found ? far : near) = next;
+    }
+    if (found) {
+      const double newton = d0.dg > 0.0 ? x - d0.g / d0.dg : HUGE_VAL;  // Newton's first step from x_W
+      const double converged = 1e-13 * (1.0 + std::abs(x));
+      x = side > 0.0 ? refine(near, far, slope, newton, converged) : refine(far, near, slope, newton, converged);
     }
   }
   at = trajectory.at(x);

@@ -543,7 +543,7 @@ void Model::force_stage(const ChassisMotion& chassis, const std::vector<WheelMod
     }
     if (modes[i] != WheelMode::kHeld) w.contact_load_N = w.load_N;
     // Eq 14: the rear span at the tension with which it meets the wheel.
-    const double arriving_N = ev.terms[i].rho_in != 1.0 ? ev.terms[i].rho_in * ev.tension_N[i] : ev.tension_N[i];
+    const double arriving_N = ev.terms[i].rho_in * ev.tension_N[i];
     w.moment_tension_Nm = ev.terms[i].b * arriving_N + ev.terms[i].c * ev.tension_N[i + 1];
     dissipated += p.torsion_damping_Nms_per_rad * w.alpha_rate_radps * w.alpha_rate_radps -
                   w.friction_N * w.slip_speed_mps;

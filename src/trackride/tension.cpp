@@ -89,19 +89,13 @@ bool solve_tension_and_loads(const std::vector<WheelLoadTerms>& wheels, const Ba
 namespace {
 
 // Eq 13 for T_1 with the band resting on the ground (rho and eq 13's
-// weights per span, TensionInputs): sum_k w_k T_k = K_es (S - S_0), every
-// T_k = p_k + q_k T_1 from span_tensions. NaN where singular.
-double ground_eq13(const std::vector<WheelLoadTerms>& wheels, const TensionInputs& in, const BandPath& band,
-                   const TensionWorkspace& ws) {
-  const int n = static_cast<int>(wheels.size());
-  std::vector<double>& p = ws.chain_p;
-  std::vector<double>& q = ws.chain_q;
-  span_tensions(wheels, ws.u.data(), ws.v.data(), true, 0.0, 1.0, p.data(), q.data());
+// weights per span, TensionInputs): sum_k w_k T_k = K_es (S - S_0), with
+// every T_k = p_k + q_k T_1. NaN where singular.
+double ground_eq13(const TensionInputs& in, const BandPath& band, const std::vector<double>& p,
+                   const std::vector<double>& q) {
   const std::vector<double>& w = *in.weighted_segment_m;
-  p[n + 1] = in.drive_at_front ? in.idler_jump_N : in.rho_front * p[n] - in.idler_jump_N;
-  q[n + 1] = in.drive_at_front ? 1.0 : in.rho_front * q[n];
   double a00 = 0.0, r0 = in.axial_stiffness_N * (band.total_m - in.unstretched_length_m);
-  for (int k = 0; k < n + 2; ++k) {
+  for (std::size_t k = 0; k < w.size(); ++k) {
     a00 += w[k] * q[k];
     r0 -= w[k] * p[k];
   }
@@ -119,8 +113,15 @@ bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& 
   if (in.prescribed_rear_tension_N) {
     t1 = *in.prescribed_rear_tension_N;
   } else {
+    // Every span tension is affine in T_1, T_k = p_k + q_k T_1 (the top span
+    // after the idler's jump, or the rear idler's with the drive at the front).
+    std::vector<double>& p = ws.chain_p;
+    std::vector<double>& q = ws.chain_q;
+    span_tensions(wheels, ws.u.data(), ws.v.data(), true, 0.0, 1.0, p.data(), q.data());
+    p[n + 1] = in.drive_at_front ? in.idler_jump_N : in.rho_front * p[n] - in.idler_jump_N;
+    q[n + 1] = in.drive_at_front ? 1.0 : in.rho_front * q[n];
     if (in.weighted_segment_m) {
-      t1 = ground_eq13(wheels, in, band, ws);
+      t1 = ground_eq13(in, band, p, q);
       if (!std::isfinite(t1)) return false;
     } else {
       // Eq 13: sum_k T_k S_k / K_es = S - S_0, i.e.
@@ -146,41 +147,18 @@ bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& 
       if (!(std::abs(a00) > 0.0)) return false;
       t1 = r0 / a00;
     }
-    // Unilateral band (docs/MODEL.md s8a): every span tension is affine in
-    // T_1, T_k = p_k + q_k T_1. A span cannot push: where eq 13's T_1 would
-    // leave one in compression, the band is longer than its path, eq 13
-    // becomes the inequality sum T_k S_k / K_es >= S - S_0, and the span
-    // that would be most compressed goes slack at T = 0 (T_1 = -p_k / q_k,
-    // the largest such bound) with the excess length sagging in it.
-    double p = 0.0, q = 1.0, lowest = t1;
+    // Unilateral band (docs/MODEL.md s8a): a span cannot push. Where eq
+    // 13's T_1 would leave one in compression, the band is longer than its
+    // path, eq 13 becomes the inequality sum T_k S_k / K_es >= S - S_0, and
+    // the span that would be most compressed goes slack at T = 0 (T_1 =
+    // -p_k / q_k, the largest such bound) with the excess length sagging in it.
+    double lowest = t1;
     int slack = -1;
-    auto bound = [&](int span) {
-      if (q > 0.0 && -p / q > lowest) {
-        lowest = -p / q;
-        slack = span;
+    for (int k = 0; k < n + 2; ++k)
+      if (q[k] > 0.0 && -p[k] / q[k] > lowest) {
+        lowest = -p[k] / q[k];
+        slack = k;
       }
-    };
-    for (int i = 0; i < n; ++i) {
-      bound(i);
-      if (wheels[i].rho_in != 1.0) {
-        p *= wheels[i].rho_in;
-        q *= wheels[i].rho_in;
-      }
-      p -= wheels[i].loaded ? wheels[i].phi * ws.u[i] : wheels[i].given_friction_N;
-      q += wheels[i].loaded ? wheels[i].phi * ws.v[i] : 0.0;
-    }
-    bound(n);
-    if (in.drive_at_front) {
-      p = in.idler_jump_N;
-      q = 1.0;
-    } else {
-      if (in.rho_front != 1.0) {
-        p *= in.rho_front;
-        q *= in.rho_front;
-      }
-      p -= in.idler_jump_N;
-    }
-    bound(n + 1);
     if (slack >= 0) {
       t1 = lowest;
       result.span = slack;
@@ -191,12 +169,11 @@ bool close_band_loop(const std::vector<WheelLoadTerms>& wheels, const BandPath& 
     tension_N[i] = t;
     load_N[i] = wheels[i].loaded ? ws.u[i] - ws.v[i] * t1 : 0.0;
     if (!std::isfinite(load_N[i])) return false;
-    if (wheels[i].rho_in != 1.0) t *= wheels[i].rho_in;
+    t *= wheels[i].rho_in;  // 1 unless the span before the wheel rests on the ground
     t -= wheels[i].loaded ? wheels[i].phi * load_N[i] : wheels[i].given_friction_N;
   }
   tension_N[n] = t;
-  tension_N[n + 1] = in.drive_at_front ? t1 + in.idler_jump_N
-                                       : (in.rho_front != 1.0 ? in.rho_front * t : t) - in.idler_jump_N;
+  tension_N[n + 1] = in.drive_at_front ? t1 + in.idler_jump_N : in.rho_front * t - in.idler_jump_N;
   if (result.span >= 0) {
     // The material the slack span holds beyond its straight path: the
     // band's elastic stretch minus the stretch its path needs (eq 13's S - S_0).
