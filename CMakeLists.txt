@@ -202,7 +202,8 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/switching_test.cpp
     src/trackride/impact_test.cpp
     src/trackride/integrator_test.cpp
-    src/trackride/dopri_test.cpp)
+    src/trackride/dopri_test.cpp
+    src/trackride/mobility_test.cpp)
   target_link_libraries(trackride_tests PRIVATE trackride_lib nlohmann_json::nlohmann_json GTest::gtest_main)
   trackride_warnings(trackride_tests)
   target_compile_definitions(trackride_tests PRIVATE
@@ -221,6 +222,8 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_ride.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_mobility
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_mobility.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  add_test(NAME cli_mobility_courses
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_mobility_courses.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_signals_and_limits
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_signals.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME viewer_in_chromium

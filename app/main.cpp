@@ -188,6 +188,13 @@ int main(int argc, char** argv) {
   mobility->add_option("--window-m", mo.settings.roughness_window_m,
                        "measured stretch of each roughness course, m (shorter: quicker, less certain)")
       ->capture_default_str();
+  mobility->add_option("--spectrum", mo.settings.roughness_spectrum,
+                       "the generated roughness courses' spectrum: minus2 (a -2 slope) or krc (the KRC lanes' octave "
+                       "bands, docs/RIDE.md)")->capture_default_str();
+  mobility->add_option("--course", mo.courses, "a measured course, FILE:RATING_IN (a profile CSV, header x_m,y_m, and "
+                       "its RMS rating in inches); repeat for more; their table is measured_course_speed.csv");
+  mobility->add_flag("--only-courses", mo.only_courses, "run only the --course courses: no generated roughness "
+                     "courses, no obstacles");
   mobility->add_flag("--resume", mo.resume, "keep the courses DIR/rows/ already has (same vehicle and settings)");
 
   double max_wall_s = 0;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "trackride/mobility.hpp"
 
@@ -10,6 +11,8 @@ struct MobilityOptions {
   std::string out_dir;
   trackride::MobilitySettings settings;
   bool resume = false;  ///< keep the courses DIR/rows/ has from the same vehicle and settings
+  std::vector<std::string> courses;  ///< measured courses as FILE:RATING_IN
+  bool only_courses = false;         ///< no generated roughness courses, no obstacles
 };
 
 /// Returns 0 when every row was found, 1 when some failed (their rows say

@@ -3,9 +3,12 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <numbers>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -13,6 +16,7 @@
 #include "trackride/errors.hpp"
 #include "trackride/json_input.hpp"
 #include "trackride/run.hpp"
+#include "trackride/scenario.hpp"
 #include "trackride/scenario_json.hpp"
 #include "trackride/trajectory.hpp"
 #include "trackride/vehicle_input.hpp"
@@ -23,6 +27,10 @@ namespace {
 constexpr double kInch_m = 0.0254;
 // Where a course begins: the vehicle settles at speed on the flat first.
 constexpr double kLeadIn_m = 20.0;
+// A measured course's fades in and out, a generated course's (Iso8608Spec).
+constexpr double kCourseFade_m = 5.0;
+// The shortest measured stretch a course may give (--window-m's least).
+constexpr double kShortestWindow_m = 50.0;
 
 std::string scenario_text(const std::string& vehicle_json, const nlohmann::json& road, double speed_kmh,
                           double duration_s, double after_s) {
@@ -44,6 +52,63 @@ double course_metric(const std::string& text, const MobilitySettings& s, bool ob
   throw InputError("vehicle", "ride_points", "has no point \"" + s.ride_point + "\"");
 }
 
+// The search of `search`, into `row` (its level set); throws where a run fails.
+void search_speeds(MobilityRow& row, const std::function<std::string(double)>& scenario_at, double limit,
+                   const MobilitySettings& s, bool obstacle) {
+  auto set = [&](bool limited, bool at_lowest, double speed_kmh, double metric) {
+    row.ok = true;
+    row.limited = limited;
+    row.at_lowest = at_lowest;
+    row.speed_kmh = speed_kmh;
+    row.metric = metric;
+    row.scenario_json = scenario_at(speed_kmh);
+  };
+  auto metric = [&](double v) {
+    ++row.runs;
+    return course_metric(scenario_at(v), s, obstacle);
+  };
+  double lo = s.low_speed_kmh, m_lo = metric(lo);
+  if (m_lo >= limit) {  // limited at the slowest speed tried
+    set(true, true, lo, m_lo);
+    return;
+  }
+  double hi = lo, m_hi = m_lo;
+  while (m_hi < limit && hi < s.top_speed_kmh) {
+    lo = hi;
+    m_lo = m_hi;
+    hi = std::min(s.top_speed_kmh, hi + s.bracket_step_kmh);
+    m_hi = metric(hi);
+  }
+  if (m_hi < limit) {  // never reached below the top speed
+    set(false, false, hi, m_hi);
+    return;
+  }
+  while (hi - lo > s.tolerance_kmh) {
+    const double mid = 0.5 * (lo + hi), m_mid = metric(mid);
+    if (m_mid >= limit) {
+      hi = mid;
+      m_hi = m_mid;
+    } else {
+      lo = mid;
+      m_lo = m_mid;
+    }
+  }
+  // Within the bracket the metric is close to linear in speed; where it is
+  // not (a ride over a rough course is chaotic: 0.05 km/h can move the
+  // power by 2 %), the row is whichever of the bracket's ends and the
+  // interpolated speed comes closest to the limit, all within the stated
+  // precision of the speed.
+  const double v = std::clamp(lo + (limit - m_lo) / (m_hi - m_lo) * (hi - lo), lo, hi);
+  const double m = metric(v);
+  double best_v = v, best_m = m;
+  for (const auto& [vk, mk] : {std::pair{lo, m_lo}, std::pair{hi, m_hi}})
+    if (std::abs(mk - limit) < std::abs(best_m - limit)) {
+      best_v = vk;
+      best_m = mk;
+    }
+  set(true, false, best_v, best_m);
+}
+
 // Brackets the speed where metric(v) reaches `limit` by a scan from the low
 // speed, then bisects the bracket to the tolerance and interpolates in it;
 // the row's run is the one at that speed.
@@ -52,50 +117,7 @@ MobilityRow search(double level, const std::function<std::string(double)>& scena
   MobilityRow row;
   row.level = level;
   try {
-    auto metric = [&](double v) {
-      ++row.runs;
-      return course_metric(scenario_at(v), s, obstacle);
-    };
-    double lo = s.low_speed_kmh, m_lo = metric(lo);
-    if (m_lo >= limit) {  // limited at the slowest speed tried
-      row = {level, true, true, true, lo, m_lo, row.runs, scenario_at(lo), ""};
-      return row;
-    }
-    double hi = lo, m_hi = m_lo;
-    while (m_hi < limit && hi < s.top_speed_kmh) {
-      lo = hi;
-      m_lo = m_hi;
-      hi = std::min(s.top_speed_kmh, hi + s.bracket_step_kmh);
-      m_hi = metric(hi);
-    }
-    if (m_hi < limit) {  // never reached below the top speed
-      row = {level, true, false, false, hi, m_hi, row.runs, scenario_at(hi), ""};
-      return row;
-    }
-    while (hi - lo > s.tolerance_kmh) {
-      const double mid = 0.5 * (lo + hi), m_mid = metric(mid);
-      if (m_mid >= limit) {
-        hi = mid;
-        m_hi = m_mid;
-      } else {
-        lo = mid;
-        m_lo = m_mid;
-      }
-    }
-    // Within the bracket the metric is close to linear in speed; where it is
-    // not (a ride over a rough course is chaotic: 0.05 km/h can move the
-    // power by 2 %), the row is whichever of the bracket's ends and the
-    // interpolated speed comes closest to the limit, all within the stated
-    // precision of the speed.
-    const double v = std::clamp(lo + (limit - m_lo) / (m_hi - m_lo) * (hi - lo), lo, hi);
-    const double m = metric(v);
-    double best_v = v, best_m = m;
-    for (const auto& [vk, mk] : {std::pair{lo, m_lo}, std::pair{hi, m_hi}})
-      if (std::abs(mk - limit) < std::abs(best_m - limit)) {
-        best_v = vk;
-        best_m = mk;
-      }
-    row = {level, true, true, false, best_v, best_m, row.runs, scenario_at(best_v), ""};
+    search_speeds(row, scenario_at, limit, s, obstacle);
   } catch (const std::exception& e) {
     row.ok = false;
     row.error = e.what();
@@ -106,7 +128,8 @@ MobilityRow search(double level, const std::function<std::string(double)>& scena
 }  // namespace
 
 std::string roughness_course_scenario(const std::string& vehicle_json, double half_length_m, double rms_in,
-                                      double speed_kmh, double window_m, double top_speed_kmh) {
+                                      double speed_kmh, double window_m, double top_speed_kmh,
+                                      const std::string& spectrum) {
   const double v = speed_kmh / 3.6;
   // The metrics window opens once the whole vehicle is 10 m into the course
   // and lasts window_m (at least 20 s).
@@ -118,8 +141,64 @@ std::string roughness_course_scenario(const std::string& vehicle_json, double ha
   // hundredths of a km/h (the power jumped 5 % between 39.35 and 39.4 km/h).
   const double reach_m = 10.0 + 2.0 * half_length_m + std::max(window_m, 20.0 * top_speed_kmh / 3.6);
   const double length_m = std::ceil(1.1 * reach_m + 20.0);
-  const nlohmann::json road = {{"type", "rms_course"}, {"rms_in", rms_in}, {"seed", 1},
-                               {"length_m", length_m}, {"start_m", kLeadIn_m}};
+  nlohmann::json road = {{"type", "rms_course"}, {"rms_in", rms_in}, {"seed", 1},
+                         {"length_m", length_m}, {"start_m", kLeadIn_m}};
+  if (spectrum != "minus2") road["spectrum"] = spectrum;  // the -2 courses' scenarios as before
+  return scenario_text(vehicle_json, road, speed_kmh, duration_s, after_s);
+}
+
+std::string measured_course_name(const std::string& file) {
+  std::string name = std::filesystem::path(file).stem().string();
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-' && c != '_') c = '_';
+  return name.empty() ? "_" : name;
+}
+
+MeasuredProfile measured_course_profile(const std::string& file) {
+  MeasuredProfile p;
+  read_profile_csv(file, p.x_m, p.y_m);
+  const double x0 = p.x_m.front(), length_m = p.x_m.back() - x0;
+  if (!(length_m >= 2.0 * kCourseFade_m + 1.0))
+    throw InputError(file, "", "is " + std::to_string(length_m) + " m long: a course needs its two 5 m fades and more");
+  // Least-squares line through the points, about their mean (well conditioned).
+  const double n = static_cast<double>(p.x_m.size());
+  double mx = 0.0, my = 0.0;
+  for (std::size_t k = 0; k < p.x_m.size(); ++k) {
+    mx += p.x_m[k] / n;
+    my += p.y_m[k] / n;
+  }
+  double sxy = 0.0, sxx = 0.0;
+  for (std::size_t k = 0; k < p.x_m.size(); ++k) {
+    sxy += (p.x_m[k] - mx) * (p.y_m[k] - my);
+    sxx += (p.x_m[k] - mx) * (p.x_m[k] - mx);
+  }
+  const double slope = sxy / sxx;
+  double sum_sq = 0.0;
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < p.x_m.size(); ++k) {
+    const double x = p.x_m[k] - x0, y = p.y_m[k] - my - slope * (p.x_m[k] - mx);
+    const double d = std::min(x, length_m - x);
+    if (d >= kCourseFade_m) {
+      sum_sq += y * y;
+      ++count;
+    }
+    const double fade = d < kCourseFade_m ? 0.5 * (1.0 - std::cos(std::numbers::pi * d / kCourseFade_m)) : 1.0;
+    p.x_m[k] = kLeadIn_m + x;
+    p.y_m[k] = y * fade + 0.0;  // no -0 in files
+  }
+  p.rms_in = count > 0 ? std::sqrt(sum_sq / static_cast<double>(count)) / kInch_m : 0.0;
+  return p;
+}
+
+std::string measured_course_scenario(const std::string& vehicle_json, double half_length_m,
+                                     const MeasuredProfile& course, double speed_kmh) {
+  const double v = speed_kmh / 3.6;
+  // As a generated course's window opens; it closes when the front reaches
+  // the fade-out, the vehicle's centre half a length behind it.
+  const double after_s = (kLeadIn_m + 10.0 + 2.0 * half_length_m) / v;
+  const double duration_s = (course.x_m.back() - kCourseFade_m - half_length_m) / v;
+  const nlohmann::json road = {{"type", "profile"}, {"interpolation", "spline"}, {"x_m", course.x_m},
+                               {"y_m", course.y_m}};
   return scenario_text(vehicle_json, road, speed_kmh, duration_s, after_s);
 }
 
@@ -142,8 +221,10 @@ namespace {
 VehicleParams checked_inputs(const std::string& vehicle_file, const MobilitySettings& s, nlohmann::json& vehicle) {
   if (!(s.low_speed_kmh > 0.0) || !(s.top_speed_kmh > s.low_speed_kmh) || !(s.top_speed_kmh <= 1000.0))
     throw InputError("command line", "--top-speed-kmh", "must exceed the low speed and be at most 1000 km/h");
-  if (!(s.roughness_window_m >= 50.0 && s.roughness_window_m <= 1e4))
+  if (!(s.roughness_window_m >= kShortestWindow_m && s.roughness_window_m <= 1e4))
     throw InputError("command line", "--window-m", "must be from 50 m to 10 km");
+  if (s.roughness_spectrum != "minus2" && s.roughness_spectrum != "krc")
+    throw InputError("command line", "--spectrum", "must be minus2 or krc, got \"" + s.roughness_spectrum.substr(0, 16) + "\"");
   for (const auto& [levels, option] : {std::pair{&s.roughness_rms_in, "--roughness-in"},
                                        std::pair{&s.obstacle_height_in, "--obstacles-in"}})
     for (std::size_t k = 0; k < levels->size(); ++k) {
@@ -158,6 +239,21 @@ VehicleParams checked_inputs(const std::string& vehicle_file, const MobilitySett
   if (std::none_of(params.ride_points.begin(), params.ride_points.end(),
                    [&](const RidePoint& p) { return p.name == s.ride_point; }))
     throw InputError(vehicle_file, "ride_points", "has no point named \"" + s.ride_point + "\"");
+  const std::vector<MobilityCourse> courses = mobility_courses(s);
+  for (std::size_t k = 0; k < s.measured_courses.size(); ++k) {
+    const MeasuredCourse& c = s.measured_courses[k];
+    if (!(c.rating_in > 0.0 && c.rating_in <= 39.0))
+      throw InputError("command line", "--course", c.file + ": the rating must be in (0, 39] in");
+    const std::string& name = courses[courses.size() - s.measured_courses.size() + k].name;
+    for (std::size_t i = 0; i < k; ++i)
+      if (measured_course_name(s.measured_courses[i].file) == name)
+        throw InputError("command line", "--course", "lists two courses named " + name + " (their files' stems)");
+    const MeasuredProfile p = measured_course_profile(c.file);
+    const double window_m = p.x_m.back() - kCourseFade_m - params.half_length_m() - (kLeadIn_m + 10.0 + 2.0 * params.half_length_m());
+    if (!(window_m >= kShortestWindow_m))
+      throw InputError(c.file, "", "is too short for this vehicle: it gives a measured stretch of " +
+                                       std::to_string(window_m) + " m, under 50 m");
+  }
   return params;
 }
 
@@ -177,34 +273,49 @@ void check_mobility_inputs(const std::string& vehicle_file, const MobilitySettin
   checked_inputs(vehicle_file, s, vehicle);
 }
 
+std::vector<MobilityCourse> mobility_courses(const MobilitySettings& s) {
+  std::vector<MobilityCourse> courses;
+  for (double level : s.roughness_rms_in) courses.push_back({MobilityTable::kRoughness, level, ""});
+  for (double level : s.obstacle_height_in) courses.push_back({MobilityTable::kObstacle, level, ""});
+  for (const MeasuredCourse& c : s.measured_courses)
+    courses.push_back({MobilityTable::kMeasured, c.rating_in, measured_course_name(c.file)});
+  return courses;
+}
+
 MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& s,
-                               const std::function<void(const MobilityRow&, bool)>& on_row,
-                               const std::function<bool(bool, double, MobilityRow&)>& finished) {
+                               const std::function<void(const MobilityRow&, const MobilityCourse&)>& on_row,
+                               const std::function<bool(const MobilityCourse&, MobilityRow&)>& finished) {
   nlohmann::json vehicle;
   const VehicleParams params = checked_inputs(vehicle_file, s, vehicle);
   const std::string vehicle_json = vehicle.dump();
   const double half = params.half_length_m();
   struct Task {
-    bool obstacle;
-    double level;
-    std::size_t index;
+    MobilityCourse course;
+    std::size_t index;  // in its table
   };
   std::vector<Task> tasks;
   MobilityTables out;
   out.ride.resize(s.roughness_rms_in.size());
   out.obstacle.resize(s.obstacle_height_in.size());
-  for (std::size_t k = 0; k < s.roughness_rms_in.size(); ++k) tasks.push_back({false, s.roughness_rms_in[k], k});
-  for (std::size_t k = 0; k < s.obstacle_height_in.size(); ++k) tasks.push_back({true, s.obstacle_height_in[k], k});
+  out.measured.resize(s.measured_courses.size());
+  auto table_of = [&](MobilityTable t) -> std::vector<MobilityRow>& {
+    return t == MobilityTable::kObstacle ? out.obstacle : t == MobilityTable::kMeasured ? out.measured : out.ride;
+  };
+  std::size_t counts[3] = {};
+  for (const MobilityCourse& c : mobility_courses(s))
+    tasks.push_back({c, counts[static_cast<int>(c.table)]++});
   // Courses done before (a resumed run) are not run again.
   std::vector<Task> todo;
   for (const Task& t : tasks) {
     MobilityRow row;
-    if (finished && finished(t.obstacle, t.level, row))
-      (t.obstacle ? out.obstacle : out.ride)[t.index] = row;
+    if (finished && finished(t.course, row))
+      table_of(t.course.table)[t.index] = row;
     else
       todo.push_back(t);
   }
   tasks = std::move(todo);
+  std::vector<MeasuredProfile> measured;
+  for (const MeasuredCourse& c : s.measured_courses) measured.push_back(measured_course_profile(c.file));
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
   auto worker = [&] {
@@ -213,14 +324,26 @@ MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySe
     for (std::size_t i; (i = next++) < tasks.size();) {
       if (s.stop && s.stop->load() != 0) return;
       const Task& t = tasks[i];
-      const MobilityRow row =
-          t.obstacle ? search(t.level, [&](double v) { return obstacle_course_scenario(vehicle_json, half, t.level, v); },
-                              s.peak_limit_g, s, true)
-                     : search(t.level, [&](double v) { return roughness_course_scenario(vehicle_json, half, t.level, v, s.roughness_window_m, s.top_speed_kmh); },
-                              s.power_limit_W, s, false);
+      const double level = t.course.level;
+      MobilityRow row;
+      if (t.course.table == MobilityTable::kObstacle) {
+        row = search(level, [&](double v) { return obstacle_course_scenario(vehicle_json, half, level, v); },
+                     s.peak_limit_g, s, true);
+      } else if (t.course.table == MobilityTable::kRoughness) {
+        row = search(level, [&](double v) {
+          return roughness_course_scenario(vehicle_json, half, level, v, s.roughness_window_m, s.top_speed_kmh,
+                                           s.roughness_spectrum);
+        }, s.power_limit_W, s, false);
+      } else {
+        const MeasuredProfile& course = measured[t.index];
+        row = search(level, [&](double v) { return measured_course_scenario(vehicle_json, half, course, v); },
+                     s.power_limit_W, s, false);
+        row.course = t.course.name;
+        row.profile_rms_in = course.rms_in;
+      }
       const std::lock_guard<std::mutex> lock(mutex);
-      (t.obstacle ? out.obstacle : out.ride)[t.index] = row;
-      if (on_row) on_row(row, t.obstacle);
+      table_of(t.course.table)[t.index] = row;
+      if (on_row) on_row(row, t.course);
     }
   };
   std::vector<std::thread> pool;

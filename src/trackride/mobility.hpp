@@ -11,6 +11,13 @@
 
 namespace trackride {
 
+/// A measured course: a profile file (header x_m,y_m, like a profile road's)
+/// and its rating, the RMS roughness it is known by (in).
+struct MeasuredCourse {
+  std::string file;
+  double rating_in = 0;
+};
+
 struct MobilitySettings {
   std::vector<double> roughness_rms_in = {0.5, 1.0, 1.5, 2.0, 3.0, 4.0};
   std::vector<double> obstacle_height_in = {4.0, 6.0, 8.0, 10.0, 12.0, 16.0};
@@ -24,14 +31,35 @@ struct MobilitySettings {
   /// absorbed power varies about 2.5 % from seed to seed (docs/RIDE.md §4);
   /// shorter is quicker and less certain.
   double roughness_window_m = 800.0;
+  /// The spectral shape of the generated roughness courses: "minus2" (a -2
+  /// slope, Chrono's and Bylsma's courses) or "krc" (the KRC lane designs'
+  /// octave bands; RmsCourseSpectrum::kKrc).
+  std::string roughness_spectrum = "minus2";
+  /// Measured courses, driven over their whole length (measured_course_profile).
+  std::vector<MeasuredCourse> measured_courses;
   std::string ride_point = "driver";
   int jobs = 1;                    ///< threads (courses run in parallel), >= 1
   const std::atomic<int>* stop = nullptr;
 };
 
+/// Which table a course's row belongs to.
+enum class MobilityTable { kRoughness, kObstacle, kMeasured };
+
+/// A course of the tables: its table, its level (RMS roughness, height or
+/// rating, in) and, for a measured course, its name (measured_course_name).
+struct MobilityCourse {
+  MobilityTable table = MobilityTable::kRoughness;
+  double level = 0;
+  std::string name;
+};
+
+/// Every course the settings ask for: the roughness courses, the obstacles,
+/// the measured courses, each in the order given.
+std::vector<MobilityCourse> mobility_courses(const MobilitySettings& settings);
+
 /// One course's answer.
 struct MobilityRow {
-  double level = 0;          ///< RMS roughness or obstacle height, in
+  double level = 0;          ///< RMS roughness, obstacle height or a measured course's rating, in
   bool ok = false;           ///< false: `error` says why
   bool limited = false;      ///< the limit is reached at or below the top speed
   bool at_lowest = false;    ///< ... already at the slowest speed tried
@@ -40,11 +68,29 @@ struct MobilityRow {
   int runs = 0;              ///< simulations the search took
   std::string scenario_json; ///< the scenario of the run at speed_kmh (a file `trackride run` takes)
   std::string error;
+  std::string course;        ///< a measured course's name
+  double profile_rms_in = 0; ///< a measured course's own RMS (MeasuredProfile::rms_in)
 };
 
 struct MobilityTables {
-  std::vector<MobilityRow> ride, obstacle;
+  std::vector<MobilityRow> ride, obstacle, measured;
 };
+
+/// A measured course's name: its file's stem, each character other than
+/// letters, digits, '.', '-' and '_' as '_' (it names its files and rows).
+std::string measured_course_name(const std::string& file);
+
+/// A measured course as it is driven: the file's profile with its linear
+/// trend removed (least squares: ratings are taken after it, docs/RIDE.md
+/// §3), faded in and out over 5 m like a generated course, moved to begin
+/// after the flat lead-in; `rms_in` is the RMS of its full-amplitude stretch.
+struct MeasuredProfile {
+  std::vector<double> x_m, y_m;
+  double rms_in = 0;
+};
+/// Throws InputError naming the file (unreadable, not a profile, shorter
+/// than its two fades and a metre).
+MeasuredProfile measured_course_profile(const std::string& file);
 
 /// A level (inches) as the shortest text that reads back as the same number
 /// ("6", "0.5", "6.0000001"): how rows, files and messages name it, so that
@@ -56,7 +102,12 @@ std::string mobility_level_text(double level);
 /// same for every speed up to `top_speed_kmh`), for the vehicle file's JSON
 /// object `vehicle_json` (inlined, so that the file stands alone).
 std::string roughness_course_scenario(const std::string& vehicle_json, double half_length_m, double rms_in,
-                                      double speed_kmh, double window_m, double top_speed_kmh);
+                                      double speed_kmh, double window_m, double top_speed_kmh,
+                                      const std::string& spectrum = "minus2");
+/// A measured course's scenario: measured from when the whole vehicle is
+/// 10 m into it until its front reaches the fade-out.
+std::string measured_course_scenario(const std::string& vehicle_json, double half_length_m,
+                                     const MeasuredProfile& course, double speed_kmh);
 std::string obstacle_course_scenario(const std::string& vehicle_json, double half_length_m, double height_in,
                                      double speed_kmh);
 
@@ -67,14 +118,14 @@ std::string obstacle_course_scenario(const std::string& vehicle_json, double hal
 /// touches its outputs.
 void check_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& settings);
 
-/// Runs both searches for the vehicle in `vehicle_file`. `on_row` is called
+/// Runs the searches for the vehicle in `vehicle_file`. `on_row` is called
 /// once per row the call computes (one call at a time), not for the rows
 /// `finished` supplies (it returns true and fills the row for a course done
 /// before: a resumed run). A stop signal leaves the rest undone (ok false,
 /// runs 0). Throws InputError for a bad vehicle or settings.
 MobilityTables mobility_tables(
     const std::string& vehicle_file, const MobilitySettings& settings,
-    const std::function<void(const MobilityRow&, bool obstacle)>& on_row = {},
-    const std::function<bool(bool obstacle, double level, MobilityRow& row)>& finished = {});
+    const std::function<void(const MobilityRow&, const MobilityCourse&)>& on_row = {},
+    const std::function<bool(const MobilityCourse&, MobilityRow& row)>& finished = {});
 
 }  // namespace trackride

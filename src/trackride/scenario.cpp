@@ -175,6 +175,14 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
     if (!(course.shortest_wave_m >= 0.1)) r.fail("shortest_wave_m", "must be at least 0.1 m (twice the profile's spacing)");
     if (!(course.longest_wave_m > course.shortest_wave_m && course.longest_wave_m <= 1000.0))
       r.fail("longest_wave_m", "must exceed shortest_wave_m, at most 1000 m");
+    const std::string spectrum = r.string_or("spectrum", "minus2");
+    if (spectrum == "krc") {
+      course.spectrum = RmsCourseSpectrum::kKrc;
+      if (!(course.shortest_wave_m >= kKrcShortestWave_m)) r.fail("shortest_wave_m", "must be at least 0.3 m with the KRC shape (its shortest octave)");
+      if (!(course.longest_wave_m <= kKrcLongestWave_m)) r.fail("longest_wave_m", "must be at most 38.4 m with the KRC shape (its longest octave)");
+    } else if (spectrum != "minus2") {
+      r.fail("spectrum", "must be \"minus2\" (a -2 slope) or \"krc\" (the KRC lanes' octave bands), got \"" + spectrum.substr(0, 16) + "\"");
+    }
     course.length_m = r.number("length_m", Range::kPositive);
     const double shortest = 2.0 * Iso8608Spec().fade_m + course.longest_wave_m;
     if (!(course.length_m >= shortest && course.length_m <= 1e5))

@@ -2,6 +2,8 @@
 
 #include <unsupported/Eigen/FFT>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <cstddef>
@@ -198,7 +200,13 @@ double iso8608_rms_m(const Iso8608Spec& s) {
   return std::sqrt(iso8608_band_variance_m2(s, s.n_low_per_m, s.n_high_per_m));
 }
 
-void iso8608_profile(const Iso8608Spec& s, std::vector<double>& x_m, std::vector<double>& y_m) {
+namespace {
+
+// The profile of iso8608_profile with the variance of each bin from
+// `band_variance(from, to)` (m^2, for the frequencies from..to cycles/m).
+template <class BandVariance>
+void spectral_profile(const Iso8608Spec& s, const BandVariance& band_variance, std::vector<double>& x_m,
+                      std::vector<double>& y_m) {
   check(s);
   const auto points = static_cast<std::size_t>(std::llround(s.length_m / s.spacing_m)) + 1;
   // An even FFT length of at least the stretch; frequencies k / (N dx).
@@ -212,7 +220,7 @@ void iso8608_profile(const Iso8608Spec& s, std::vector<double>& x_m, std::vector
     // the total is the band's integral however coarse the bins (a steep
     // spectrum is not a Riemann sum at its low end).
     const double f = static_cast<double>(k) * dn;
-    const double variance = iso8608_band_variance_m2(s, f - 0.5 * dn, f + 0.5 * dn);
+    const double variance = band_variance(f - 0.5 * dn, f + 0.5 * dn);
     if (!(variance > 0.0)) continue;
     double a, b;
     if (s.random_amplitudes) {
@@ -240,6 +248,42 @@ void iso8608_profile(const Iso8608Spec& s, std::vector<double>& x_m, std::vector
   }
 }
 
+// The KRC lane designs' octave-band RMS, in, waves of 0.3-0.6 m first
+// (../shared/ride/SOURCES.md, measured from the designs after removing the
+// linear trend), and the lanes' ratings.
+constexpr std::array<double, 5> kKrcLane_in = {1.0, 1.5, 2.0, 3.0, 4.0};
+constexpr double kKrcOctaveRms_in[5][7] = {
+    {0.14, 0.17, 0.31, 0.54, 0.82, 0.59, 0.43}, {0.07, 0.10, 0.34, 0.75, 1.32, 0.83, 0.76},
+    {0.09, 0.14, 0.48, 1.19, 1.44, 0.74, 0.34}, {0.07, 0.14, 0.41, 1.15, 2.40, 1.16, 0.62},
+    {0.13, 0.19, 0.58, 1.80, 3.20, 1.90, 1.80}};
+
+std::array<double, 7> lane_shares(std::size_t lane) {
+  std::array<double, 7> share{};
+  double total = 0.0;
+  for (std::size_t k = 0; k < 7; ++k) total += share[k] = kKrcOctaveRms_in[lane][k] * kKrcOctaveRms_in[lane][k];
+  for (double& v : share) v /= total;
+  return share;
+}
+
+}  // namespace
+
+std::array<double, 7> krc_octave_shares(double rating_in) {
+  if (!(rating_in > 0.0) || !std::isfinite(rating_in)) throw std::invalid_argument("krc shape: the rating must be positive");
+  if (rating_in <= kKrcLane_in.front()) return lane_shares(0);
+  if (rating_in >= kKrcLane_in.back()) return lane_shares(kKrcLane_in.size() - 1);
+  std::size_t hi = 1;
+  while (kKrcLane_in[hi] < rating_in) ++hi;
+  const double t = (rating_in - kKrcLane_in[hi - 1]) / (kKrcLane_in[hi] - kKrcLane_in[hi - 1]);
+  const std::array<double, 7> a = lane_shares(hi - 1), b = lane_shares(hi);
+  std::array<double, 7> share{};
+  for (std::size_t k = 0; k < 7; ++k) share[k] = (1.0 - t) * a[k] + t * b[k];
+  return share;
+}
+
+void iso8608_profile(const Iso8608Spec& s, std::vector<double>& x_m, std::vector<double>& y_m) {
+  spectral_profile(s, [&](double from, double to) { return iso8608_band_variance_m2(s, from, to); }, x_m, y_m);
+}
+
 void rms_course_profile(const RmsCourseSpec& c, std::vector<double>& x_m, std::vector<double>& y_m) {
   Iso8608Spec spec;
   spec.seed = c.seed;
@@ -254,7 +298,25 @@ void rms_course_profile(const RmsCourseSpec& c, std::vector<double>& x_m, std::v
     throw std::invalid_argument("rms course: the band must run from at least 0.1 m to a longer wave");
   if (!(c.length_m >= 2.0 * spec.fade_m + c.longest_wave_m))
     throw std::invalid_argument("rms course: shorter than its fades and one longest wave");
-  iso8608_profile(spec, x_m, y_m);  // the shape; its G_d(n0) is scaled away below
+  if (c.spectrum == RmsCourseSpectrum::kMinus2) {
+    iso8608_profile(spec, x_m, y_m);  // the shape; its G_d(n0) is scaled away below
+  } else {
+    if (!(c.shortest_wave_m >= kKrcShortestWave_m * (1.0 - 1e-12) && c.longest_wave_m <= kKrcLongestWave_m * (1.0 + 1e-12)))
+      throw std::invalid_argument("rms course: the KRC shape is defined for waves of 0.3 to 38.4 m");
+    // Octave k holds waves of 0.3 2^k to 0.3 2^(k+1) m, frequencies
+    // lo_k..2 lo_k with lo_k = 1 / (0.6 2^k); on it G = g_k n^-2, whose
+    // integral over the octave, g_k / (2 lo_k), is its share.
+    const std::array<double, 7> share = krc_octave_shares(c.rms_m / 0.0254);
+    spectral_profile(spec, [&](double from, double to) {
+      double variance = 0.0;
+      for (std::size_t k = 0; k < 7; ++k) {
+        const double lo_k = 1.0 / (2.0 * kKrcShortestWave_m * std::ldexp(1.0, static_cast<int>(k)));
+        const double a = std::max({from, lo_k, spec.n_low_per_m}), b = std::min({to, 2.0 * lo_k, spec.n_high_per_m});
+        if (b > a) variance += share[k] * 2.0 * lo_k * (1.0 / a - 1.0 / b);
+      }
+      return variance;
+    }, x_m, y_m);
+  }
   double sum_sq = 0.0;
   std::size_t count = 0;
   for (std::size_t k = 0; k < x_m.size(); ++k)

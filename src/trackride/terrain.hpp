@@ -2,6 +2,7 @@
 // deterministically from a seed (docs/RIDE.md §3).
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <vector>
@@ -76,6 +77,26 @@ double iso8608_rms_m(const Iso8608Spec& spec);
 /// roughness RMS (elevations at about 0.3 m after removing the trend).
 constexpr double kRmsCourseShortestWave_m = 0.3, kRmsCourseLongestWave_m = 10.0;
 
+/// The spectral shape of an RMS course's band of waves.
+enum class RmsCourseSpectrum {
+  /// A -2 slope throughout (Chrono's simplePSD.m, Bylsma's TACOM courses).
+  kMinus2,
+  /// The octave-band RMS of the Keweenaw Research Center's RMS lane designs
+  /// (docs/RIDE.md §3, from ../shared/ride/SOURCES.md), interpolated by the
+  /// course's rating between the 1.0, 1.5, 2.0, 3.0 and 4.0 in lanes (the
+  /// nearest lane's shape outside them), with a -2 slope within each octave.
+  /// The rougher lanes hold far less short-wave roughness than a -2 course
+  /// of the same rating. Defined for waves of 0.3 to 38.4 m.
+  kKrc,
+};
+
+/// The KRC lanes' octaves: waves from kKrcShortestWave_m to kKrcShortestWave_m 2^7.
+constexpr double kKrcShortestWave_m = 0.3, kKrcLongestWave_m = 38.4;
+
+/// The share of the variance in each of the KRC shape's seven octaves of
+/// wavelength (0.3-0.6 m first) at a rating (in); the shares sum to 1.
+std::array<double, 7> krc_octave_shares(double rating_in);
+
 /// An RMS course: its rating, seed and extent, and the band of waves it holds.
 struct RmsCourseSpec {
   double rms_m = 0.0254;  ///< the rating: RMS of the heights of the full-amplitude stretch, m
@@ -84,10 +105,12 @@ struct RmsCourseSpec {
   double start_m = 0.0;
   double shortest_wave_m = kRmsCourseShortestWave_m, longest_wave_m = kRmsCourseLongestWave_m;
   const std::atomic<int>* stop = nullptr;  ///< as Iso8608Spec's
+  /// kKrc needs the band within kKrcShortestWave_m..kKrcLongestWave_m.
+  RmsCourseSpectrum spectrum = RmsCourseSpectrum::kMinus2;
 };
 
-/// The profile of an RMS course, faded in and out like iso8608_profile (the
-/// -2-slope spectrum on [1/longest, 1/shortest] cycles/m); the RMS of y over
+/// The profile of an RMS course, faded in and out like iso8608_profile (its
+/// spectrum's shape on [1/longest, 1/shortest] cycles/m); the RMS of y over
 /// [start + fade, start + length - fade] is rms_m to rounding. Throws
 /// std::invalid_argument for bad values.
 void rms_course_profile(const RmsCourseSpec& course, std::vector<double>& x_m, std::vector<double>& y_m);

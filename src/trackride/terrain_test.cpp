@@ -7,6 +7,7 @@
 
 #include <unsupported/Eigen/FFT>
 
+#include <array>
 #include <cmath>
 #include <complex>
 #include <numbers>
@@ -123,6 +124,53 @@ TEST(Terrain, AnRmsCourseHasItsRatingAsItsRmsAndTheSourcedBand) {
   EXPECT_NE(y2, y);
   course.length_m = 19.0;
   EXPECT_THROW(rms_course_profile(course, x2, y2), std::invalid_argument);
+}
+
+// The KRC shape: each lane's octave-band variances, as shares, at its rating;
+// between lanes the shares interpolated linearly; outside them the nearest
+// lane's. A course of that shape holds them octave by octave (its
+// periodogram summed over each octave, to the leakage of its 5 m fades).
+TEST(Terrain, AKrcShapedCourseHoldsTheLanesOctaveBandShares) {
+  const std::array<double, 7> lane3 = krc_octave_shares(3.0);
+  const double rms3_in[7] = {0.07, 0.14, 0.41, 1.15, 2.40, 1.16, 0.62};
+  double total = 0.0;
+  for (double r : rms3_in) total += r * r;
+  for (std::size_t k = 0; k < 7; ++k) EXPECT_NEAR(lane3[k], rms3_in[k] * rms3_in[k] / total, 1e-15) << k;
+  const std::array<double, 7> lane2 = krc_octave_shares(2.0), mid = krc_octave_shares(2.5);
+  double sum = 0.0;
+  for (std::size_t k = 0; k < 7; ++k) {
+    EXPECT_NEAR(mid[k], 0.5 * (lane2[k] + lane3[k]), 1e-15) << k;
+    sum += mid[k];
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-14);
+  EXPECT_EQ(krc_octave_shares(0.5), krc_octave_shares(1.0));
+  EXPECT_EQ(krc_octave_shares(5.0), krc_octave_shares(4.0));
+  EXPECT_THROW(krc_octave_shares(0.0), std::invalid_argument);
+
+  RmsCourseSpec course{3.0 * 0.0254, 3, 1000.0, 0.0};
+  course.longest_wave_m = 9.6;  // five whole octaves
+  course.spectrum = RmsCourseSpectrum::kKrc;
+  std::vector<double> x, y;
+  rms_course_profile(course, x, y);
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> spectrum;
+  fft.fwd(spectrum, y);
+  const double n = static_cast<double>(y.size()), length = n * 0.05;
+  double octave[5] = {}, in_band = 0.0, share_sum = 0.0;
+  for (std::size_t k = 1; k < y.size() / 2; ++k) {
+    const double wave = length / static_cast<double>(k), power = 2.0 * std::norm(spectrum[k]) / (n * n);
+    for (int o = 0; o < 5; ++o)
+      if (wave >= 0.3 * std::ldexp(1.0, o) && wave < 0.3 * std::ldexp(1.0, o + 1)) octave[o] += power;
+  }
+  for (int o = 0; o < 5; ++o) {
+    in_band += octave[o];
+    share_sum += lane3[o];
+  }
+  for (int o = 0; o < 5; ++o) EXPECT_NEAR(octave[o] / in_band, lane3[o] / share_sum, 0.03 * lane3[o] / share_sum) << o;
+  // The -2 shape has 10 times the KRC shape's share in the shortest octave.
+  EXPECT_LT(lane3[0] / share_sum, 0.01);
+  course.longest_wave_m = 40.0;
+  EXPECT_THROW(rms_course_profile(course, x, y), std::invalid_argument);
 }
 
 // Without random amplitudes every bin of the grid holds exactly its share of
