@@ -2,15 +2,18 @@
 // docs/PERFORMANCE.md. Targets, one core:
 //   Fig 4 scenario (4 s simulated): 1000x real time (integration <= 4 ms) at
 //   an amplitude within 0.1 % of an rtol 1e-9 run;
-//   trajectory of 1 km of measured road at 1 mm spacing: <= 50 ms.
+//   trajectory of 1 km of measured road at 1 mm spacing: <= 50 ms;
+//   both M113 mobility tables on 2 cores: <= 10 s.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <random>
 
 #include "trackride/equilibrium.hpp"
 #include "trackride/integrator.hpp"
+#include "trackride/mobility.hpp"
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/sweep.hpp"
@@ -65,6 +68,63 @@ void BM_Fig4Method(benchmark::State& state) {
   state.SetLabel(kMethods[state.range(0)]);
 }
 BENCHMARK(BM_Fig4Method)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
+// Fig 4 as `trackride run` does it, in parts, so that the outputs' cost is
+// measured against the integration's in one run: range(0) = 0 run_scenario
+// in memory (trajectory, equilibrium, integration with the 1 ms grid and the
+// ride meter, the rows kept), 1 the same streaming timeseries.csv and
+// writing summary.json (RunWriter, as the CLI). Counters: the trajectory's
+// build and simulate()'s own wall time (summary.json's timing), per run.
+void BM_Fig4AsTheCliRunsIt(benchmark::State& state) {
+  const Scenario s = load_scenario(kSource + "/scenarios/paper/fig4_sine015_60kmh.json", {});
+  const std::string dir = (std::filesystem::temp_directory_path() / "trackride_bench_fig4").string();
+  double trajectory_s = 0.0, simulate_s = 0.0;
+  for (auto _ : state) {
+    RunArtifacts run;
+    if (state.range(0) == 0) {
+      run = run_scenario(s);
+    } else {
+      RunWriter writer({dir, "", "", "bench"});
+      run = run_scenario(s, &writer);
+      writer.write(run);
+    }
+    trajectory_s += run.summary.trajectory_build_s;
+    simulate_s += run.summary.stats.wall_time_s;
+    benchmark::DoNotOptimize(run.summary.vertical_amplitude_m);
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["trajectory_ms"] = 1e3 * trajectory_s / n;
+  state.counters["simulate_ms"] = 1e3 * simulate_s / n;
+  state.SetLabel(state.range(0) == 0 ? "in memory" : "files");
+}
+BENCHMARK(BM_Fig4AsTheCliRunsIt)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+
+// Mobility tables (trackride mobility, docs/RIDE.md s4) on 2 threads:
+// range(0) = 0 the quick set (the M113 on 1 in RMS over a 200 m window and
+// the 8 in half-round), 1 both full M113 tables (about a minute: one
+// iteration). Counter: the simulations the searches took.
+void BM_MobilityTable(benchmark::State& state) {
+  MobilitySettings settings;
+  settings.jobs = 2;
+  if (state.range(0) == 0) {
+    settings.roughness_rms_in = {1.0};
+    settings.obstacle_height_in = {8.0};
+    settings.roughness_window_m = 200.0;
+  }
+  double runs = 0.0;
+  for (auto _ : state) {
+    const MobilityTables t = mobility_tables(kSource + "/vehicles/m113.json", settings);
+    for (const auto* rows : {&t.ride, &t.obstacle})
+      for (const MobilityRow& r : *rows) {
+        if (!r.ok) state.SkipWithError(r.error.c_str());
+        runs += r.runs;
+      }
+  }
+  state.counters["runs"] = runs / static_cast<double>(state.iterations());
+  state.SetLabel(state.range(0) == 0 ? "M113 1 in, 8 in" : "M113 both tables");
+}
+BENCHMARK(BM_MobilityTable)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MobilityTable)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The cost of reduced.wheel_inertia (docs/MODEL.md s7b): range(1) = 0 off
 // (the paper's eq 19, on its cubic trajectory), 1 on (the default, on the

@@ -6,12 +6,18 @@
 
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
 namespace trackride {
+
+void append_g10(std::string& out, double value) {
+  char number[32];
+  out.append(number, std::to_chars(number, number + sizeof number, value, std::chars_format::general, 10).ptr);
+}
 namespace {
 
 std::string private_temporary(const std::string& path) {

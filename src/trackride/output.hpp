@@ -32,6 +32,11 @@ class AtomicFile {
   bool published_ = false;
 };
 
+/// Appends `value` as printf's "%.10g" writes it (the tables' and time
+/// series' number format), by std::to_chars, which the standard makes the
+/// same text at a fraction of printf's cost.
+void append_g10(std::string& out, double value);
+
 /// Writes `text` to `path` through an AtomicFile: the whole file or none.
 /// Throws std::runtime_error naming the path.
 void write_text_file(const std::string& path, const std::string& text);

@@ -479,8 +479,15 @@ void RunWriter::begin(const std::vector<std::string>& columns) {
 
 void RunWriter::row(const std::vector<double>& row, const std::vector<std::string>& columns) {
   check_finite_row(row, columns);
-  for (std::size_t c = 0; c < row.size(); ++c) std::fprintf(timeseries_, c ? ",%.10g" : "%.10g", row[c]);
-  std::fputc('\n', timeseries_);
+  // The line at once, by append_g10: fprintf's %.10g doubled Fig 4's run
+  // (docs/PERFORMANCE.md).
+  line_.clear();
+  for (std::size_t c = 0; c < row.size(); ++c) {
+    if (c) line_ += ',';
+    append_g10(line_, row[c]);
+  }
+  line_ += '\n';
+  std::fwrite(line_.data(), 1, line_.size(), timeseries_);
 }
 
 void RunWriter::write(const RunArtifacts& run) {

@@ -174,6 +174,7 @@ class RunWriter {
   OutputSet files_;
   std::FILE *timeseries_ = nullptr, *summary_ = nullptr, *scene_ = nullptr, *animation_ = nullptr;
   bool begun_ = false;
+  std::string line_;  // a time-series row, formatted
 };
 
 /// RunWriter of DIR/timeseries.csv and DIR/summary.json alone.

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "trackride/errors.hpp"
+#include "trackride/output.hpp"
 #include "trackride/summary_json.hpp"
 
 namespace trackride {
@@ -21,9 +22,9 @@ std::string csv_value(const nlohmann::json& v) {
   if (v.is_null()) return "";
   if (v.is_string()) return csv_field(v.get<std::string>());
   if (v.is_number_float()) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.10g", v.get<double>());
-    return buf;
+    std::string text;
+    append_g10(text, v.get<double>());
+    return text;
   }
   return csv_field(v.dump());
 }
