@@ -51,7 +51,8 @@ check vast-range "would need 2e+12 nodes" trajectory "$scen" --from-m -1e9 --to-
 # Far from the origin a step below the spacing of doubles is refused (it gave 201 rows of 2 distinct x).
 check far-road "--step-m: 0.01 m is too fine for x as far out as 10000000000000002 m" road "$scen" --from-m 1e16 --to-m 1.0000000000000002e16 --step-m 0.01 --out "$tmp/run/r.csv"
 check far-trajectory "--step-m: 0.01 m is too fine" trajectory "$scen" --from-m 1e16 --to-m 1.0000000000000002e16 --step-m 0.01 --out "$tmp/run/t.csv"
-check far-run "trajectory_step_m: 0.001 m is too fine for x as far out as" run "$scen" --set start_x_m=1e16 --out "$tmp/run"
+# (Fig 4's road is smooth and no wheel bridges it: its default trajectory step is 1 cm, Scenario::trajectory_step_m.)
+check far-run "trajectory_step_m: 0.01 m is too fine for x as far out as" run "$scen" --set start_x_m=1e16 --out "$tmp/run"
 check tiny-step "--step-m: gives 8.99e+301 points, more than 100000000" road "$scen" --step-m 1e-300 --out "$tmp/run/r.csv"
 check many-points "--step-m: gives 898533334 points, more than 100000000" road "$scen" --step-m 1e-7 --out "$tmp/run/r.csv"
 [ $fail -eq 0 ] && echo "cli_bad_input: all checks passed"

@@ -242,7 +242,8 @@ TEST(Reliability, RunsAreBitIdenticalAloneTwiceAndInASweep) {
 // margins, about 13 m, so that the window moves thrice) is the run on the
 // whole trajectory, bit for bit.
 TEST(Reliability, AWindowedTrajectoryGivesTheWholeRunBitForBit) {
-  const Scenario s = load_scenario(kSource + "/scenarios/paper/fig4_sine015_60kmh.json", {"duration_s=3"});
+  const Scenario s = load_scenario(kSource + "/scenarios/paper/fig4_sine015_60kmh.json",
+                                   {"duration_s=3", "trajectory_step_m=0.001"});  // many nodes per window
   const XRange range = trajectory_range(s);
   auto whole = std::make_shared<Trajectory>(Trajectory::build(*s.road, s.vehicle.wheel_radius_m, range.begin_m,
                                                               range.end_m, s.trajectory_step_m));

@@ -4,7 +4,10 @@
 #pragma once
 
 #include <cstddef>
+#include <cmath>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +45,16 @@ class Road {
   /// Appends the abscissae in [from_m, to_m] (ascending) where the pieces of a
   /// measured profile join; analytic roads have none.
   virtual void append_knots_m(double /*from_m*/, double /*to_m*/, std::vector<double>& /*out*/) const {}
+  /// An analytic road's bounds (flat, sine, pit; the others return nullopt):
+  /// the largest curvature f'' it reaches, 1/m, and the shortest length over
+  /// which it changes, m (1/k for a sine, sigma for a pit): its n-th
+  /// derivative is at most about its height / length^n. Below 1/R no wheel
+  /// of radius R bridges a dip, and the trajectory is as smooth as the road
+  /// (the default trajectory step, Scenario::trajectory_step_m).
+  struct Smoothness {
+    double max_curvature_per_m, length_m;
+  };
+  virtual std::optional<Smoothness> smoothness() const { return std::nullopt; }
 };
 
 /// f(x) = height.
@@ -50,6 +63,9 @@ class FlatRoad final : public Road {
   explicit FlatRoad(double height_m = 0.0) : height_m_(height_m) {}
   using Road::at;
   RoadSample at(double x_m, std::size_t& hint) const override;
+  std::optional<Smoothness> smoothness() const override {
+    return Smoothness{0.0, std::numeric_limits<double>::infinity()};
+  }
  private:
   double height_m_;
 };
@@ -61,6 +77,10 @@ class SineRoad final : public Road {
   using Road::at;
   RoadSample at(double x_m, std::size_t& hint) const override;
   void heights_m(double x0_m, double dx_m, int count, double* out) const override;
+  /// A k^2 in the troughs over 1 / k, k = 2 pi omega.
+  std::optional<Smoothness> smoothness() const override {
+    return Smoothness{amplitude_m_ * wavenumber_rad_per_m_ * wavenumber_rad_per_m_, 1.0 / wavenumber_rad_per_m_};
+  }
  private:
   double amplitude_m_, wavenumber_rad_per_m_;
 };
@@ -71,6 +91,11 @@ class PitRoad final : public Road {
   PitRoad(double depth_m, double sigma2_m2, double center_m);
   using Road::at;
   RoadSample at(double x_m, std::size_t& hint) const override;
+  /// 2 depth / sigma2 at the bottom (f'' = f (u^2 - 2 / sigma2), largest at
+  /// u = 0), over sigma.
+  std::optional<Smoothness> smoothness() const override {
+    return Smoothness{2.0 * depth_m_ / sigma2_m2_, std::sqrt(sigma2_m2_)};
+  }
  private:
   double depth_m_, sigma2_m2_, center_m_;
 };

@@ -1,5 +1,6 @@
 #include "trackride/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -377,6 +378,10 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
       r.fail("trajectory_fit", "must be \"cubic\" or \"quintic\", got \"" + fit.substr(0, 16) + "\"");
     s.trajectory_fit_key = fit == "quintic" ? TrajectoryFit::kQuintic : TrajectoryFit::kCubic;
   }
+  if (const auto smooth = s.road->smoothness();
+      smooth && !r.has("trajectory_step_m") && s.trajectory_fit() == TrajectoryFit::kQuintic &&
+      smooth->max_curvature_per_m * s.vehicle.wheel_radius_m <= 0.5)
+    s.trajectory_step_m = std::clamp(smooth->length_m / 20.0, s.trajectory_step_m, kSmoothTrajectoryStep_m);
   if (r.has("sweep")) r.raw("sweep");  // read by `trackride sweep` (sweep.hpp); a run takes the base values
   if (r.has("solver")) {
     auto sol = r.object("solver");

@@ -23,6 +23,9 @@ enum class ModelKind {
 /// The name scenario files use ("reduced", "full").
 const char* model_name(ModelKind model);
 
+/// The default trajectory step on smooth roads (Scenario::trajectory_step_m), m.
+constexpr double kSmoothTrajectoryStep_m = 0.01;
+
 struct Scenario {
   std::string file;              ///< the scenario file, for messages
   VehicleParams vehicle;
@@ -38,6 +41,12 @@ struct Scenario {
   double start_x_m = 0;          ///< chassis centre of mass at t = 0
   double amplitude_after_s = 2;  ///< start-up window excluded from the amplitudes
                                  ///< (default min(2 s, duration / 2))
+  /// The trajectory's grid, m: as given, else 1 mm, or on an analytic road
+  /// with the quintic fit (Road::smoothness: flat, sine and pit roads whose
+  /// curvature stays below half the wheel's, so that no wheel bridges a dip)
+  /// the road's length scale / 20, at most kSmoothTrajectoryStep_m and at
+  /// least 1 mm, where the quintic's error between exact nodes, O(h^6), is
+  /// below about 2.2e-11 of the road's height (docs/MODEL.md s4).
   double trajectory_step_m = 0.001;
   std::string trajectory_file;   ///< optional precomputed trajectory (trackride trajectory)
   ModelKind model = ModelKind::kReduced;

@@ -52,6 +52,27 @@ TEST(Scenario, OverridesReachAnyKeyByDottedPath) {
   EXPECT_NEAR(s.road->at(1.25).y_m, 0.05 * std::sin(2 * M_PI * 0.2 * 1.25), 1e-15);
 }
 
+// The trajectory's default grid: 1 mm, or on an analytic road that no wheel
+// bridges, with the quintic fit, the road's length / 20 within 1 mm..1 cm.
+TEST(Scenario, TheTrajectoryStepFollowsTheRoadsSmoothness) {
+  auto step = [](std::vector<std::string> overrides) {
+    return scenario_from_json(base(), "s.json", kSource, overrides).trajectory_step_m;
+  };
+  EXPECT_EQ(step({}), 0.01);  // Fig 4's road: 1 / (20 k) = 5.3 cm
+  EXPECT_DOUBLE_EQ(step({"road.frequency_per_m=2", "road.amplitude_m=0.005"}), 1.0 / (2.0 * M_PI * 2.0) / 20.0);  // 4.0 mm
+  EXPECT_EQ(step({"road.frequency_per_m=2"}), 0.001);  // A k^2 R = 2.4: bridged
+  EXPECT_EQ(step({"road.frequency_per_m=20", "road.amplitude_m=1e-5"}), 0.001);  // 0.4 mm: 1 mm
+  EXPECT_EQ(step({"road.amplitude_m=0.2", "road.frequency_per_m=0.5"}), 0.001);  // A k^2 R = 0.59: bridged
+  EXPECT_EQ(step({"reduced.wheel_inertia=false"}), 0.001);  // the paper's cubic, bit for bit as before
+  EXPECT_EQ(step({"trajectory_fit=cubic"}), 0.001);
+  EXPECT_EQ(step({"model=full"}), 0.001);
+  EXPECT_EQ(step({"trajectory_step_m=0.002"}), 0.002);  // as given
+  EXPECT_EQ(step({"road={\"type\": \"flat\"}"}), 0.01);
+  EXPECT_EQ(step({"road={\"type\": \"pit\", \"depth_m\": 2, \"sigma2_m2\": 0.5, \"center_m\": 10}"}), 0.001);  // the paper's pit: bridged
+  EXPECT_EQ(step({"road={\"type\": \"pit\", \"depth_m\": 0.1, \"sigma2_m2\": 2, \"center_m\": 10}"}), 0.01);
+  EXPECT_EQ(step({"road={\"type\": \"half_round\", \"height_m\": 0.1, \"center_m\": 10}"}), 0.001);
+}
+
 TEST(Scenario, BadInputsNameTheFileTheKeyAndTheProblem) {
   auto j = base();
   j["road"]["type"] = "cobbles";

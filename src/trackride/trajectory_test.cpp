@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <random>
 
@@ -190,6 +191,32 @@ TEST(Trajectory, QuinticIsC2WhereTheRoadIsSmooth) {
     }
     EXPECT_LT(quintic_jump, 1e-9);
     EXPECT_GT(cubic_jump, 1e3 * quintic_jump);
+  }
+}
+
+// The smooth roads' default grid (Scenario::trajectory_step_m: the road's
+// length / 20, at most 1 cm): between exact nodes the quintic's error is
+// O(h^6), so on Fig 4's road and on Fig 5's shortest wave the 1 cm
+// trajectory is the 1 mm one, and the brute-force envelope, to 1e-11 m in
+// height (and 1e-8 in slope, 1e-6 1/m in curvature) everywhere between.
+TEST(Trajectory, TheQuinticOnASmoothRoadsCoarseGridIsTheFineOne) {
+  for (const double omega : {0.15, 0.6}) {
+    const SineRoad road(0.05, omega);
+    const double step = std::min(0.01, 1.0 / (2.0 * std::numbers::pi * omega) / 20.0);
+    const Trajectory coarse = Trajectory::build(road, kRadius, 0.0, 12.0, step, nullptr, TrajectoryFit::kQuintic);
+    const Trajectory fine = Trajectory::build(road, kRadius, 0.0, 12.0, 0.001, nullptr, TrajectoryFit::kQuintic);
+    double dy = 0.0, ds = 0.0, dc = 0.0, brute = 0.0;
+    for (double x = 1.0; x < 11.0; x += 0.000737) {
+      const TrajectorySample a = coarse.at(x), b = fine.at(x);
+      dy = std::max(dy, std::abs(a.y_m - b.y_m));
+      ds = std::max(ds, std::abs(a.slope - b.slope));
+      dc = std::max(dc, std::abs(a.curvature_per_m - b.curvature_per_m));
+    }
+    for (double x = 1.0; x < 11.0; x += 0.0737) brute = std::max(brute, std::abs(coarse.at(x).y_m - brute_force(road, x, kRadius).first));
+    EXPECT_LT(dy, 1e-11) << omega;
+    EXPECT_LT(ds, 1e-8) << omega;
+    EXPECT_LT(dc, 1e-6) << omega;
+    EXPECT_LT(brute, 1e-11) << omega;
   }
 }
 
