@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <thread>
 #include <tuple>
 
@@ -202,8 +203,12 @@ int mobility_command(const MobilityOptions& options) {
   const nlohmann::json vehicle = trackride::parse_json_file(o.vehicle_file);
   const std::vector<trackride::MobilityCourse> courses = trackride::mobility_courses(s);
   const std::size_t total = courses.size();
+  // Each course's fingerprint as the run starts (a course file edited during
+  // the run must not lend its new contents to a row of the old).
+  std::map<fs::path, std::string> prints;
+  for (const auto& c : courses) prints[row_file(dir, c)] = fingerprint(vehicle, s, c);
   auto finished = [&](const trackride::MobilityCourse& c, trackride::MobilityRow& r) {
-    return o.resume && load_row(row_file(dir, c), fingerprint(vehicle, s, c), r);
+    return o.resume && load_row(row_file(dir, c), prints.at(row_file(dir, c)), r);
   };
   // The rows done before, counted (and checked) first, for the progress bar;
   // then every row kept.
@@ -220,7 +225,7 @@ int mobility_command(const MobilityOptions& options) {
       o.vehicle_file, s,
       [&](const trackride::MobilityRow& r, const trackride::MobilityCourse& c) {
         if (!r.ok && s.stop && s.stop->load() != 0) return;  // cut short: not done
-        save_row(row_file(dir, c), fingerprint(vehicle, s, c), r);
+        save_row(row_file(dir, c), prints.at(row_file(dir, c)), r);
         ++resumed;  // now done and kept
         char what[128], how[64];
         if (c.table == MobilityTable::kMeasured)
