@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <numbers>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -18,6 +17,7 @@
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/scenario_json.hpp"
+#include "trackride/terrain.hpp"
 #include "trackride/trajectory.hpp"
 #include "trackride/vehicle_input.hpp"
 
@@ -27,10 +27,16 @@ namespace {
 constexpr double kInch_m = 0.0254;
 // Where a course begins: the vehicle settles at speed on the flat first.
 constexpr double kLeadIn_m = 20.0;
-// A measured course's fades in and out, a generated course's (Iso8608Spec).
-constexpr double kCourseFade_m = 5.0;
 // The shortest measured stretch a course may give (--window-m's least).
 constexpr double kShortestWindow_m = 50.0;
+
+// Where the centre of mass is when a course's metrics window opens: the whole
+// vehicle 10 m into the course, which begins kLeadIn_m out.
+double window_open_m(double half_length_m) { return kLeadIn_m + 10.0 + 2.0 * half_length_m; }
+// ... and where it closes on a measured course: the front at the fade-out.
+double measured_window_close_m(const MeasuredProfile& course, double half_length_m) {
+  return course.x_m.back() - kCourseFade_m - half_length_m;
+}
 
 std::string scenario_text(const std::string& vehicle_json, const nlohmann::json& road, double speed_kmh,
                           double duration_s, double after_s) {
@@ -133,7 +139,7 @@ std::string roughness_course_scenario(const std::string& vehicle_json, double ha
   const double v = speed_kmh / 3.6;
   // The metrics window opens once the whole vehicle is 10 m into the course
   // and lasts window_m (at least 20 s).
-  const double after_s = (kLeadIn_m + 10.0 + 2.0 * half_length_m) / v;
+  const double after_s = window_open_m(half_length_m) / v;
   const double duration_s = after_s + std::max(20.0, window_m / v);
   // One course for every speed of the search, long enough for the fastest:
   // its length decides the random road (its frequencies are 1 / length
@@ -182,9 +188,8 @@ MeasuredProfile measured_course_profile(const std::string& file) {
       sum_sq += y * y;
       ++count;
     }
-    const double fade = d < kCourseFade_m ? 0.5 * (1.0 - std::cos(std::numbers::pi * d / kCourseFade_m)) : 1.0;
     p.x_m[k] = kLeadIn_m + x;
-    p.y_m[k] = y * fade + 0.0;  // no -0 in files
+    p.y_m[k] = y * course_fade(d, kCourseFade_m) + 0.0;  // no -0 in files
   }
   p.rms_in = count > 0 ? std::sqrt(sum_sq / static_cast<double>(count)) / kInch_m : 0.0;
   return p;
@@ -193,10 +198,8 @@ MeasuredProfile measured_course_profile(const std::string& file) {
 std::string measured_course_scenario(const std::string& vehicle_json, double half_length_m,
                                      const MeasuredProfile& course, double speed_kmh) {
   const double v = speed_kmh / 3.6;
-  // As a generated course's window opens; it closes when the front reaches
-  // the fade-out, the vehicle's centre half a length behind it.
-  const double after_s = (kLeadIn_m + 10.0 + 2.0 * half_length_m) / v;
-  const double duration_s = (course.x_m.back() - kCourseFade_m - half_length_m) / v;
+  const double after_s = window_open_m(half_length_m) / v;
+  const double duration_s = measured_window_close_m(course, half_length_m) / v;
   const nlohmann::json road = {{"type", "profile"}, {"interpolation", "spline"}, {"x_m", course.x_m},
                                {"y_m", course.y_m}};
   return scenario_text(vehicle_json, road, speed_kmh, duration_s, after_s);
@@ -217,8 +220,10 @@ std::string obstacle_course_scenario(const std::string& vehicle_json, double hal
 
 namespace {
 
-// The vehicle file, read and checked with the settings.
-VehicleParams checked_inputs(const std::string& vehicle_file, const MobilitySettings& s, nlohmann::json& vehicle) {
+// The vehicle file, read and checked with the settings, and the measured
+// courses' profiles as driven (into `measured`, if given).
+VehicleParams checked_inputs(const std::string& vehicle_file, const MobilitySettings& s, nlohmann::json& vehicle,
+                             std::vector<MeasuredProfile>* measured = nullptr) {
   if (!(s.low_speed_kmh > 0.0) || !(s.top_speed_kmh > s.low_speed_kmh) || !(s.top_speed_kmh <= 1000.0))
     throw InputError("command line", "--top-speed-kmh", "must exceed the low speed and be at most 1000 km/h");
   if (!(s.roughness_window_m >= kShortestWindow_m && s.roughness_window_m <= 1e4))
@@ -239,20 +244,21 @@ VehicleParams checked_inputs(const std::string& vehicle_file, const MobilitySett
   if (std::none_of(params.ride_points.begin(), params.ride_points.end(),
                    [&](const RidePoint& p) { return p.name == s.ride_point; }))
     throw InputError(vehicle_file, "ride_points", "has no point named \"" + s.ride_point + "\"");
-  const std::vector<MobilityCourse> courses = mobility_courses(s);
+  if (measured) measured->clear();
   for (std::size_t k = 0; k < s.measured_courses.size(); ++k) {
     const MeasuredCourse& c = s.measured_courses[k];
     if (!(c.rating_in > 0.0 && c.rating_in <= 39.0))
       throw InputError("command line", "--course", c.file + ": the rating must be in (0, 39] in");
-    const std::string& name = courses[courses.size() - s.measured_courses.size() + k].name;
+    const std::string name = measured_course_name(c.file);
     for (std::size_t i = 0; i < k; ++i)
       if (measured_course_name(s.measured_courses[i].file) == name)
         throw InputError("command line", "--course", "lists two courses named " + name + " (their files' stems)");
-    const MeasuredProfile p = measured_course_profile(c.file);
-    const double window_m = p.x_m.back() - kCourseFade_m - params.half_length_m() - (kLeadIn_m + 10.0 + 2.0 * params.half_length_m());
+    MeasuredProfile p = measured_course_profile(c.file);
+    const double half = params.half_length_m(), window_m = measured_window_close_m(p, half) - window_open_m(half);
     if (!(window_m >= kShortestWindow_m))
       throw InputError(c.file, "", "is too short for this vehicle: it gives a measured stretch of " +
                                        std::to_string(window_m) + " m, under 50 m");
+    if (measured) measured->push_back(std::move(p));
   }
   return params;
 }
@@ -286,7 +292,8 @@ MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySe
                                const std::function<void(const MobilityRow&, const MobilityCourse&)>& on_row,
                                const std::function<bool(const MobilityCourse&, MobilityRow&)>& finished) {
   nlohmann::json vehicle;
-  const VehicleParams params = checked_inputs(vehicle_file, s, vehicle);
+  std::vector<MeasuredProfile> measured;
+  const VehicleParams params = checked_inputs(vehicle_file, s, vehicle, &measured);
   const std::string vehicle_json = vehicle.dump();
   const double half = params.half_length_m();
   struct Task {
@@ -314,8 +321,6 @@ MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySe
       todo.push_back(t);
   }
   tasks = std::move(todo);
-  std::vector<MeasuredProfile> measured;
-  for (const MeasuredCourse& c : s.measured_courses) measured.push_back(measured_course_profile(c.file));
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
   auto worker = [&] {

@@ -242,15 +242,14 @@ void spectral_profile(const Iso8608Spec& s, const BandVariance& band_variance, s
   for (std::size_t j = 0; j < points; ++j) {
     const double x = static_cast<double>(j) * s.spacing_m;
     const double d = std::min(x, s.length_m - x);
-    const double fade = s.fade_m > 0.0 && d < s.fade_m ? 0.5 * (1.0 - std::cos(std::numbers::pi * std::max(d, 0.0) / s.fade_m)) : 1.0;
     x_m[j] = s.start_m + x;
-    y_m[j] = y[j] * fade + 0.0;  // no -0 in files
+    y_m[j] = y[j] * course_fade(d, s.fade_m) + 0.0;  // no -0 in files
   }
 }
 
 // The KRC lane designs' octave-band RMS, in, waves of 0.3-0.6 m first
-// (../shared/ride/SOURCES.md, measured from the designs after removing the
-// linear trend), and the lanes' ratings.
+// (docs/RIDE.md §3, measured from the designs after removing the linear
+// trend), and the lanes' ratings.
 constexpr std::array<double, 5> kKrcLane_in = {1.0, 1.5, 2.0, 3.0, 4.0};
 constexpr double kKrcOctaveRms_in[5][7] = {
     {0.14, 0.17, 0.31, 0.54, 0.82, 0.59, 0.43}, {0.07, 0.10, 0.34, 0.75, 1.32, 0.83, 0.76},

@@ -2,9 +2,12 @@
 // deterministically from a seed (docs/RIDE.md §3).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <vector>
 
 namespace trackride {
@@ -32,6 +35,15 @@ class TerrainRandom {
 /// class (C: 256e-6).
 double iso8608_class_gd_m3(char road_class);
 
+/// The length of a course's raised-cosine fades in and out, m.
+constexpr double kCourseFade_m = 5.0;
+
+/// The raised-cosine fade of a course's ends at d_m from the nearer end: 0
+/// at the end, 1 from fade_m in.
+inline double course_fade(double d_m, double fade_m) {
+  return fade_m > 0.0 && d_m < fade_m ? 0.5 * (1.0 - std::cos(std::numbers::pi * std::max(d_m, 0.0) / fade_m)) : 1.0;
+}
+
 struct Iso8608Spec {
   double gd_n0_m3 = 256e-6;   ///< G_d(n0), m^3 (n0 = 0.1 cycles/m)
   double waviness = 2.0;      ///< w: G_d(n) = G_d(n0) (n / n0)^-w
@@ -41,7 +53,7 @@ struct Iso8608Spec {
   /// The spatial band generated, cycles/m (ISO 8608's: 0.011 to 2.83).
   double n_low_per_m = 0.011, n_high_per_m = 2.83;
   double spacing_m = 0.05;    ///< profile points
-  double fade_m = 5.0;        ///< raised-cosine fade in and out
+  double fade_m = kCourseFade_m;  ///< raised-cosine fade in and out (course_fade)
   /// Gaussian amplitudes (a random road: its periodogram scatters about
   /// G_d), or each bin's amplitude fixed at its PSD with a random phase (a
   /// course: its periodogram is G_d, as Chrono's simplePSD.m makes them).
@@ -82,7 +94,7 @@ enum class RmsCourseSpectrum {
   /// A -2 slope throughout (Chrono's simplePSD.m, Bylsma's TACOM courses).
   kMinus2,
   /// The octave-band RMS of the Keweenaw Research Center's RMS lane designs
-  /// (docs/RIDE.md §3, from ../shared/ride/SOURCES.md), interpolated by the
+  /// (docs/RIDE.md §3, where the table and its source are), interpolated by the
   /// course's rating between the 1.0, 1.5, 2.0, 3.0 and 4.0 in lanes (the
   /// nearest lane's shape outside them), with a -2 slope within each octave.
   /// The rougher lanes hold far less short-wave roughness than a -2 course
