@@ -8,16 +8,40 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(nlohmann_json 3.10 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(Threads REQUIRED)
+if(EMSCRIPTEN)
+  # The browser's build (make web, web/): the library and the studio alone,
+  # single-threaded, without SUNDIALS. Eigen and nlohmann-json are Debian's
+  # headers, taken from their own directories so that the host's /usr/include
+  # never reaches emscripten's compiler.
+  set(TRACKRIDE_SUNDIALS OFF CACHE BOOL "" FORCE)
+  add_library(Eigen3::Eigen INTERFACE IMPORTED)
+  set_target_properties(Eigen3::Eigen PROPERTIES INTERFACE_INCLUDE_DIRECTORIES /usr/include/eigen3)
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/host-headers)
+  file(CREATE_LINK /usr/include/nlohmann ${CMAKE_BINARY_DIR}/host-headers/nlohmann SYMBOLIC)
+  add_library(nlohmann_json::nlohmann_json INTERFACE IMPORTED)
+  set_target_properties(nlohmann_json::nlohmann_json PROPERTIES
+                        INTERFACE_INCLUDE_DIRECTORIES ${CMAKE_BINARY_DIR}/host-headers)
+  add_library(Threads::Threads INTERFACE IMPORTED)
+else()
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(Threads REQUIRED)
+endif()
 # Debian's SUNDIALSConfig.cmake drags in MPI, hypre and PETSc; the serial CVODE
-# libraries and headers are all trackride needs, so find them directly.
-find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h REQUIRED)
-find_library(SUNDIALS_CVODE_LIB sundials_cvode REQUIRED)
-find_library(SUNDIALS_ARKODE_LIB sundials_arkode REQUIRED)
-find_library(SUNDIALS_NVECSERIAL_LIB sundials_nvecserial REQUIRED)
+# libraries and headers are all trackride needs, so find them directly. Only
+# the adams, bdf and erk methods need them (integrator_sundials.cpp): a build
+# without SUNDIALS (the browser's, web/) runs dopri alone and refuses the rest.
+option(TRACKRIDE_SUNDIALS "use SUNDIALS (the adams, bdf and erk methods)" ON)
+if(TRACKRIDE_SUNDIALS)
+  find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h REQUIRED)
+  find_library(SUNDIALS_CVODE_LIB sundials_cvode REQUIRED)
+  find_library(SUNDIALS_ARKODE_LIB sundials_arkode REQUIRED)
+  find_library(SUNDIALS_NVECSERIAL_LIB sundials_nvecserial REQUIRED)
+  set(TRACKRIDE_STEPPERS src/trackride/integrator_sundials.cpp)
+else()
+  set(TRACKRIDE_STEPPERS src/trackride/integrator_no_sundials.cpp)
+endif()
 
 # Warnings are the project's own, per target (trackride_warnings), not
 # imposed on whoever builds against the installed library.
@@ -37,10 +61,13 @@ if(TRACKRIDE_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The animation viewer's page, compiled in so that the tool writes it anywhere.
+# The animation viewer's page, compiled in so that the tool writes it anywhere;
+# its drawing (scene_draw.js) is the studio's too (web/).
 file(READ ${CMAKE_SOURCE_DIR}/src/trackride/viewer.html TRACKRIDE_VIEWER_HTML)
+file(READ ${CMAKE_SOURCE_DIR}/src/trackride/scene_draw.js TRACKRIDE_SCENE_DRAW_JS)
+string(REPLACE "@SCENE_DRAW_JS@" "${TRACKRIDE_SCENE_DRAW_JS}" TRACKRIDE_VIEWER_HTML "${TRACKRIDE_VIEWER_HTML}")
 configure_file(src/trackride/viewer_html.hpp.in ${CMAKE_BINARY_DIR}/generated/trackride/viewer_html.hpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/trackride/viewer.html)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/trackride/viewer.html src/trackride/scene_draw.js)
 
 add_library(trackride_lib
   src/trackride/road.cpp
@@ -57,6 +84,7 @@ add_library(trackride_lib
   src/trackride/switching.cpp
   src/trackride/dopri.cpp
   src/trackride/integrator.cpp
+  ${TRACKRIDE_STEPPERS}
   src/trackride/scenario.cpp
   src/trackride/json_input.cpp
   src/trackride/vehicle_input.cpp
@@ -79,18 +107,27 @@ add_library(trackride_lib
 target_include_directories(trackride_lib
   PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_include_directories(trackride_lib SYSTEM PUBLIC ${SUNDIALS_INCLUDE_DIR})
 target_link_libraries(trackride_lib
-  PUBLIC Eigen3::Eigen ${SUNDIALS_CVODE_LIB} ${SUNDIALS_ARKODE_LIB} ${SUNDIALS_NVECSERIAL_LIB} Threads::Threads
+  PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)  # header-only: nothing to link
+if(TRACKRIDE_SUNDIALS)
+  target_include_directories(trackride_lib SYSTEM PRIVATE ${SUNDIALS_INCLUDE_DIR})
+  target_link_libraries(trackride_lib PUBLIC ${SUNDIALS_CVODE_LIB} ${SUNDIALS_ARKODE_LIB} ${SUNDIALS_NVECSERIAL_LIB})
+endif()
 # Position-independent, so that the Python module (a shared object) links it;
 # no semantic interposition, so that calls inside it stay direct.
 set_target_properties(trackride_lib PROPERTIES OUTPUT_NAME trackride EXPORT_NAME trackride
                                                POSITION_INDEPENDENT_CODE ON)
-target_compile_options(trackride_lib PRIVATE -fno-semantic-interposition)
+if(NOT EMSCRIPTEN)
+  target_compile_options(trackride_lib PRIVATE -fno-semantic-interposition)
+endif()
 trackride_warnings(trackride_lib)
 target_compile_definitions(trackride_lib PRIVATE TRACKRIDE_VERSION="${PROJECT_VERSION}")
 add_library(trackride::trackride ALIAS trackride_lib)
+if(EMSCRIPTEN)
+  add_subdirectory(web)
+  return()
+endif()
 
 add_executable(trackride app/main.cpp app/validate.cpp app/sweep.cpp app/ride_metrics.cpp app/mobility.cpp)
 target_link_libraries(trackride PRIVATE trackride::trackride nlohmann_json::nlohmann_json CLI11::CLI11)

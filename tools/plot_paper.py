@@ -378,6 +378,9 @@ def write_index_html(r, tables):
         animations.append(f'<li><a href="{html.escape(str(rel))}">{html.escape(str(rel.parent))}</a></li>')
     figures = "".join(f'<figure><img src="{s}.png" alt="{html.escape(c)}"><figcaption>{html.escape(c)} '
                       f'(<a href="{s}.svg">SVG</a>)</figcaption></figure>' for s, c in r.figures)
+    studio = ('<h2>Studio</h2><p><a href="studio/index.html">trackride studio</a>: the simulator in the browser. '
+              'Pick a vehicle and a road, move the sliders, and every change re-runs at once; '
+              'the mobility tables run there too.</p>') if (r.out / "studio" / "index.html").exists() else ""
     page = f"""<!DOCTYPE html>
     <html lang="en"><head><meta charset="utf-8"><title>trackride results</title>
     <style>body{{font:14px sans-serif;margin:24px;max-width:1200px}} table{{border-collapse:collapse;margin:8px 0 20px}}
@@ -401,6 +404,7 @@ def write_index_html(r, tables):
     <a href="summary.md">summary.md</a>, <a href="fig5/sweep.csv">fig5/sweep.csv</a>.</p>
     <h2>Figures</h2>
     {figures}
+    {studio}
     <h2>Animations</h2><p>Each replays a run offline: play/pause, time slider, speed.</p><ul>{"".join(animations)}</ul>
     <h2>Time per study</h2>{tables["Time per study"]}
     </body></html>

@@ -2,7 +2,7 @@
 # The main job: the paper's scenarios in both models (with animations), the
 # validation study, the Fig 5 sweep, the ride limits of both vehicles, the
 # figures and results/index.html.
-# Usage: tools/run-paper.sh TRACKRIDE RESULTS_DIR [quick]
+# Usage: [STUDIO_PAGE=build-web/studio/index.html] tools/run-paper.sh TRACKRIDE RESULTS_DIR [quick]
 #   quick: short runs and a small sweep, to test the pipeline (tests/figures_test.sh)
 set -euo pipefail
 exe=$(realpath "$1"); out=$2; quick=${3:-}
@@ -71,5 +71,10 @@ mobility_runs() {
 }
 timed "mobility: 6 W and 2.5 g speeds, three vehicle files (parallel)" mobility_runs
 mv "$timings" "$out/timings.csv"
+# The studio (make web), beside the results and linked from their page.
+if [ -n "${STUDIO_PAGE:-}" ]; then
+  mkdir -p "$out/studio"
+  cp "$STUDIO_PAGE" "$out/studio/index.html"
+fi
 /usr/bin/python3 "$src/tools/plot_paper.py" "$out"
 echo "results page: $out/index.html"

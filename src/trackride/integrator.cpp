@@ -1,13 +1,5 @@
 #include "trackride/integrator.hpp"
 
-#include <arkode/arkode_erkstep.h>
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
-
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -18,6 +10,7 @@
 #include <memory>
 
 #include "trackride/dopri.hpp"
+#include "trackride/stepper.hpp"
 #include "trackride/switching.hpp"
 
 namespace trackride {
@@ -40,325 +33,32 @@ std::string format_seconds(double s) {
 // neither model represents: the run stops rather than tumble on.
 constexpr double kMaxPitchRad = 1.0;
 
-struct Callbacks {
-  const Model* model;
-  std::vector<WheelMode> modes;
-  Evaluation ev;
-  long rhs_calls = 0, root_calls = 0;
-  long warnings = 0;       // SUNDIALS warnings (e.g. t + h = t), counted, not printed
-  std::vector<double> evaluated_y;  // the state `ev` holds, for reuse by the root function
-  long reused = 0;         // root calls answered from `ev` (ERK's FSAL stage)
-  std::string last_error;  // SUNDIALS' own message, folded into SolverError
-  BandSlack last_slack;    // the band's slack at the latest successful right-hand side
-  int last_friction_held = 0;  // and its wheels with their friction held (MODEL.md s7c)
-};
-
-// SUNDIALS reports through this instead of printing to stderr, so that a
-// failure is one line and warnings are counted in the summary.
-void on_sundials_message(int code, const char*, const char*, char* msg, void* data) {
-  auto* cb = static_cast<Callbacks*>(data);
-  if (code > 0)
-    ++cb->warnings;
-  else
-    cb->last_error = msg;
-}
-
-int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
-  auto* cb = static_cast<Callbacks*>(data);
-  ++cb->rhs_calls;
-  const double* yv = N_VGetArrayPointer(y);
-  cb->evaluated_y.clear();
-  if (!cb->model->evaluate(yv, cb->modes, cb->ev)) return 1;  // recoverable: the step is cut
-  cb->evaluated_y.assign(yv, yv + N_VGetLength(y));
-  cb->last_slack = cb->ev.slack;
-  cb->last_friction_held = cb->ev.friction_held;
-  double* dv = N_VGetArrayPointer(ydot);
-  cb->model->derivatives(yv, cb->modes, cb->ev, dv);
-  // Non-finite rates: recoverable, the step is cut (and fails if it persists).
-  return std::all_of(dv, dv + N_VGetLength(ydot), [](double v) { return std::isfinite(v); }) ? 0 : 1;
-}
-
-// BDF's Jacobian by forward differences, column j with the increment
-// sqrt(eps) max(|y_j|, 1) (every state is SI: m, rad, m/s, rad/s, of order
-// 0.01 to 100). CVODE's own difference quotients scale a state at zero by its
-// error weight and the step size: at the first step (h about 1e-11 s) the
-// hanging arm's rate and the chassis rates, all zero, got increments near
-// 1e-22, below the rounding of f, and the Jacobian CVODE then keeps for
-// up to 50 steps had entries of order 1e9 that were noise. Newton's
-// corrections in those directions were suppressed, so BDF drifted off the
-// solution without its error test noticing (docs/MODEL.md s13).
-int dense_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jac, void* data, N_Vector y_step,
-                   N_Vector f_step, N_Vector) {
-  const sunindextype n = N_VGetLength(y);
-  const double* yv = N_VGetArrayPointer(y);
-  const double* fv = N_VGetArrayPointer(fy);
-  double* ys = N_VGetArrayPointer(y_step);
-  const double* fs = N_VGetArrayPointer(f_step);
-  std::copy(yv, yv + n, ys);
-  const double root_eps = std::sqrt(std::numeric_limits<double>::epsilon());
-  for (sunindextype j = 0; j < n; ++j) {
-    const double inc = root_eps * std::max(std::abs(yv[j]), 1.0);
-    ys[j] = yv[j] + inc;
-    const double step = ys[j] - yv[j];  // the increment as represented
-    const int failed = rhs(t, y_step, f_step, data);
-    ys[j] = yv[j];
-    if (failed) return 1;  // recoverable: CVODE cuts the step
-    double* column = SUNDenseMatrix_Column(jac, j);
-    for (sunindextype i = 0; i < n; ++i) column[i] = (fs[i] - fv[i]) / step;
-  }
-  return 0;
-}
-
-int root_fn(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
-  auto* cb = static_cast<Callbacks*>(data);
-  ++cb->root_calls;
-  const double* yv = N_VGetArrayPointer(y);
-  // An FSAL method (Dormand-Prince) has just evaluated this very state.
-  const bool same = cb->evaluated_y.size() == static_cast<std::size_t>(N_VGetLength(y)) &&
-                    std::equal(cb->evaluated_y.begin(), cb->evaluated_y.end(), yv);
-  if (same) {
-    ++cb->reused;
-  } else {
-    cb->evaluated_y.clear();
-    if (!cb->model->evaluate(yv, cb->modes, cb->ev)) return 1;
-    cb->evaluated_y.assign(yv, yv + N_VGetLength(y));
-  }
-  cb->model->roots(cb->modes, cb->ev, g);
-  return 0;
-}
-
-void check(int flag, double t, const char* call, std::string (*name)(int)) {
-  if (flag < 0) throw SolverError(t, std::string(call) + " failed: " + name(flag));
-}
-
-// Names the state component with the largest weighted local error estimate.
-std::string component_name(int k) {
-  static const char* chassis[] = {"x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
-  if (k < kChassisStates) return chassis[k];
-  const int i = (k - kChassisStates) / 2 + 1;
-  return "alpha" + std::to_string(i) + ((k - kChassisStates) % 2 ? "_rate" : "");
-}
-
-struct Counters {
-  long steps = 0, error_test_failures = 0, convergence_failures = 0;
-  Counters& operator+=(const Counters& o) {
-    steps += o.steps;
-    error_test_failures += o.error_test_failures;
-    convergence_failures += o.convergence_failures;
-    return *this;
-  }
-};
-
-// One SUNDIALS integrator behind the driver loop: set up with the root
-// functions, stepped to an output time, re-initialised after a switch.
-class Stepper {
- public:
-  enum Outcome { kReached, kRoot };
-  virtual ~Stepper() = default;
-  /// Advances toward t_out; throws SolverError on failure.
-  virtual Outcome advance(double t_out, N_Vector y, double& t) = 0;
-  virtual void root_info(int* flags) = 0;
-  virtual void reinit(double t, N_Vector y) = 0;
-  /// Steps and failures since the last reinit (which resets SUNDIALS' counters).
-  virtual Counters counters() = 0;
-  /// Model evaluations spent locating switches that rhs() did not count
-  /// under the root function (dopri: they run through its right-hand side).
-  virtual long root_location_evaluations() { return 0; }
-  /// dy/dt of the dense output at t, within the last step taken.
-  virtual void derivative(double t, N_Vector dydt) = 0;
-};
-
-std::string worst_component(N_Vector y, int n, int (*weights)(void*, N_Vector),
-                            int (*errors)(void*, N_Vector), void* mem) {
-  N_Vector w = N_VClone(y), e = N_VClone(y);
-  std::string out;
-  if (w && e && weights(mem, w) == 0 && errors(mem, e) == 0) {
-    const double* wv = N_VGetArrayPointer(w);
-    const double* ev = N_VGetArrayPointer(e);
-    int worst = 0;
-    for (int k = 1; k < n; ++k)
-      if (std::abs(ev[k] * wv[k]) > std::abs(ev[worst] * wv[worst])) worst = k;
-    out = "; largest local error in " + component_name(worst);
-  }
-  if (w) N_VDestroy(w);
-  if (e) N_VDestroy(e);
-  return out;
-}
-
-// SUNDIALS' last message on one line, e.g. "the error test failed repeatedly".
-std::string detail(const Callbacks& cb) {
-  std::string m = cb.last_error;
-  for (char& ch : m)
-    if (ch == '\n') ch = ' ';
-  return m.empty() ? "" : " (" + m + ")";
-}
-
-// SUNDIALS returns a flag's name in a buffer it mallocs for the caller to free.
-std::string owned_name(char* name) {
-  std::string out = name ? name : "unknown flag";
-  std::free(name);
-  return out;
-}
-std::string cvode_name(int flag) { return owned_name(CVodeGetReturnFlagName(flag)); }
-std::string erk_name(int flag) { return owned_name(ERKStepGetReturnFlagName(flag)); }
-
-class CvodeStepper final : public Stepper {
- public:
-  CvodeStepper(SUNContext ctx, N_Vector y, const SolverOptions& o, double duration_s,
-               int roots, Callbacks& cb)
-      : n_(static_cast<int>(N_VGetLength(y))), cb_(cb) {
-    const bool adams = o.method == SolverMethod::kAdams;
-    mem_ = CVodeCreate(adams ? CV_ADAMS : CV_BDF, ctx);
-    if (!mem_) throw SolverError(0, "CVodeCreate failed");
-    check(CVodeInit(mem_, rhs, 0.0, y), 0, "CVodeInit", cvode_name);
-    check(CVodeSStolerances(mem_, o.rtol, o.atol), 0, "CVodeSStolerances", cvode_name);
-    check(CVodeSetUserData(mem_, &cb), 0, "CVodeSetUserData", cvode_name);
-    check(CVodeSetErrHandlerFn(mem_, on_sundials_message, &cb), 0, "CVodeSetErrHandlerFn", cvode_name);
-    if (adams) {
-      nonlinear_ = SUNNonlinSol_FixedPoint(y, 0, ctx);
-      if (!nonlinear_) throw SolverError(0, "SUNNonlinSol_FixedPoint failed");
-      check(CVodeSetNonlinearSolver(mem_, nonlinear_), 0, "CVodeSetNonlinearSolver", cvode_name);
-    } else {
-      matrix_ = SUNDenseMatrix(n_, n_, ctx);
-      if (!matrix_) throw SolverError(0, "SUNDenseMatrix failed");
-      linear_ = SUNLinSol_Dense(y, matrix_, ctx);
-      if (!linear_) throw SolverError(0, "SUNLinSol_Dense failed");
-      check(CVodeSetLinearSolver(mem_, linear_, matrix_), 0, "CVodeSetLinearSolver", cvode_name);
-      check(CVodeSetJacFn(mem_, dense_jacobian), 0, "CVodeSetJacFn", cvode_name);
-    }
-    check(CVodeSetMaxNumSteps(mem_, o.max_steps), 0, "CVodeSetMaxNumSteps", cvode_name);
-    if (o.max_order > 0) check(CVodeSetMaxOrd(mem_, o.max_order), 0, "CVodeSetMaxOrd", cvode_name);
-    check(CVodeSetMaxStep(mem_, o.max_step_s), 0, "CVodeSetMaxStep", cvode_name);
-    check(CVodeSetMaxErrTestFails(mem_, kMaxErrorTestFailures), 0, "CVodeSetMaxErrTestFails", cvode_name);
-    check(CVodeSetStopTime(mem_, duration_s), 0, "CVodeSetStopTime", cvode_name);
-    if (roots > 0) {
-      check(CVodeRootInit(mem_, roots, root_fn), 0, "CVodeRootInit", cvode_name);
-      std::vector<int> direction(roots, -1);  // every switch: + to -
-      check(CVodeSetRootDirection(mem_, direction.data()), 0, "CVodeSetRootDirection", cvode_name);
-    }
-  }
-  ~CvodeStepper() override {
-    CVodeFree(&mem_);
-    if (nonlinear_) SUNNonlinSolFree(nonlinear_);
-    if (linear_) SUNLinSolFree(linear_);
-    if (matrix_) SUNMatDestroy(matrix_);
-  }
-  void derivative(double t, N_Vector dydt) override {
-    check(CVodeGetDky(mem_, t, 1, dydt), t, "CVodeGetDky", cvode_name);
-  }
-  Outcome advance(double t_out, N_Vector y, double& t) override {
-    const int flag = CVode(mem_, t_out, y, &t, CV_NORMAL);
-    if (flag < 0)
-      throw SolverError(t, cvode_name(flag) + detail(cb_) +
-                               worst_component(y, n_, CVodeGetErrWeights, CVodeGetEstLocalErrors, mem_));
-    return flag == CV_ROOT_RETURN ? kRoot : kReached;
-  }
-  void root_info(int* flags) override {
-    check(CVodeGetRootInfo(mem_, flags), 0, "CVodeGetRootInfo", cvode_name);
-  }
-  void reinit(double t, N_Vector y) override {
-    check(CVodeReInit(mem_, t, y), t, "CVodeReInit", cvode_name);
-  }
-  Counters counters() override {
-    Counters c;
-    check(CVodeGetNumSteps(mem_, &c.steps), 0, "CVodeGetNumSteps", cvode_name);
-    check(CVodeGetNumErrTestFails(mem_, &c.error_test_failures), 0, "CVodeGetNumErrTestFails", cvode_name);
-    check(CVodeGetNumNonlinSolvConvFails(mem_, &c.convergence_failures), 0, "CVodeGetNumNonlinSolvConvFails",
-          cvode_name);
-    return c;
-  }
-
- private:
-  int n_;
-  Callbacks& cb_;
-  void* mem_ = nullptr;
-  SUNMatrix matrix_ = nullptr;
-  SUNLinearSolver linear_ = nullptr;
-  SUNNonlinearSolver nonlinear_ = nullptr;
-};
-
-// ARKODE's explicit Runge-Kutta (Dormand-Prince 5(4)): a one-step method, so a
-// re-initialisation costs no order ramp; it starts again at the last step size.
-class ErkStepper final : public Stepper {
- public:
-  ErkStepper(SUNContext ctx, N_Vector y, const SolverOptions& o, double duration_s, int roots,
-             Callbacks& cb)
-      : n_(static_cast<int>(N_VGetLength(y))), cb_(cb) {
-    mem_ = ERKStepCreate(rhs, 0.0, y, ctx);
-    if (!mem_) throw SolverError(0, "ERKStepCreate failed");
-    check(ERKStepSetTableNum(mem_, ARKODE_DORMAND_PRINCE_7_4_5), 0, "ERKStepSetTableNum", erk_name);
-    check(ERKStepSStolerances(mem_, o.rtol, o.atol), 0, "ERKStepSStolerances", erk_name);
-    check(ERKStepSetUserData(mem_, &cb), 0, "ERKStepSetUserData", erk_name);
-    check(ERKStepSetErrHandlerFn(mem_, on_sundials_message, &cb), 0, "ERKStepSetErrHandlerFn", erk_name);
-    check(ERKStepSetMaxNumSteps(mem_, o.max_steps), 0, "ERKStepSetMaxNumSteps", erk_name);
-    check(ERKStepSetMaxStep(mem_, o.max_step_s), 0, "ERKStepSetMaxStep", erk_name);
-    check(ERKStepSetMaxErrTestFails(mem_, kMaxErrorTestFailures), 0, "ERKStepSetMaxErrTestFails", erk_name);
-    check(ERKStepSetStopTime(mem_, duration_s), 0, "ERKStepSetStopTime", erk_name);
-    if (roots > 0) {
-      check(ERKStepRootInit(mem_, roots, root_fn), 0, "ERKStepRootInit", erk_name);
-      std::vector<int> direction(roots, -1);
-      check(ERKStepSetRootDirection(mem_, direction.data()), 0, "ERKStepSetRootDirection", erk_name);
-    }
-  }
-  ~ErkStepper() override { ERKStepFree(&mem_); }
-  void derivative(double t, N_Vector dydt) override {
-    check(ERKStepGetDky(mem_, t, 1, dydt), t, "ERKStepGetDky", erk_name);
-  }
-  Outcome advance(double t_out, N_Vector y, double& t) override {
-    const int flag = ERKStepEvolve(mem_, t_out, y, &t, ARK_NORMAL);
-    if (flag < 0)
-      throw SolverError(t, erk_name(flag) + detail(cb_) +
-                               worst_component(y, n_, ERKStepGetErrWeights, ERKStepGetEstLocalErrors, mem_));
-    return flag == ARK_ROOT_RETURN ? kRoot : kReached;
-  }
-  void root_info(int* flags) override {
-    check(ERKStepGetRootInfo(mem_, flags), 0, "ERKStepGetRootInfo", erk_name);
-  }
-  void reinit(double t, N_Vector y) override {
-    double h = 0.0;
-    check(ERKStepGetLastStep(mem_, &h), t, "ERKStepGetLastStep", erk_name);
-    check(ERKStepReInit(mem_, rhs, t, y), t, "ERKStepReInit", erk_name);
-    if (h > 0.0) check(ERKStepSetInitStep(mem_, h), t, "ERKStepSetInitStep", erk_name);
-  }
-  Counters counters() override {
-    Counters c;
-    check(ERKStepGetNumSteps(mem_, &c.steps), 0, "ERKStepGetNumSteps", erk_name);
-    check(ERKStepGetNumErrTestFails(mem_, &c.error_test_failures), 0, "ERKStepGetNumErrTestFails", erk_name);
-    return c;  // explicit: no nonlinear solver to fail
-  }
-
- private:
-  int n_;
-  Callbacks& cb_;
-  void* mem_ = nullptr;
-};
-
 // trackride's own Dormand-Prince stepper (dopri.hpp) behind the same driver
 // loop: the switching functions come from each step's last stage, roots are
 // located on the continuous extension, and a restart keeps the step size.
 class DopriStepper final : public Stepper, private Dopri5::System {
  public:
-  DopriStepper(N_Vector y, const SolverOptions& o, double duration_s, int roots, Callbacks& cb)
-      : n_(static_cast<int>(N_VGetLength(y))), duration_s_(duration_s), rate_scale_(o.airborne_rate_tolerance_scale),
+  DopriStepper(double* y, int n, const SolverOptions& o, double duration_s, int roots, Callbacks& cb)
+      : n_(n), duration_s_(duration_s), rate_scale_(o.airborne_rate_tolerance_scale),
         cb_(cb), fired_(roots, 0), scale_(n_, 1.0),
         dopri_(n_, roots, {o.rtol, o.atol, o.max_step_s, o.max_steps, 1e-9}, *this) {
     reinit(0.0, y);
   }
-  Outcome advance(double t_out, N_Vector y, double& t) override {
-    return dopri_.advance(t_out, duration_s_, N_VGetArrayPointer(y), t, fired_.data()) == Dopri5::Outcome::kRoot
+  Outcome advance(double t_out, double* y, double& t) override {
+    return dopri_.advance(t_out, duration_s_, y, t, fired_.data()) == Dopri5::Outcome::kRoot
                ? kRoot
                : kReached;
   }
   void root_info(int* flags) override { std::copy(fired_.begin(), fired_.end(), flags); }
-  void reinit(double t, N_Vector y) override {
+  void reinit(double t, double* y) override {
     for (int i = 0; i < cb_.model->wheel_count(); ++i)
       scale_[kChassisStates + 2 * i + 1] = cb_.modes[i] == WheelMode::kAirborne ? rate_scale_ : 1.0;
-    dopri_.restart(t, N_VGetArrayPointer(y), scale_);
+    dopri_.restart(t, y, scale_);
     base_ = {dopri_.steps(), dopri_.rejected_steps(), 0};
   }
   Counters counters() override { return {dopri_.steps() - base_.steps, dopri_.rejected_steps() - base_.error_test_failures, 0}; }
   long root_location_evaluations() override { return dopri_.root_iterations(); }
-  void derivative(double t, N_Vector dydt) override { dopri_.derivative(t, N_VGetArrayPointer(dydt)); }
+  void derivative(double t, double* dydt) override { dopri_.derivative(t, dydt); }
 
  private:
   bool rhs(const double* y, double* ydot) override {
@@ -378,15 +78,6 @@ class DopriStepper final : public Stepper, private Dopri5::System {
   std::vector<double> scale_;
   Dopri5 dopri_;
   Counters base_;
-};
-
-struct Context {
-  SUNContext ctx = nullptr;
-  N_Vector y = nullptr;
-  ~Context() {
-    if (y) N_VDestroy(y);
-    if (ctx) SUNContext_Free(&ctx);
-  }
 };
 
 const char* signal_name(int sig) {
@@ -472,26 +163,15 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   result.extremes.add(0.0, y[1], y[2]);
 
   const auto wall_start = std::chrono::steady_clock::now();
-  Context c;
-  if (SUNContext_Create(nullptr, &c.ctx) != 0) throw SolverError(0, "SUNContext_Create failed");
-  c.y = N_VNew_Serial(n_state, c.ctx);
-  if (!c.y) throw SolverError(0, "N_VNew_Serial failed");
-  std::copy(y.begin(), y.end(), N_VGetArrayPointer(c.y));
+  std::vector<double> state = y;  // the buffer every stepper integrates in place
+  double* const yv = state.data();
   std::unique_ptr<Stepper> stepper;
   if (options.method == SolverMethod::kDopri)
-    stepper = std::make_unique<DopriStepper>(c.y, options, duration_s, model.active_root_count(), cb);
-  else if (options.method == SolverMethod::kErk)
-    stepper = std::make_unique<ErkStepper>(c.ctx, c.y, options, duration_s, model.active_root_count(), cb);
+    stepper = std::make_unique<DopriStepper>(yv, n_state, options, duration_s, model.active_root_count(), cb);
   else
-    stepper = std::make_unique<CvodeStepper>(c.ctx, c.y, options, duration_s, model.active_root_count(), cb);
+    stepper = make_sundials_stepper(yv, n_state, options, duration_s, model.active_root_count(), cb);
   std::vector<int> root_info(model.active_root_count());
-  N_Vector rate = nullptr;  // dy/dt at grid points, for hooks.grid
-  struct VectorGuard {
-    N_Vector& v;
-    ~VectorGuard() {
-      if (v) N_VDestroy(v);
-    }
-  } rate_guard{rate};
+  std::vector<double> rate;  // dy/dt at grid points, for hooks.grid
   const bool trace = std::getenv("TRACKRIDE_TRACE_SWITCHES") != nullptr;
 
   Counters before;  // over the integrator's earlier lives (each reinit resets them)
@@ -536,7 +216,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
       // the steps nor the extremes depend on output_interval_s.
       const double t_target = std::min(t_out, grid);
       const double t_before = t;
-      const Stepper::Outcome outcome = stepper->advance(t_target, c.y, t);
+      const Stepper::Outcome outcome = stepper->advance(t_target, yv, t);
       // The slack read at the stepper's latest evaluation, which lies in the
       // step that reached t: slack time is resolved to one step.
       if (cb.last_slack.span >= 0) {
@@ -550,16 +230,15 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         if (before.steps + now.steps + before.error_test_failures + now.error_test_failures >= options.max_steps)
           throw SolverError(t, "solver.max_steps (" + std::to_string(options.max_steps) + ") reached");
       }
-      double* yv = N_VGetArrayPointer(c.y);
       if (!std::all_of(yv, yv + n_state, [](double v) { return std::isfinite(v); }))
         throw SolverError(t, "the state became non-finite");
       result.extremes.add(t, yv[1], yv[2]);
       // Before a switch re-initialises the stepper, whose dense output then
       // still spans the step that reached t.
       if (hooks.grid && std::abs(t - grid) <= 1e-6 * kExtremesInterval_s) {  // an output instant may round it
-        if (!rate) rate = N_VClone(c.y);
-        stepper->derivative(t, rate);
-        hooks.grid(t, yv, N_VGetArrayPointer(rate));
+        rate.resize(n_state);
+        stepper->derivative(t, rate.data());
+        hooks.grid(t, yv, rate.data());
       }
       if (outcome == Stepper::kRoot) {
         stepper->root_info(root_info.data());
@@ -577,7 +256,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         if (repeated_roots > 50) throw SolverError(t, "switches repeat at one instant (Zeno)");
         std::copy(y.begin(), y.end(), yv);
         before += stepper->counters();
-        stepper->reinit(t, c.y);
+        stepper->reinit(t, yv);
         ++result.stats.reinitialisations;
       }
       if (hooks.advanced) hooks.advanced(t, yv);

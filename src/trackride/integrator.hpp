@@ -38,6 +38,9 @@ enum class SolverMethod {
 const char* solver_method_name(SolverMethod method);
 /// The method of that name, or nullopt.
 std::optional<SolverMethod> solver_method_named(const std::string& name);
+/// Whether this build can run the method: adams, bdf and erk need SUNDIALS,
+/// which the browser's build (web/) does not have; dopri runs everywhere.
+bool solver_method_available(SolverMethod method);
 
 /// Error-test failures allowed within one step, in every method. A step
 /// across a jump of the right-hand side (with the wheel inertia kept, a jump

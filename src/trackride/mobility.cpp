@@ -351,8 +351,9 @@ MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySe
       if (on_row) on_row(row, t.course);
     }
   };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < std::max(1, s.jobs); ++j) pool.emplace_back(worker);
+  std::vector<std::thread> pool;  // the caller is one of the workers: one job starts no thread (the browser has none)
+  for (int j = 1; j < s.jobs; ++j) pool.emplace_back(worker);
+  worker();
   for (auto& th : pool) th.join();
   return out;
 }

@@ -16,7 +16,11 @@ namespace trackride {
 
 void append_g10(std::string& out, double value) {
   char number[32];
+#if defined(__cpp_lib_to_chars) && __cpp_lib_to_chars >= 201611L
   out.append(number, std::to_chars(number, number + sizeof number, value, std::chars_format::general, 10).ptr);
+#else  // the browser's libc++ (emscripten 3.1.6) has no floating-point to_chars: the same text, slower
+  out.append(number, static_cast<std::size_t>(std::snprintf(number, sizeof number, "%.10g", value)));
+#endif
 }
 namespace {
 

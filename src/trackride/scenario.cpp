@@ -388,6 +388,9 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
     if (sol.has("method")) {
       const std::optional<SolverMethod> method = solver_method_named(sol.string("method"));
       if (!method) sol.fail("method", "must be \"dopri\", \"adams\", \"bdf\" or \"erk\"");
+      if (!solver_method_available(*method))
+        sol.fail("method", "\"" + sol.string("method") +
+                               "\" needs SUNDIALS, which this build (the browser's) does not have: use \"dopri\"");
       s.solver.method = *method;
     }
     s.solver.rtol = sol.number_or("rtol", Range::kPositive, s.solver.rtol);

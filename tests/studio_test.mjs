@@ -1,0 +1,186 @@
+// The studio in headless Chromium (puppeteer-core against Debian's chromium),
+// opened from disk as a user would (file://). Two tests:
+//  1. scripted: ?scenario=<Fig 4 with Table 1's vehicle inlined> runs on load
+//     and writes summary.json's keys into #summary, with the CLI's amplitudes
+//     to 1e-6 relative; a bad scenario writes the CLI's one-line error there.
+//  2. interface: a control changed (speed, then a slider), each gives a new
+//     result equal to the CLI's for the scenario the page then holds; undo
+//     brings the first back. It saves a screenshot for the README.
+// Prints the browser's and the CLI's integration times (a figure, not a test).
+// Usage: node studio_test.mjs PAGE CLI SOURCE_DIR SCREENSHOT
+import {execFileSync, spawnSync} from "node:child_process";
+import fs from "node:fs";
+import os from "node:os";
+import path from "node:path";
+import {createRequire} from "node:module";
+
+const require = createRequire(process.env.STUDIO_NODE_MODULES + "/");
+const puppeteer = require("puppeteer-core");
+const [page_file, cli_arg, source, screenshot] = process.argv.slice(2);
+const cli = path.resolve(cli_arg);
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "studio-"));
+let failures = 0;
+function check(ok, what) {
+  console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
+  if (!ok) ++failures;
+}
+const rel = (a, b) => Math.abs(a - b) / Math.max(Math.abs(b), 1e-300);
+
+// The CLI's summary of a scenario object (written as DIR/scenario, which is
+// also the name the studio gives it in messages).
+function cliRun(scenario, name) {
+  const dir = path.join(tmp, name);
+  fs.mkdirSync(dir, {recursive: true});
+  fs.writeFileSync(path.join(dir, "scenario"), JSON.stringify(scenario));
+  const r = spawnSync(cli, ["run", "scenario", "--out", "out"], {cwd: dir, encoding: "utf8"});
+  if (r.error) throw r.error;
+  if (r.status !== 0) return {error: r.stderr.trim()};
+  return JSON.parse(fs.readFileSync(path.join(dir, "out", "summary.json"), "utf8"));
+}
+
+const browser = await puppeteer.launch({
+  executablePath: "/usr/bin/chromium", headless: true,
+  args: ["--no-sandbox", "--disable-gpu", "--allow-file-access-from-files"],
+  userDataDir: path.join(tmp, "profile"),
+});
+const url = "file://" + path.resolve(page_file);
+async function open(query) {
+  const page = await browser.newPage();
+  await page.setViewport({width: 1500, height: 1480});
+  page.on("pageerror", e => check(false, "no script error on the page: " + e.message));
+  const t0 = Date.now();
+  await page.goto(url + (query || ""));
+  return {page, t0};
+}
+// Waits until the page has shown `runs` results, or an error.
+async function settled(page, runs) {
+  await page.waitForFunction(n => document.body.dataset.state === "error" || Number(document.body.dataset.runs || 0) >= n,
+                             {timeout: 120000}, runs);
+  return page.$eval("#summary", e => e.textContent);
+}
+
+try {
+  // ---- 1. scripted use ----
+  const fig4 = JSON.parse(fs.readFileSync(path.join(source, "scenarios/paper/fig4_sine015_60kmh.json"), "utf8"));
+  fig4.vehicle = JSON.parse(fs.readFileSync(path.join(source, "vehicles/paper.json"), "utf8"));
+  const cliFig4 = cliRun(fig4, "fig4");
+  {
+    const {page, t0} = await open("?scenario=" + encodeURIComponent(JSON.stringify(fig4)));
+    const text = await settled(page, 1);
+    const first_ms = Date.now() - t0;
+    let s = {};
+    try { s = JSON.parse(text); } catch (e) { check(false, "#summary holds JSON: " + text.slice(0, 200)); }
+    const keys = Object.keys(cliFig4).filter(k => !(k in s));
+    check(keys.length === 0, `#summary has summary.json's keys (missing: ${keys.join(", ") || "none"})`);
+    check(s.timing && s.timing.wall_time_s > 0, "#summary has timing.wall_time_s");
+    for (const k of ["vertical_amplitude_m", "pitch_amplitude_rad"])
+      check(rel(s[k], cliFig4[k]) <= 1e-6, `Fig 4 ${k}: browser ${s[k]} against CLI ${cliFig4[k]} ` +
+                                           `(${rel(s[k], cliFig4[k]).toExponential(2)} relative, at most 1e-6)`);
+    console.log(`figure: Fig 4 steps ${s.steps} and evaluations ${s.rhs_evaluations} in the browser, ` +
+                `${cliFig4.steps} and ${cliFig4.rhs_evaluations} in the CLI`);
+    console.log(`figure: Fig 4 integration, browser ${(s.timing.wall_time_s * 1e3).toFixed(1)} ms, CLI ` +
+                `${(cliFig4.timing.wall_time_s * 1e3).toFixed(1)} ms (${(s.timing.wall_time_s / cliFig4.timing.wall_time_s).toFixed(2)}x); ` +
+                `first result ${first_ms} ms after the page was opened`);
+    await page.close();
+  }
+  {
+    const bad = {...fig4, road: {...fig4.road, amplitude_m: -0.05}};
+    const cliBad = cliRun(bad, "bad");
+    const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify(bad)));
+    const text = await settled(page, 1);
+    check(cliBad.error && text === cliBad.error, `a bad scenario: the CLI's line in #summary: "${text}" (CLI: "${cliBad.error}")`);
+    const shown = await page.$eval("#error", e => e.textContent);
+    check(shown === text, "... and it is shown on the page");
+    await page.close();
+  }
+  {
+    // The browser's build has no SUNDIALS: a method that needs it is refused in one line.
+    const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify({...fig4, solver: {method: "adams"}})));
+    const text = await settled(page, 1);
+    check(text === 'trackride: scenario: solver.method: "adams" needs SUNDIALS, which this build (the browser\'s) ' +
+                   'does not have: use "dopri"', `adams is refused in the browser: "${text}"`);
+    await page.close();
+  }
+  {
+    const {page} = await open("?scenario=" + encodeURIComponent("{not json"));
+    const text = await settled(page, 1);
+    check(/^trackride: scenario \(the page's URL\): not a JSON object/.test(text), `a URL that is not JSON: "${text}"`);
+    await page.close();
+  }
+
+  // ---- 2. the interface ----
+  {
+    const {page} = await open("");
+    const first = JSON.parse(await settled(page, 1));
+    check(first.speed_kmh === 60, "the page opens on Fig 4 at 60 km/h");
+    const scenarioOf = () => page.evaluate(() => JSON.parse(new URLSearchParams(location.search).get("scenario")));
+    // A typed speed.
+    await page.$eval("#speed", e => { e.value = "30"; e.dispatchEvent(new Event("change")); });
+    const second = JSON.parse(await settled(page, 2));
+    const held = await scenarioOf();
+    const cli30 = cliRun(held, "speed30");
+    check(second.speed_kmh === 30 && held.speed_kmh === 30, "a new speed gives a new run at 30 km/h");
+    check(rel(second.vertical_amplitude_m, cli30.vertical_amplitude_m) <= 1e-6,
+          `... its amplitude ${second.vertical_amplitude_m} is the CLI's ${cli30.vertical_amplitude_m} for the page's scenario`);
+    check(rel(second.vertical_amplitude_m, first.vertical_amplitude_m) > 1e-3, "... and differs from 60 km/h's");
+    // The torsion stiffness slider to twice the vehicle's value.
+    await page.$eval('input[data-path="road_wheels.torsion_stiffness_Nm_per_rad"]', e => {
+      e.value = String(0.5); e.dispatchEvent(new Event("input")); e.dispatchEvent(new Event("change"));
+    });
+    const third = JSON.parse(await settled(page, 3));
+    const stiff = await scenarioOf();
+    check(stiff.vehicle.road_wheels.torsion_stiffness_Nm_per_rad === 320000,
+          `the slider at 0.5 sets the stiffness to 2 x 160 kNm/rad: ${stiff.vehicle.road_wheels.torsion_stiffness_Nm_per_rad}`);
+    const cliStiff = cliRun(stiff, "stiff");
+    check(rel(third.pitch_amplitude_rad, cliStiff.pitch_amplitude_rad) <= 1e-6,
+          `... its pitch amplitude ${third.pitch_amplitude_rad} is the CLI's ${cliStiff.pitch_amplitude_rad}`);
+    // Undo twice: back to the first run.
+    await page.click("#undo");
+    await settled(page, 4);
+    await page.click("#undo");
+    const back = JSON.parse(await settled(page, 5));
+    check(back.speed_kmh === 60 && back.vertical_amplitude_m === first.vertical_amplitude_m,
+          `undo twice brings the first run back: ${back.vertical_amplitude_m} against ${first.vertical_amplitude_m}`);
+    // The plots and the animation are drawn (not blank canvases).
+    const inked = await page.evaluate(() => ["view", "plot-height", "plot-pitch", "plot-tension"].map(id => {
+      const c = document.getElementById(id), d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let k = 3; k < d.length; k += 4) if (d[k] > 0) ++n;
+      return n / (c.width * c.height);
+    }));
+    check(inked.every(f => f > 0.01), `the animation and plots are drawn (inked ${inked.map(f => f.toFixed(3)).join(", ")})`);
+    // The quick mobility tables, against the CLI's rows for the same courses.
+    await page.select("#mobility-set", "quick");
+    const t0 = Date.now();
+    await page.click("#mobility");
+    await page.waitForFunction(() => ["done", "error"].includes(document.body.dataset.mobility), {timeout: 300000});
+    const mobility_s = (Date.now() - t0) / 1e3;
+    const cells = await page.$$eval("#mobility-table tr", trs => trs.slice(1).map(tr =>
+      Array.from(tr.children, td => td.textContent)));
+    const cliDir = path.join(tmp, "mobility");
+    execFileSync(cli, ["mobility", path.join(source, "vehicles/paper.json"), "--roughness-in", "1,2", "--obstacles-in", "8",
+                       "--window-m", "200", "--jobs", "2", "--out", cliDir], {stdio: "ignore"});
+    const csvRows = f => fs.readFileSync(path.join(cliDir, f), "utf8").trim().split("\n").slice(1).map(l => l.split(","));
+    const cliRows = csvRows("ride_limited_speed.csv").concat(csvRows("obstacle_speed.csv"));
+    check(cells.length === 3, `the quick tables have 3 rows in the page: ${JSON.stringify(cells)}`);
+    cliRows.forEach((r, k) => {
+      const page_speed = cells[k] ? cells[k][1] : "";
+      const number = t => Number(t.replace(/^(at most|above) /, "")), bound = t => t.replace(/[0-9.]+$/, "");
+      const same = bound(page_speed) === bound(r[1]) && Math.abs(number(page_speed) - number(r[1])) <= 0.1;
+      check(same, `mobility row ${k + 1}: the page's ${page_speed} km/h, the CLI's ${r[1]}`);
+    });
+    console.log(`figure: the quick mobility tables (3 courses) in the browser in ${mobility_s.toFixed(1)} s`);
+    if (screenshot) await page.screenshot({path: screenshot});
+    await page.close();
+  }
+} catch (e) {
+  check(false, "the test ran to its end: " + e.message);
+} finally {
+  await browser.close();
+  fs.rmSync(tmp, {recursive: true, force: true});
+}
+if (failures) {
+  console.log(`studio: ${failures} failed`);
+  process.exit(1);
+}
+console.log("studio: all passed");

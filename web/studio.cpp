@@ -1,0 +1,136 @@
+// trackride studio: the library seen from the browser (embind), as thin as the
+// Python module. It runs in the page's Web Worker (studio.html); every call
+// takes and returns JSON text, and every error is the CLI's one line.
+//
+// Files: the worker writes what the user dropped (vehicle JSON, profile CSV)
+// under /studio in emscripten's in-memory file system, where a scenario's
+// relative paths resolve; a run's outputs are written by the library's own
+// RunWriter to /studio/run and read back, so that the downloads are the
+// CLI's files byte for byte.
+#include <emscripten/bind.h>
+#include <emscripten/val.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "trackride/errors.hpp"
+#include "trackride/integrator.hpp"
+#include "trackride/mobility.hpp"
+#include "trackride/run.hpp"
+#include "trackride/scenario.hpp"
+#include "trackride/scene.hpp"
+#include "trackride/version.hpp"
+
+namespace {
+
+constexpr const char* kDir = "/studio";
+constexpr const char* kRunDir = "/studio/run";
+// A scene keeps every sample; past this many the animation is left out (the
+// plots still have every row).
+constexpr double kMaxSceneFrames = 20000;
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string error_json(const std::string& message) {
+  return nlohmann::json{{"ok", false}, {"error", "trackride: " + message}}.dump();
+}
+
+// Runs the scenario (JSON text, paths relative to /studio) as `trackride run
+// --scene` does. Returns {"ok": true, "summary": <summary.json>,
+// "timeseries_csv": text, "scene": <scene.json> or null, "failure": text} or
+// {"ok": false, "error": the CLI's line}.
+std::string run(const std::string& scenario_text) {
+  try {
+    const trackride::Scenario s = trackride::scenario_from_text(scenario_text, "scenario", kDir, {});
+    const bool scene = s.duration_s / s.output_interval_s <= kMaxSceneFrames;
+    const std::string scene_file = std::string(kRunDir) + "/scene.json";
+    std::remove(scene_file.c_str());
+    trackride::RunWriter writer({kRunDir, scene ? scene_file : "", "", ""});
+    const trackride::RunArtifacts out = trackride::run_scenario(s, &writer);
+    writer.write(out);
+    std::string text = "{\"ok\":true,\"summary\":" + read_file(std::string(kRunDir) + "/summary.json") +
+                       ",\"scene\":" + (scene ? read_file(scene_file) : std::string("null")) +
+                       ",\"timeseries_csv\":" + nlohmann::json(read_file(std::string(kRunDir) + "/timeseries.csv")).dump() +
+                       ",\"failure\":" + nlohmann::json(out.failure).dump() + "}";
+    return text;
+  } catch (const std::bad_alloc&) {
+    return error_json("out of memory: the run or its trajectory is larger than the browser can hold; shorten it or "
+                      "coarsen output_interval_s");
+  } catch (const std::exception& e) {
+    return error_json(e.what());
+  }
+}
+
+nlohmann::json row_json(const trackride::MobilityRow& r) {
+  return {{"level_in", r.level}, {"ok", r.ok}, {"limited", r.limited}, {"at_lowest", r.at_lowest},
+          {"speed_kmh", r.speed_kmh}, {"metric", r.metric}, {"runs", r.runs}, {"error", r.error},
+          {"course", r.course}};
+}
+
+const char* table_name(trackride::MobilityTable t) {
+  return t == trackride::MobilityTable::kObstacle ? "obstacle" : t == trackride::MobilityTable::kMeasured ? "measured"
+                                                                                                           : "ride";
+}
+
+// The 6 W and 2.5 g tables of the vehicle file (under /studio), one course
+// at a time; `on_row(table, row JSON text, done, total)` after each course.
+// `options` (JSON object): "roughness_rms_in", "obstacle_height_in" (lists,
+// in), "roughness_window_m", "spectrum" ("minus2" or "krc"). Returns
+// {"ok": true, "ride": [...], "obstacle": [...]} or the error.
+std::string mobility(const std::string& vehicle_file, const std::string& options_text, emscripten::val on_row) {
+  try {
+    trackride::MobilitySettings settings;
+    const nlohmann::json o = nlohmann::json::parse(options_text);
+    if (o.contains("roughness_rms_in")) settings.roughness_rms_in = o.at("roughness_rms_in").get<std::vector<double>>();
+    if (o.contains("obstacle_height_in"))
+      settings.obstacle_height_in = o.at("obstacle_height_in").get<std::vector<double>>();
+    if (o.contains("roughness_window_m")) settings.roughness_window_m = o.at("roughness_window_m").get<double>();
+    if (o.contains("spectrum")) settings.roughness_spectrum = o.at("spectrum").get<std::string>();
+    settings.jobs = 1;
+    const std::string file = std::string(kDir) + "/" + vehicle_file;
+    trackride::check_mobility_inputs(file, settings);
+    const std::size_t total = trackride::mobility_courses(settings).size();
+    std::size_t done = 0;
+    const trackride::MobilityTables t = trackride::mobility_tables(
+        file, settings, [&](const trackride::MobilityRow& row, const trackride::MobilityCourse& course) {
+          ++done;
+          on_row(std::string(table_name(course.table)), row_json(row).dump(), done, total);
+        });
+    nlohmann::json out{{"ok", true}, {"ride", nlohmann::json::array()}, {"obstacle", nlohmann::json::array()}};
+    for (const auto& r : t.ride) out["ride"].push_back(row_json(r));
+    for (const auto& r : t.obstacle) out["obstacle"].push_back(row_json(r));
+    return out.dump();
+  } catch (const nlohmann::json::exception& e) {
+    return error_json(std::string("mobility options: ") + e.what());
+  } catch (const std::exception& e) {
+    return error_json(e.what());
+  }
+}
+
+// The tables' courses and window as `trackride mobility` has them by
+// default: {"roughness_rms_in": [...], "obstacle_height_in": [...], "roughness_window_m": m}.
+std::string mobility_defaults() {
+  const trackride::MobilitySettings d;
+  return nlohmann::json{{"roughness_rms_in", d.roughness_rms_in}, {"obstacle_height_in", d.obstacle_height_in},
+                        {"roughness_window_m", d.roughness_window_m}}.dump();
+}
+
+std::string version() { return trackride::version(); }
+
+}  // namespace
+
+EMSCRIPTEN_BINDINGS(trackride_studio) {
+  emscripten::function("run", &run);
+  emscripten::function("mobility", &mobility);
+  emscripten::function("mobilityDefaults", &mobility_defaults);
+  emscripten::function("version", &version);
+}

@@ -1,0 +1,37 @@
+// trackride studio's Web Worker: the compiled library (createTrackride, inlined
+// just before this script by web/pack.cmake) answering the page's messages,
+// one at a time, so that the page never blocks on a run.
+//   {id, kind: "file", name, text}      writes /studio/<name> (a dropped vehicle or profile)
+//   {id, kind: "run", scenario}         runs it: {id, kind, text (studio.cpp's JSON), ms}
+//   {id, kind: "mobility", vehicle, options}  the tables, with {kind: "progress"} per course
+//   {id, kind: "defaults"}              the mobility tables' default courses, and the version
+"use strict";
+const library = createTrackride().then(lib => {
+  lib.FS.mkdir("/studio");
+  return lib;
+});
+
+// A dropped file's name as the file system holds it: letters, digits, ".", "-", "_".
+function safeName(name) {
+  return String(name).replace(/[^A-Za-z0-9._-]/g, "_").replace(/^\.+/, "_") || "file";
+}
+
+onmessage = async event => {
+  const lib = await library;
+  const m = event.data;
+  const t0 = performance.now();
+  if (m.kind === "file") {
+    lib.FS.writeFile("/studio/" + safeName(m.name), m.text);
+    postMessage({id: m.id, kind: m.kind, name: safeName(m.name)});
+  } else if (m.kind === "run") {
+    const text = lib.run(m.scenario);
+    postMessage({id: m.id, kind: m.kind, text, ms: performance.now() - t0});
+  } else if (m.kind === "mobility") {
+    const text = lib.mobility(safeName(m.vehicle), JSON.stringify(m.options || {}), (table, row, done, total) =>
+      postMessage({id: m.id, kind: "progress", table, row: JSON.parse(row), done, total,
+                   ms: performance.now() - t0}));
+    postMessage({id: m.id, kind: m.kind, text, ms: performance.now() - t0});
+  } else if (m.kind === "defaults") {
+    postMessage({id: m.id, kind: m.kind, text: lib.mobilityDefaults(), version: lib.version()});
+  }
+};
