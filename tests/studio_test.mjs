@@ -76,9 +76,23 @@ try {
     for (const k of ["vertical_amplitude_m", "pitch_amplitude_rad"])
       check(rel(s[k], cliFig4[k]) <= 1e-6, `Fig 4 ${k}: browser ${s[k]} against CLI ${cliFig4[k]} ` +
                                            `(${rel(s[k], cliFig4[k]).toExponential(2)} relative, at most 1e-6)`);
+    // The time series as the CLI writes it: the same header and rows, each number within 1e-6 of
+    // its column's largest magnitude (libm's rounding moves a switch by nanoseconds).
+    const rows = text => text.trim().split("\n").map(l => l.split(","));
+    const web = rows(await page.evaluate(() => result.timeseries_csv));
+    const native = rows(fs.readFileSync(path.join(tmp, "fig4", "out", "timeseries.csv"), "utf8"));
+    let worst = 0;
+    if (web.length === native.length)
+      native[0].forEach((_, c) => {
+        const scale = Math.max(...native.slice(1).map(r => Math.abs(r[c])), 1e-300);
+        for (let r = 1; r < native.length; ++r) worst = Math.max(worst, Math.abs(web[r][c] - native[r][c]) / scale);
+      });
+    check(web[0].join() === native[0].join() && web.length === native.length && worst <= 1e-6,
+          `timeseries.csv: the CLI's header and ${native.length - 1} rows, numbers within ` +
+          `${worst.toExponential(1)} of their column's largest`);
     console.log(`figure: Fig 4 steps ${s.steps} and evaluations ${s.rhs_evaluations} in the browser, ` +
                 `${cliFig4.steps} and ${cliFig4.rhs_evaluations} in the CLI`);
-    console.log(`figure: Fig 4 integration, browser ${(s.timing.wall_time_s * 1e3).toFixed(1)} ms, CLI ` +
+    console.log(`figure: Fig 4 integration, the page's first (cold) run in the browser ${(s.timing.wall_time_s * 1e3).toFixed(1)} ms, CLI ` +
                 `${(cliFig4.timing.wall_time_s * 1e3).toFixed(1)} ms (${(s.timing.wall_time_s / cliFig4.timing.wall_time_s).toFixed(2)}x); ` +
                 `first result ${first_ms} ms after the page was opened`);
     await page.close();

@@ -45,8 +45,8 @@ std::string error_json(const std::string& message) {
 }
 
 // Runs the scenario (JSON text, paths relative to /studio) as `trackride run
-// --scene` does. Returns {"ok": true, "summary": <summary.json>,
-// "timeseries_csv": text, "scene": <scene.json> or null, "failure": text} or
+// --scene` does. Returns {"ok": true, "summary": <summary.json>, "summary_json":
+// its text, "timeseries_csv": text, "scene": <scene.json> or null, "failure": text} or
 // {"ok": false, "error": the CLI's line}.
 std::string run(const std::string& scenario_text) {
   try {
@@ -57,7 +57,8 @@ std::string run(const std::string& scenario_text) {
     trackride::RunWriter writer({kRunDir, scene ? scene_file : "", "", ""});
     const trackride::RunArtifacts out = trackride::run_scenario(s, &writer);
     writer.write(out);
-    std::string text = "{\"ok\":true,\"summary\":" + read_file(std::string(kRunDir) + "/summary.json") +
+    const std::string summary = read_file(std::string(kRunDir) + "/summary.json");
+    std::string text = "{\"ok\":true,\"summary\":" + summary + ",\"summary_json\":" + nlohmann::json(summary).dump() +
                        ",\"scene\":" + (scene ? read_file(scene_file) : std::string("null")) +
                        ",\"timeseries_csv\":" + nlohmann::json(read_file(std::string(kRunDir) + "/timeseries.csv")).dump() +
                        ",\"failure\":" + nlohmann::json(out.failure).dump() + "}";
