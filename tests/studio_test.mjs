@@ -108,6 +108,19 @@ try {
     await page.close();
   }
   {
+    // The traditional model: BDF needs SUNDIALS, so the browser defaults it to dopri. Its
+    // penalty contact is more sensitive than the reduced model: in the CLI, atol 1e-8 made
+    // 1.0000001e-8 moves Fig 4's amplitude by 3.4e-6, so 1e-5 here (the browser: 2.9e-6).
+    const full = {...fig4, model: "full"};
+    const cliFull = cliRun({...full, solver: {method: "dopri"}}, "full");
+    const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify(full)));
+    const s = JSON.parse(await settled(page, 1));
+    check(s.solver.method === "dopri" && s.complete && rel(s.vertical_amplitude_m, cliFull.vertical_amplitude_m) <= 1e-5,
+          `the traditional model runs with dopri in the browser: ${s.vertical_amplitude_m} against the CLI's ` +
+          `${cliFull.vertical_amplitude_m} with dopri`);
+    await page.close();
+  }
+  {
     // The browser's build has no SUNDIALS: a method that needs it is refused in one line.
     const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify({...fig4, solver: {method: "adams"}})));
     const text = await settled(page, 1);

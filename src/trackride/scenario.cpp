@@ -347,8 +347,11 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
     if (s.wheel_compliance && r.has(key))
       r.fail(key, "the compliant wheels press into the road with the vehicle's road_wheels.contact; set "
                   "wheel_compliance to false for this one");
-  // Penalty contact is stiff: the traditional model defaults to BDF.
-  if (s.model == ModelKind::kFull) s.solver.method = SolverMethod::kBdf;
+  // Penalty contact is stiff: the traditional model defaults to BDF. Without
+  // SUNDIALS (the browser) to dopri, which on Fig 4 is as quick (0.26 s
+  // against 0.30 s: 3414 steps of 10 evaluations against 10039 of 2).
+  if (s.model == ModelKind::kFull)
+    s.solver.method = solver_method_available(SolverMethod::kBdf) ? SolverMethod::kBdf : SolverMethod::kDopri;
   s.output_interval_s = r.number_or("output_interval_s", Range::kPositive, s.output_interval_s);
   if (s.output_interval_s > s.duration_s) r.fail("output_interval_s", "must not exceed duration_s");
   if (s.duration_s / s.output_interval_s > 1e8)
