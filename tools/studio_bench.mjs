@@ -25,7 +25,7 @@ for (let k = 0; k < 5; ++k) {
   const page = await browser.newPage();
   const t0 = Date.now();
   await page.goto(url + "?scenario=" + encodeURIComponent(JSON.stringify(fig4)));
-  await page.waitForFunction(() => document.body.dataset.state, {timeout: 60000});
+  await page.waitForFunction(() => ["done", "error"].includes(document.body.dataset.state), {timeout: 60000});
   first.push(Date.now() - t0);
   cold.push(JSON.parse(await page.$eval("#summary", e => e.textContent)).timing.wall_time_s * 1e3);
   // The same run again in the same worker: its code tiered up (V8 starts WebAssembly on a baseline compiler).
