@@ -30,8 +30,8 @@ for (let k = 0; k < 5; ++k) {
   cold.push(JSON.parse(await page.$eval("#summary", e => e.textContent)).timing.wall_time_s * 1e3);
   // The same run again in the same worker: its code tiered up (V8 starts WebAssembly on a baseline compiler).
   for (let r = 0; r < 3; ++r)
-    warm.push(await page.evaluate(async text => JSON.parse((await call({kind: "run", scenario: text})).text)
-                                                .summary.timing.wall_time_s * 1e3, JSON.stringify(fig4)));
+    warm.push(await page.evaluate(async text => JSON.parse((await call({kind: "run", scenario: text})).out.summary_json)
+                                                .timing.wall_time_s * 1e3, JSON.stringify(fig4)));
   web.push(warm[warm.length - 1]);
   await page.close();
   spawnSync(cli, ["run", path.join(tmp, "fig4.json"), "--out", path.join(tmp, "out")]);

@@ -5,14 +5,12 @@
 // Files: the worker writes what the user dropped (vehicle JSON, profile CSV)
 // under /studio in emscripten's in-memory file system, where a scenario's
 // relative paths resolve; a run's outputs are written by the library's own
-// RunWriter to /studio/run and read back, so that the downloads are the
-// CLI's files byte for byte.
+// writer to /studio/run, where the worker reads them, so that the downloads
+// are the CLI's files byte for byte.
 #include <emscripten/bind.h>
 #include <emscripten/val.h>
 
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +19,7 @@
 #include "trackride/errors.hpp"
 #include "trackride/integrator.hpp"
 #include "trackride/mobility.hpp"
+#include "trackride/output.hpp"
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/scene.hpp"
@@ -30,40 +29,43 @@ namespace {
 
 constexpr const char* kDir = "/studio";
 constexpr const char* kRunDir = "/studio/run";
-// A scene keeps every sample; past this many the animation is left out (the
-// plots still have every row).
-constexpr double kMaxSceneFrames = 20000;
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+// The animation needs no more frames than a screen shows at 1x: the scene
+// keeps a sample every kSceneFrame_s at least (building it costs as much as
+// the run itself at the output's 200 per second), and none past
+// kMaxSceneFrames (the plots still have every row).
+constexpr double kSceneFrame_s = 0.02;
+constexpr std::size_t kMaxSceneFrames = 20000;
 
 std::string error_json(const std::string& message) {
   return nlohmann::json{{"ok", false}, {"error", "trackride: " + message}}.dump();
 }
 
+// The run's samples at least kSceneFrame_s apart, the last one kept.
+trackride::RunResult scene_frames(const trackride::RunResult& result) {
+  trackride::RunResult frames;
+  for (std::size_t k = 0; k < result.samples.size(); ++k)
+    if (frames.samples.empty() || k + 1 == result.samples.size() ||
+        result.samples[k].t_s >= frames.samples.back().t_s + kSceneFrame_s - 1e-9)
+      frames.samples.push_back(result.samples[k]);
+  return frames;
+}
+
 // Runs the scenario (JSON text, paths relative to /studio) as `trackride run
-// --scene` does. Returns {"ok": true, "summary": <summary.json>, "summary_json":
-// its text, "timeseries_csv": text, "scene": <scene.json> or null, "failure": text} or
-// {"ok": false, "error": the CLI's line}.
+// --scene` does, into /studio/run: timeseries.csv and summary.json (the
+// library's own writer), and scene.json unless it would hold too many frames.
+// Returns {"ok": true, "failure": text, "scene": whether written} or {"ok":
+// false, "error": the CLI's line}; the worker reads the files.
 std::string run(const std::string& scenario_text) {
   try {
     const trackride::Scenario s = trackride::scenario_from_text(scenario_text, "scenario", kDir, {});
-    const bool scene = s.duration_s / s.output_interval_s <= kMaxSceneFrames;
+    const trackride::RunArtifacts out = trackride::run_scenario(s);
+    trackride::write_run(out, kRunDir);
     const std::string scene_file = std::string(kRunDir) + "/scene.json";
     std::remove(scene_file.c_str());
-    trackride::RunWriter writer({kRunDir, scene ? scene_file : "", "", ""});
-    const trackride::RunArtifacts out = trackride::run_scenario(s, &writer);
-    writer.write(out);
-    const std::string summary = read_file(std::string(kRunDir) + "/summary.json");
-    std::string text = "{\"ok\":true,\"summary\":" + summary + ",\"summary_json\":" + nlohmann::json(summary).dump() +
-                       ",\"scene\":" + (scene ? read_file(scene_file) : std::string("null")) +
-                       ",\"timeseries_csv\":" + nlohmann::json(read_file(std::string(kRunDir) + "/timeseries.csv")).dump() +
-                       ",\"failure\":" + nlohmann::json(out.failure).dump() + "}";
-    return text;
+    const trackride::RunResult frames = scene_frames(out.result);
+    const bool scene = out.model && frames.samples.size() <= kMaxSceneFrames;
+    if (scene) trackride::write_text_file(scene_file, trackride::scene_json(*out.model, *out.road, frames));
+    return nlohmann::json{{"ok", true}, {"failure", out.failure}, {"scene", scene}}.dump();
   } catch (const std::bad_alloc&) {
     return error_json("out of memory: the run or its trajectory is larger than the browser can hold; shorten it or "
                       "coarsen output_interval_s");

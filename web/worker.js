@@ -2,7 +2,8 @@
 // just before this script by web/pack.cmake) answering the page's messages,
 // one at a time, so that the page never blocks on a run.
 //   {id, kind: "file", name, text}      writes /studio/<name> (a dropped vehicle or profile)
-//   {id, kind: "run", scenario}         runs it: {id, kind, text (studio.cpp's JSON), ms}
+//   {id, kind: "run", scenario}         runs it: {id, kind, out: {ok, error | failure, summary_json,
+//                                       timeseries_csv, scene_json (or null)}, ms}
 //   {id, kind: "mobility", vehicle, options}  the tables, with {kind: "progress"} per course
 //   {id, kind: "defaults"}              the mobility tables' default courses, and the version
 "use strict";
@@ -24,8 +25,14 @@ onmessage = async event => {
     lib.FS.writeFile("/studio/" + safeName(m.name), m.text);
     postMessage({id: m.id, kind: m.kind, name: safeName(m.name)});
   } else if (m.kind === "run") {
-    const text = lib.run(m.scenario);
-    postMessage({id: m.id, kind: m.kind, text, ms: performance.now() - t0});
+    const out = JSON.parse(lib.run(m.scenario));
+    if (out.ok) {  // the files the library wrote, as text
+      const read = name => lib.FS.readFile("/studio/run/" + name, {encoding: "utf8"});
+      out.summary_json = read("summary.json");
+      out.timeseries_csv = read("timeseries.csv");
+      out.scene_json = out.scene ? read("scene.json") : null;
+    }
+    postMessage({id: m.id, kind: m.kind, out, ms: performance.now() - t0});
   } else if (m.kind === "mobility") {
     const text = lib.mobility(safeName(m.vehicle), JSON.stringify(m.options || {}), (table, row, done, total) =>
       postMessage({id: m.id, kind: "progress", table, row: JSON.parse(row), done, total,
