@@ -8,7 +8,6 @@
 // writer to /studio/run, where the worker reads them, so that the downloads
 // are the CLI's files byte for byte.
 #include <emscripten/bind.h>
-#include <emscripten/val.h>
 
 #include <cstdio>
 #include <string>
@@ -23,7 +22,6 @@
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/scene.hpp"
-#include "trackride/version.hpp"
 
 namespace {
 
@@ -80,17 +78,11 @@ nlohmann::json row_json(const trackride::MobilityRow& r) {
           {"course", r.course}};
 }
 
-const char* table_name(trackride::MobilityTable t) {
-  return t == trackride::MobilityTable::kObstacle ? "obstacle" : t == trackride::MobilityTable::kMeasured ? "measured"
-                                                                                                           : "ride";
-}
-
-// The 6 W and 2.5 g tables of the vehicle file (under /studio), one course
-// at a time; `on_row(table, row JSON text, done, total)` after each course.
-// `options` (JSON object): "roughness_rms_in", "obstacle_height_in" (lists,
+// The 6 W and 2.5 g tables of the vehicle file (under /studio); the page
+// calls it one course at a time, on a pool of workers. `options` (JSON object): "roughness_rms_in", "obstacle_height_in" (lists,
 // in), "roughness_window_m", "spectrum" ("minus2" or "krc"). Returns
 // {"ok": true, "ride": [...], "obstacle": [...]} or the error.
-std::string mobility(const std::string& vehicle_file, const std::string& options_text, emscripten::val on_row) {
+std::string mobility(const std::string& vehicle_file, const std::string& options_text) {
   try {
     trackride::MobilitySettings settings;
     const nlohmann::json o = nlohmann::json::parse(options_text);
@@ -100,15 +92,7 @@ std::string mobility(const std::string& vehicle_file, const std::string& options
     if (o.contains("roughness_window_m")) settings.roughness_window_m = o.at("roughness_window_m").get<double>();
     if (o.contains("spectrum")) settings.roughness_spectrum = o.at("spectrum").get<std::string>();
     settings.jobs = 1;
-    const std::string file = std::string(kDir) + "/" + vehicle_file;
-    trackride::check_mobility_inputs(file, settings);
-    const std::size_t total = trackride::mobility_courses(settings).size();
-    std::size_t done = 0;
-    const trackride::MobilityTables t = trackride::mobility_tables(
-        file, settings, [&](const trackride::MobilityRow& row, const trackride::MobilityCourse& course) {
-          ++done;
-          on_row(std::string(table_name(course.table)), row_json(row).dump(), done, total);
-        });
+    const trackride::MobilityTables t = trackride::mobility_tables(std::string(kDir) + "/" + vehicle_file, settings);
     nlohmann::json out{{"ok", true}, {"ride", nlohmann::json::array()}, {"obstacle", nlohmann::json::array()}};
     for (const auto& r : t.ride) out["ride"].push_back(row_json(r));
     for (const auto& r : t.obstacle) out["obstacle"].push_back(row_json(r));
@@ -128,13 +112,10 @@ std::string mobility_defaults() {
                         {"roughness_window_m", d.roughness_window_m}}.dump();
 }
 
-std::string version() { return trackride::version(); }
-
 }  // namespace
 
 EMSCRIPTEN_BINDINGS(trackride_studio) {
   emscripten::function("run", &run);
   emscripten::function("mobility", &mobility);
   emscripten::function("mobilityDefaults", &mobility_defaults);
-  emscripten::function("version", &version);
 }

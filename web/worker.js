@@ -4,8 +4,8 @@
 //   {id, kind: "file", name, text}      writes /studio/<name> (a dropped vehicle or profile)
 //   {id, kind: "run", scenario}         runs it: {id, kind, out: {ok, error | failure, summary_json,
 //                                       timeseries_csv, scene_json (or null)}, ms}
-//   {id, kind: "mobility", vehicle, options}  the tables, with {kind: "progress"} per course
-//   {id, kind: "defaults"}              the mobility tables' default courses, and the version
+//   {id, kind: "mobility", vehicle, options}  the tables: {id, kind, text (studio.cpp's JSON), ms}
+//   {id, kind: "defaults"}              the mobility tables' default courses
 "use strict";
 const library = createTrackride().then(lib => {
   lib.FS.mkdir("/studio");
@@ -34,11 +34,9 @@ onmessage = async event => {
     }
     postMessage({id: m.id, kind: m.kind, out, ms: performance.now() - t0});
   } else if (m.kind === "mobility") {
-    const text = lib.mobility(safeName(m.vehicle), JSON.stringify(m.options || {}), (table, row, done, total) =>
-      postMessage({id: m.id, kind: "progress", table, row: JSON.parse(row), done, total,
-                   ms: performance.now() - t0}));
+    const text = lib.mobility(safeName(m.vehicle), JSON.stringify(m.options || {}));
     postMessage({id: m.id, kind: m.kind, text, ms: performance.now() - t0});
   } else if (m.kind === "defaults") {
-    postMessage({id: m.id, kind: m.kind, text: lib.mobilityDefaults(), version: lib.version()});
+    postMessage({id: m.id, kind: m.kind, text: lib.mobilityDefaults()});
   }
 };

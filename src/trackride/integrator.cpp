@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <algorithm>
 #include <cstdlib>
-#include <limits>
 #include <memory>
 
 #include "trackride/dopri.hpp"

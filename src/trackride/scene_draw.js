@@ -2,6 +2,12 @@
 // JSON): road, hull, arms, wheels in their contact colours, sprocket, idler,
 // band and the road's normal forces. Shared by the run's viewer
 // (viewer.html) and the studio (web/studio.html); CMake inlines it into both.
+// Frame k's time and chassis pose, as both viewers caption it.
+function sceneFrameCaption(scene, k) {
+  const c = scene.frames[k].c;
+  return `t = ${scene.t_s[k].toFixed(2)} s  x = ${c[0].toFixed(2)} m  y = ${c[1].toFixed(3)} m  ` +
+         `pitch = ${(c[2] * 180 / Math.PI).toFixed(2)} deg`;
+}
 // Draws frame k of `scene` on the 2-D context `ctx` at `scale` pixels per metre.
 function drawSceneFrame(ctx, scene, k, scale) {
   const canvas = ctx.canvas, frames = scene.frames, veh = scene.vehicle;
