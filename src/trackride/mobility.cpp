@@ -29,6 +29,9 @@ constexpr double kInch_m = 0.0254;
 constexpr double kLeadIn_m = 20.0;
 // The shortest measured stretch a course may give (--window-m's least).
 constexpr double kShortestWindow_m = 50.0;
+// The power-law search (find_limit_speed): the exponents it assumes at most
+// and at least, and how far past a predicted crossing its bracketing run goes.
+constexpr double kLeastExponent = 0.25, kMostExponent = 4.0, kBracketOvershoot = 1.05;
 
 // Where the centre of mass is when a course's metrics window opens: the whole
 // vehicle 10 m into the course, which begins kLeadIn_m out.
@@ -61,63 +64,24 @@ double course_metric(const std::string& text, const MobilitySettings& s, bool ob
 // The search of `search`, into `row` (its level set); throws where a run fails.
 void search_speeds(MobilityRow& row, const std::function<std::string(double)>& scenario_at, double limit,
                    const MobilitySettings& s, bool obstacle) {
-  auto set = [&](bool limited, bool at_lowest, double speed_kmh, double metric) {
-    row.ok = true;
-    row.limited = limited;
-    row.at_lowest = at_lowest;
-    row.speed_kmh = speed_kmh;
-    row.metric = metric;
-    row.scenario_json = scenario_at(speed_kmh);
-  };
-  auto metric = [&](double v) {
-    ++row.runs;
-    return course_metric(scenario_at(v), s, obstacle);
-  };
-  double lo = s.low_speed_kmh, m_lo = metric(lo);
-  if (m_lo >= limit) {  // limited at the slowest speed tried
-    set(true, true, lo, m_lo);
-    return;
-  }
-  double hi = lo, m_hi = m_lo;
-  while (m_hi < limit && hi < s.top_speed_kmh) {
-    lo = hi;
-    m_lo = m_hi;
-    hi = std::min(s.top_speed_kmh, hi + s.bracket_step_kmh);
-    m_hi = metric(hi);
-  }
-  if (m_hi < limit) {  // never reached below the top speed
-    set(false, false, hi, m_hi);
-    return;
-  }
-  while (hi - lo > s.tolerance_kmh) {
-    const double mid = 0.5 * (lo + hi), m_mid = metric(mid);
-    if (m_mid >= limit) {
-      hi = mid;
-      m_hi = m_mid;
-    } else {
-      lo = mid;
-      m_lo = m_mid;
-    }
-  }
-  // Within the bracket the metric is close to linear in speed; where it is
-  // not (a ride over a rough course is chaotic: 0.05 km/h can move the
-  // power by 2 %), the row is whichever of the bracket's ends and the
-  // interpolated speed comes closest to the limit, all within the stated
-  // precision of the speed.
-  const double v = std::clamp(lo + (limit - m_lo) / (m_hi - m_lo) * (hi - lo), lo, hi);
-  const double m = metric(v);
-  double best_v = v, best_m = m;
-  for (const auto& [vk, mk] : {std::pair{lo, m_lo}, std::pair{hi, m_hi}})
-    if (std::abs(mk - limit) < std::abs(best_m - limit)) {
-      best_v = vk;
-      best_m = mk;
-    }
-  set(true, false, best_v, best_m);
+  // Absorbed power grows about as a power of speed; a peak over an obstacle
+  // jumps (an impact sampled, docs/RIDE.md s4), so it is scanned and bisected.
+  const LimitSpeed found = find_limit_speed(
+      [&](double v) {
+        ++row.runs;  // counted as it starts: a failed row says which run failed
+        return course_metric(scenario_at(v), s, obstacle);
+      },
+      limit, s,
+      obstacle ? SpeedSearch::kScanAndBisect : SpeedSearch::kPowerLaw);
+  row.ok = true;
+  row.limited = found.limited;
+  row.at_lowest = found.at_lowest;
+  row.speed_kmh = found.speed_kmh;
+  row.metric = found.metric;
+  row.scenario_json = scenario_at(found.speed_kmh);
 }
 
-// Brackets the speed where metric(v) reaches `limit` by a scan from the low
-// speed, then bisects the bracket to the tolerance and interpolates in it;
-// the row's run is the one at that speed.
+// A course's row: find_limit_speed's, or the failure of one of its runs.
 MobilityRow search(double level, const std::function<std::string(double)>& scenario_at, double limit,
                    const MobilitySettings& s, bool obstacle) {
   MobilityRow row;
@@ -132,6 +96,79 @@ MobilityRow search(double level, const std::function<std::string(double)>& scena
 }
 
 }  // namespace
+
+LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metric, double limit,
+                            const MobilitySettings& s, SpeedSearch how) {
+  LimitSpeed out;
+  const auto& run = metric;
+  auto set = [&](bool limited, bool at_lowest, double speed_kmh, double m) {
+    out.limited = limited;
+    out.at_lowest = at_lowest;
+    out.speed_kmh = speed_kmh;
+    out.metric = m;
+    return out;
+  };
+  const bool power_law = how == SpeedSearch::kPowerLaw;
+  const double tol = s.tolerance_kmh;
+  // The speed where m = c v^p through (v, m) reaches the limit.
+  auto crossing = [&](double v, double m, double p) { return v * std::pow(limit / m, 1.0 / p); };
+  // The exponent through two runs, within what absorbed power does (about
+  // 0.7 to 2 on the shipped vehicles' courses; noise can give anything).
+  auto exponent = [](double v0, double m0, double v1, double m1) {
+    const double p = std::log(m1 / m0) / std::log(v1 / v0);
+    return std::isfinite(p) ? std::clamp(p, kLeastExponent, kMostExponent) : kLeastExponent;
+  };
+  double lo = s.low_speed_kmh, m_lo = run(lo);
+  if (m_lo >= limit) return set(true, true, lo, m_lo);  // limited at the slowest speed tried
+  // The bracket: a scan in fixed steps, or a run a little past the crossing
+  // predicted from the runs below it (the first with p = 1).
+  double hi = lo, m_hi = m_lo, p = 1.0;
+  while (m_hi < limit && hi < s.top_speed_kmh) {
+    const double next = power_law && m_lo > 0.0
+                            ? std::max(hi + tol, kBracketOvershoot * crossing(hi, m_hi, p))
+                            : hi + s.bracket_step_kmh;
+    lo = hi;
+    m_lo = m_hi;
+    hi = std::min(s.top_speed_kmh, next);
+    m_hi = run(hi);
+    if (m_lo > 0.0 && m_hi > 0.0) p = exponent(lo, m_lo, hi, m_hi);
+  }
+  if (m_hi < limit) return set(false, false, hi, m_hi);  // never reached below the top speed
+  // Narrow it to the tolerance: by bisection, or (power law) by a run half a
+  // tolerance past the crossing predicted on log-log axes, towards the end
+  // that did not move last, so that a good prediction closes the bracket in
+  // two runs; by bisection again wherever two runs did not halve it.
+  double width_two_runs_ago = HUGE_VAL, width_one_run_ago = HUGE_VAL;
+  bool hi_moved = true;
+  while (hi - lo > tol) {
+    double v = 0.5 * (lo + hi);
+    const bool halving = hi - lo <= 0.5 * width_two_runs_ago;
+    if (power_law && halving && m_lo > 0.0 && m_hi > m_lo) {
+      const double predicted = crossing(lo, m_lo, exponent(lo, m_lo, hi, m_hi));
+      v = std::clamp(predicted + (hi_moved ? -0.5 : 0.5) * tol, lo + 0.25 * tol, hi - 0.25 * tol);
+    }
+    width_two_runs_ago = width_one_run_ago;
+    width_one_run_ago = hi - lo;
+    const double m = run(v);
+    hi_moved = m >= limit;
+    (hi_moved ? hi : lo) = v;
+    (hi_moved ? m_hi : m_lo) = m;
+  }
+  // Within the bracket the metric is close to linear in speed; where it is
+  // not (a ride over a rough course is chaotic: 0.05 km/h can move the
+  // power by 2 %), the row is whichever of the bracket's ends and the
+  // interpolated speed comes closest to the limit, all within the stated
+  // precision of the speed.
+  const double v = std::clamp(lo + (limit - m_lo) / (m_hi - m_lo) * (hi - lo), lo, hi);
+  const double m = run(v);
+  double best_v = v, best_m = m;
+  for (const auto& [vk, mk] : {std::pair{lo, m_lo}, std::pair{hi, m_hi}})
+    if (std::abs(mk - limit) < std::abs(best_m - limit)) {
+      best_v = vk;
+      best_m = mk;
+    }
+  return set(true, false, best_v, best_m);
+}
 
 std::string roughness_course_scenario(const std::string& vehicle_json, double half_length_m, double rms_in,
                                       double speed_kmh, double window_m, double top_speed_kmh,

@@ -1,7 +1,7 @@
 // Mobility: NRMM-style ride limits. For each course the speed at which a ride
 // point's absorbed power reaches 6 W (RMS-roughness courses), or its peak
 // vertical acceleration 2.5 g (half-round obstacles), found by bracketing and
-// bisecting on speed (docs/RIDE.md §4).
+// narrowing on speed (docs/RIDE.md §4).
 #pragma once
 
 #include <atomic>
@@ -110,6 +110,34 @@ std::string measured_course_scenario(const std::string& vehicle_json, double hal
                                      const MeasuredProfile& course, double speed_kmh);
 std::string obstacle_course_scenario(const std::string& vehicle_json, double half_length_m, double height_in,
                                      double speed_kmh);
+
+/// How find_limit_speed narrows in on the limit.
+enum class SpeedSearch {
+  /// A scan from low_speed_kmh in bracket_step_kmh steps to the first speed at
+  /// or over the limit, then bisection: for any metric (a peak over an
+  /// obstacle jumps with speed).
+  kScanAndBisect,
+  /// For a metric that grows about as a power of speed (absorbed power): each
+  /// run goes to the crossing predicted on log-log axes from the runs so far
+  /// (docs/RIDE.md s4), bisecting where that does not halve the bracket.
+  kPowerLaw,
+};
+
+/// Where a search ended.
+struct LimitSpeed {
+  bool limited = false;    ///< the limit is reached at or below top_speed_kmh
+  bool at_lowest = false;  ///< ... already at low_speed_kmh
+  double speed_kmh = 0;    ///< the row's speed (the top speed if never limited)
+  double metric = 0;       ///< the metric of the run at speed_kmh
+};
+
+/// The speed (km/h) at which `metric` (of a speed in km/h) first reaches
+/// `limit`, to settings.tolerance_kmh: the bracket is narrowed to the
+/// tolerance, one more run at the speed interpolated in it is made, and the
+/// row is whichever of that run and the bracket's two ends is closest to the
+/// limit. Uses low_speed_kmh, top_speed_kmh, bracket_step_kmh, tolerance_kmh.
+LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metric, double limit,
+                            const MobilitySettings& settings, SpeedSearch how);
 
 /// Checks the settings and the vehicle file, as mobility_tables does before
 /// it runs anything: throws InputError naming the option (a level out of

@@ -1,16 +1,19 @@
 // Mobility courses: a measured course is its profile without its linear
 // trend, faded in and out, after the flat lead-in, and its scenario measures
 // the stretch between the whole vehicle on it and the front at the fade-out.
+// The searches for a limit's speed on metrics whose crossing is known.
 #include "trackride/mobility.hpp"
 
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <numbers>
 #include <string>
 
@@ -98,6 +101,90 @@ TEST(Mobility, MeasuredCoursesAreNamedByTheirFilesStems) {
   const std::string file = profile_file("trackride_course_short.csv", 0.0, 0.5, 20, waves);  // 9.5 m
   EXPECT_THROW(measured_course_profile(file), InputError);
   fs::remove(file);
+}
+
+// The search on metrics whose crossing is known. A call counts as a run.
+struct CountedMetric {
+  std::function<double(double)> f;
+  int calls = 0;
+  double least_kmh = HUGE_VAL, most_kmh = -HUGE_VAL;
+  std::function<double(double)> fn() {
+    return [this](double v) {
+      ++calls;
+      least_kmh = std::min(least_kmh, v);
+      most_kmh = std::max(most_kmh, v);
+      return f(v);
+    };
+  }
+};
+
+TEST(Mobility, ThePowerLawSearchFindsAPowerLawsCrossingInFewerRunsThanBisection) {
+  const MobilitySettings s;  // 5 to 70 km/h, 5 km/h scan, 0.1 km/h
+  for (const double p : {0.8, 1.3, 2.5}) {
+    const double crossing_kmh = 37.3;  // m(v) = 6 (v / 37.3)^p
+    auto law = [&](double v) { return 6.0 * std::pow(v / crossing_kmh, p); };
+    CountedMetric predicted{law}, bisected{law};
+    const LimitSpeed a = find_limit_speed(predicted.fn(), 6.0, s, SpeedSearch::kPowerLaw);
+    const LimitSpeed b = find_limit_speed(bisected.fn(), 6.0, s, SpeedSearch::kScanAndBisect);
+    for (const LimitSpeed& r : {a, b}) {
+      EXPECT_TRUE(r.limited && !r.at_lowest) << p;
+      EXPECT_NEAR(r.speed_kmh, crossing_kmh, s.tolerance_kmh) << p;
+      EXPECT_DOUBLE_EQ(r.metric, law(r.speed_kmh)) << p;  // the metric of the row's own run
+    }
+    EXPECT_GE(predicted.least_kmh, s.low_speed_kmh);
+    EXPECT_LE(predicted.most_kmh, s.top_speed_kmh);
+    EXPECT_LE(predicted.calls, 7) << p;  // bisection: 8 scan runs, 6 halvings, 1 interpolated
+    EXPECT_EQ(bisected.calls, 15) << p;
+  }
+}
+
+TEST(Mobility, ThePowerLawSearchLandsInsideANoisyCrossing) {
+  // +-2 % of deterministic scatter on a v^1.2 law, as a rough course's power
+  // between neighbouring speeds: the row lies where the scatter allows 6 W.
+  const MobilitySettings s;
+  const double crossing_kmh = 13.0, p = 1.2, scatter = 0.02;
+  auto noisy = [&](double v) {
+    return 6.0 * std::pow(v / crossing_kmh, p) * (1.0 + scatter * std::sin(1e3 * v));
+  };
+  CountedMetric metric{noisy};
+  const LimitSpeed r = find_limit_speed(metric.fn(), 6.0, s, SpeedSearch::kPowerLaw);
+  ASSERT_TRUE(r.limited);
+  EXPECT_DOUBLE_EQ(r.metric, noisy(r.speed_kmh));
+  const double reach = scatter / p * crossing_kmh * 1.05;  // the speeds the scatter can reach 6 W at
+  EXPECT_GT(r.speed_kmh, crossing_kmh - reach - s.tolerance_kmh);
+  EXPECT_LT(r.speed_kmh, crossing_kmh + reach + s.tolerance_kmh);
+  EXPECT_LE(metric.calls, 10);  // bisection takes 15 on a smooth law
+}
+
+TEST(Mobility, BothSearchesSayAtTheLowestOrAboveTheTopInOneOrTheTopsRuns) {
+  const MobilitySettings s;
+  for (const SpeedSearch how : {SpeedSearch::kPowerLaw, SpeedSearch::kScanAndBisect}) {
+    CountedMetric rough{[](double v) { return 6.5 + 0.0 * v; }};
+    const LimitSpeed low = find_limit_speed(rough.fn(), 6.0, s, how);
+    EXPECT_TRUE(low.limited && low.at_lowest);
+    EXPECT_EQ(low.speed_kmh, s.low_speed_kmh);
+    EXPECT_EQ(low.metric, 6.5);
+    EXPECT_EQ(rough.calls, 1);
+    CountedMetric smooth{[](double v) { return 1e-3 * v; }};
+    const LimitSpeed top = find_limit_speed(smooth.fn(), 6.0, s, how);
+    EXPECT_FALSE(top.limited);
+    EXPECT_EQ(top.speed_kmh, s.top_speed_kmh);  // the top speed is run, and its metric kept
+    EXPECT_DOUBLE_EQ(top.metric, 1e-3 * s.top_speed_kmh);
+    EXPECT_LE(smooth.most_kmh, s.top_speed_kmh);
+  }
+}
+
+TEST(Mobility, TheScanFindsAJumpsFirstCrossingToTheTolerance) {
+  // A peak over the limit from 23.34 to 27 km/h and again above 50 (an
+  // impact sampled): the scan in 5 km/h steps brackets the first crossing,
+  // and bisection narrows it; the run over the limit is the closer to it.
+  const MobilitySettings s;
+  CountedMetric jump{[](double v) { return v >= 23.34 && v < 27.0 ? 3.5 : v >= 50.0 ? 3.0 : 1.0; }};
+  const LimitSpeed r = find_limit_speed(jump.fn(), 2.5, s, SpeedSearch::kScanAndBisect);
+  ASSERT_TRUE(r.limited);
+  EXPECT_GE(r.speed_kmh, 23.34);  // the row's run is one at or over the limit: its end of the bracket
+  EXPECT_LT(r.speed_kmh, 23.34 + s.tolerance_kmh);
+  EXPECT_EQ(r.metric, 3.5);
 }
 
 }  // namespace
