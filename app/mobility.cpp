@@ -105,6 +105,9 @@ std::string fingerprint(const nlohmann::json& vehicle, const trackride::Mobility
     j["window"] = s.roughness_window_m;
     j["spectrum"] = s.roughness_spectrum;
   }
+  // The power's search predicts its crossing (since 2026-12-21): a row the
+  // scan and bisection found is not resumed into a table of the new search's.
+  if (c.table != MobilityTable::kObstacle) j["search"] = "power law";
   if (c.table == MobilityTable::kMeasured)
     for (const auto& m : s.measured_courses)
       if (trackride::measured_course_name(m.file) == c.name) {

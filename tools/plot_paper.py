@@ -396,7 +396,7 @@ def write_index_html(r, tables):
     <h2>The M113 (vehicles/m113.json), 30 km/h</h2>{tables["The M113 (vehicles/m113.json), 30 km/h"]}
     <h2>Ride limits (<code>trackride mobility</code>, docs/RIDE.md)</h2>
     <p>The speed at which the driver absorbs 6 W on RMS-roughness courses, and at which a half-round
-    obstacle gives the driver 2.5 g, bracketed and bisected on speed to 0.1 km/h. Each row's determining run is in
+    obstacle gives the driver 2.5 g, bracketed and narrowed on speed to 0.1 km/h (the power by predicting its crossing, the peak by bisection). Each row's determining run is in
     <code>mobility/&lt;vehicle&gt;/scenarios/</code>.</p>
     <h3>Ride-limited speed</h3>{tables["Ride-limited speed"]}
     <h3>Obstacle speed</h3>{tables["Obstacle speed"]}
