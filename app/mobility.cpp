@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
@@ -115,6 +116,17 @@ std::string fingerprint(const nlohmann::json& vehicle, const trackride::Mobility
         j["course"] = {{"name", c.name}, {"x_m", p.x_m}, {"y_m", p.y_m}};
       }
   return trackride::fingerprint_hex(j.dump());
+}
+
+// A row whose own run misses the limit by more than the 2 % its scenario is
+// rerun to: the metric jumps across the limit within the bracket (a rigid
+// wheel's impact sampled, docs/RIDE.md §4), so the speed is not a crossing.
+std::string jump_note(const trackride::MobilityRow& r, double limit, const char* unit) {
+  if (!(std::abs(r.metric / limit - 1.0) > 0.02)) return "";
+  char note[160];
+  std::snprintf(note, sizeof note, " (a jump, not a crossing: its run gives %.3g %s against %g; docs/RIDE.md §4)",
+                r.metric, unit, limit);
+  return note;
 }
 
 fs::path row_file(const fs::path& dir, const trackride::MobilityCourse& c) {
@@ -237,9 +249,11 @@ int mobility_command(const MobilityOptions& options) {
           std::snprintf(what, sizeof what, "%s %g in", c.table == MobilityTable::kObstacle ? "half-round" : "roughness",
                         r.level);
         std::snprintf(how, sizeof how, "%s after %d runs:", r.ok ? "ok" : "FAILED", r.runs);
-        const std::string result = !r.ok ? r.error
-                                   : r.limited ? std::to_string(r.speed_kmh) + " km/h"
-                                               : "not limited below the top speed";
+        std::string result = !r.ok ? r.error
+                             : r.limited ? std::to_string(r.speed_kmh) + " km/h"
+                                         : "not limited below the top speed";
+        if (r.ok && r.limited && !r.at_lowest) result += jump_note(r, c.table == MobilityTable::kObstacle ? s.peak_limit_g : s.power_limit_W,
+                                                                   c.table == MobilityTable::kObstacle ? "g" : "W");
         progress.update(r.ok, what, how + (" " + result));
       },
       finished);

@@ -250,7 +250,13 @@ def mobility_rows(r, vehicle, table):
                 rows.append((level, kind, float(text[len(kind) + 1:]), f"{text} ({float(metric):.3g} {unit})"))
                 break
         else:
-            rows.append((level, "limit", float(text), text))
+            # A row whose own run misses its limit by more than 2 % is a jump of
+            # the metric across it (a rigid wheel's impact sampled, docs/RIDE.md §4).
+            power = "absorbed_power_W" in row
+            metric = float(row["absorbed_power_W" if power else "peak_accel_g"])
+            limit, unit = (6.0, "W") if power else (2.5, "g")
+            note = f" ({metric:.3g} {unit}: a jump, not a crossing)" if abs(metric / limit - 1) > 0.02 else ""
+            rows.append((level, "limit", float(text), text + note))
     return rows
 
 
