@@ -100,7 +100,6 @@ MobilityRow search(double level, const std::function<std::string(double)>& scena
 LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metric, double limit,
                             const MobilitySettings& s, SpeedSearch how) {
   LimitSpeed out;
-  const auto& run = metric;
   auto set = [&](bool limited, bool at_lowest, double speed_kmh, double m) {
     out.limited = limited;
     out.at_lowest = at_lowest;
@@ -118,19 +117,19 @@ LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metri
     const double p = std::log(m1 / m0) / std::log(v1 / v0);
     return std::isfinite(p) ? std::clamp(p, kLeastExponent, kMostExponent) : kLeastExponent;
   };
-  double lo = s.low_speed_kmh, m_lo = run(lo);
+  double lo = s.low_speed_kmh, m_lo = metric(lo);
   if (m_lo >= limit) return set(true, true, lo, m_lo);  // limited at the slowest speed tried
   // The bracket: a scan in fixed steps, or a run a little past the crossing
   // predicted from the runs below it (the first with p = 1).
   double hi = lo, m_hi = m_lo, p = 1.0;
   while (m_hi < limit && hi < s.top_speed_kmh) {
-    const double next = power_law && m_lo > 0.0
+    const double next = power_law && m_hi > 0.0
                             ? std::max(hi + tol, kBracketOvershoot * crossing(hi, m_hi, p))
                             : hi + s.bracket_step_kmh;
     lo = hi;
     m_lo = m_hi;
     hi = std::min(s.top_speed_kmh, next);
-    m_hi = run(hi);
+    m_hi = metric(hi);
     if (m_lo > 0.0 && m_hi > 0.0) p = exponent(lo, m_lo, hi, m_hi);
   }
   if (m_hi < limit) return set(false, false, hi, m_hi);  // never reached below the top speed
@@ -149,7 +148,7 @@ LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metri
     }
     width_two_runs_ago = width_one_run_ago;
     width_one_run_ago = hi - lo;
-    const double m = run(v);
+    const double m = metric(v);
     hi_moved = m >= limit;
     (hi_moved ? hi : lo) = v;
     (hi_moved ? m_hi : m_lo) = m;
@@ -160,7 +159,7 @@ LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metri
   // interpolated speed comes closest to the limit, all within the stated
   // precision of the speed.
   const double v = std::clamp(lo + (limit - m_lo) / (m_hi - m_lo) * (hi - lo), lo, hi);
-  const double m = run(v);
+  const double m = metric(v);
   double best_v = v, best_m = m;
   for (const auto& [vk, mk] : {std::pair{lo, m_lo}, std::pair{hi, m_hi}})
     if (std::abs(mk - limit) < std::abs(best_m - limit)) {
