@@ -252,8 +252,9 @@ int mobility_command(const MobilityOptions& options) {
         std::string result = !r.ok ? r.error
                              : r.limited ? std::to_string(r.speed_kmh) + " km/h"
                                          : "not limited below the top speed";
-        if (r.ok && r.limited && !r.at_lowest) result += jump_note(r, c.table == MobilityTable::kObstacle ? s.peak_limit_g : s.power_limit_W,
-                                                                   c.table == MobilityTable::kObstacle ? "g" : "W");
+        const bool peak = c.table == MobilityTable::kObstacle;
+        if (r.ok && r.limited && !r.at_lowest)
+          result += jump_note(r, peak ? s.peak_limit_g : s.power_limit_W, peak ? "g" : "W");
         progress.update(r.ok, what, how + (" " + result));
       },
       finished);
