@@ -8,7 +8,6 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
-#include <cmath>
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
@@ -118,11 +117,9 @@ std::string fingerprint(const nlohmann::json& vehicle, const trackride::Mobility
   return trackride::fingerprint_hex(j.dump());
 }
 
-// A row whose own run misses the limit by more than the 2 % its scenario is
-// rerun to: the metric jumps across the limit within the bracket (a rigid
-// wheel's impact sampled, docs/RIDE.md §4), so the speed is not a crossing.
+// What a row that misses its limit (trackride::misses_its_limit) says of it.
 std::string jump_note(const trackride::MobilityRow& r, double limit, const char* unit) {
-  if (!(std::abs(r.metric / limit - 1.0) > 0.02)) return "";
+  if (!trackride::misses_its_limit(r, limit)) return "";
   char note[160];
   std::snprintf(note, sizeof note, " (a jump, not a crossing: its run gives %.3g %s against %g; docs/RIDE.md §4)",
                 r.metric, unit, limit);
@@ -253,8 +250,7 @@ int mobility_command(const MobilityOptions& options) {
                              : r.limited ? std::to_string(r.speed_kmh) + " km/h"
                                          : "not limited below the top speed";
         const bool peak = c.table == MobilityTable::kObstacle;
-        if (r.ok && r.limited && !r.at_lowest)
-          result += jump_note(r, peak ? s.peak_limit_g : s.power_limit_W, peak ? "g" : "W");
+        result += jump_note(r, peak ? s.peak_limit_g : s.power_limit_W, peak ? "g" : "W");
         progress.update(r.ok, what, how + (" " + result));
       },
       finished);

@@ -72,10 +72,11 @@ std::string run(const std::string& scenario_text) {
   }
 }
 
-nlohmann::json row_json(const trackride::MobilityRow& r) {
+// A row, and whether it misses its `limit` (a jump, not a crossing).
+nlohmann::json row_json(const trackride::MobilityRow& r, double limit) {
   return {{"level_in", r.level}, {"ok", r.ok}, {"limited", r.limited}, {"at_lowest", r.at_lowest},
           {"speed_kmh", r.speed_kmh}, {"metric", r.metric}, {"runs", r.runs}, {"error", r.error},
-          {"course", r.course}};
+          {"course", r.course}, {"jump", trackride::misses_its_limit(r, limit)}};
 }
 
 // The 6 W and 2.5 g tables of the vehicle file (under /studio); the page
@@ -94,8 +95,8 @@ std::string mobility(const std::string& vehicle_file, const std::string& options
     settings.jobs = 1;
     const trackride::MobilityTables t = trackride::mobility_tables(std::string(kDir) + "/" + vehicle_file, settings);
     nlohmann::json out{{"ok", true}, {"ride", nlohmann::json::array()}, {"obstacle", nlohmann::json::array()}};
-    for (const auto& r : t.ride) out["ride"].push_back(row_json(r));
-    for (const auto& r : t.obstacle) out["obstacle"].push_back(row_json(r));
+    for (const auto& r : t.ride) out["ride"].push_back(row_json(r, settings.power_limit_W));
+    for (const auto& r : t.obstacle) out["obstacle"].push_back(row_json(r, settings.peak_limit_g));
     return out.dump();
   } catch (const nlohmann::json::exception& e) {
     return error_json(std::string("mobility options: ") + e.what());

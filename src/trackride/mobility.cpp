@@ -169,6 +169,10 @@ LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metri
   return set(true, false, best_v, best_m);
 }
 
+bool misses_its_limit(const MobilityRow& row, double limit) {
+  return row.ok && row.limited && !row.at_lowest && std::abs(row.metric / limit - 1.0) > 0.02;
+}
+
 std::string roughness_course_scenario(const std::string& vehicle_json, double half_length_m, double rms_in,
                                       double speed_kmh, double window_m, double top_speed_kmh,
                                       const std::string& spectrum) {

@@ -139,6 +139,12 @@ struct LimitSpeed {
 LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metric, double limit,
                             const MobilitySettings& settings, SpeedSearch how);
 
+/// Whether a row that found its limit above the slowest speed misses it, in
+/// its own run, by more than the 2 % its scenario is rerun to: the metric
+/// jumps across `limit` inside the bracket (a rigid wheel's impact sampled,
+/// docs/RIDE.md §4), so the row's speed is not a crossing.
+bool misses_its_limit(const MobilityRow& row, double limit);
+
 /// Checks the settings and the vehicle file, as mobility_tables does before
 /// it runs anything: throws InputError naming the option (a level out of
 /// range or listed twice, the speeds, the window) or the file and key (the

@@ -187,5 +187,24 @@ TEST(Mobility, TheScanFindsAJumpsFirstCrossingToTheTolerance) {
   EXPECT_EQ(r.metric, 3.5);
 }
 
+TEST(Mobility, ARowMissesItsLimitOnlyWhereItsOwnRunIsMoreThanTwoPerCentOff) {
+  MobilityRow row;
+  row.ok = row.limited = true;
+  for (const auto& [metric, misses] : {std::pair{0.728, true}, std::pair{2.41, true}, std::pair{2.449, true},
+                                       std::pair{2.451, false}, std::pair{2.549, false}, std::pair{2.551, true}}) {
+    row.metric = metric;
+    EXPECT_EQ(misses_its_limit(row, 2.5), misses) << metric;
+  }
+  row.metric = 3.75;  // over the limit at the slowest speed, or never reached: bounds, not crossings
+  row.at_lowest = true;
+  EXPECT_FALSE(misses_its_limit(row, 2.5));
+  row.at_lowest = row.limited = false;
+  row.metric = 0.74;
+  EXPECT_FALSE(misses_its_limit(row, 2.5));
+  row.limited = true;
+  row.ok = false;  // a failed row has no run to miss with
+  EXPECT_FALSE(misses_its_limit(row, 2.5));
+}
+
 }  // namespace
 }  // namespace trackride
