@@ -49,11 +49,20 @@ std::string scenario_text(const std::string& vehicle_json, const nlohmann::json&
   return j.dump(1) + "\n";
 }
 
+// What the runs of one course share: its scenarios differ only in speed,
+// duration and window, so the road, the vehicle's calibration and the
+// trajectory are made by its first run and taken by the others, bit for bit
+// what each would make (ScenarioReuse, TrajectoryReuse).
+struct CourseReuse {
+  ScenarioReuse scenario;
+  TrajectoryReuse trajectory;
+};
+
 // One run of a course; the metric of its ride point.
-double course_metric(const std::string& text, const MobilitySettings& s, bool obstacle) {
-  Scenario scen = scenario_from_text(text, "mobility course", ".", {}, s.stop);
+double course_metric(const std::string& text, const MobilitySettings& s, bool obstacle, CourseReuse& reuse) {
+  Scenario scen = scenario_from_text(text, "mobility course", ".", {}, s.stop, &reuse.scenario);
   scen.solver.stop_signal = s.stop;
-  const RunArtifacts run = run_scenario(scen);
+  const RunArtifacts run = run_scenario(scen, nullptr, &reuse.trajectory);
   if (!run.failure.empty())
     throw std::runtime_error("the run at " + std::to_string(scen.speed_kmh) + " km/h: " + run.failure);
   for (const auto& [name, m] : run.summary.ride)
@@ -66,10 +75,11 @@ void search_speeds(MobilityRow& row, const std::function<std::string(double)>& s
                    const MobilitySettings& s, bool obstacle) {
   // Absorbed power grows about as a power of speed; a peak over an obstacle
   // jumps (an impact sampled, docs/RIDE.md s4), so it is scanned and bisected.
+  CourseReuse reuse;
   const LimitSpeed found = find_limit_speed(
       [&](double v) {
         ++row.runs;  // counted as it starts: a failed row says which run failed
-        return course_metric(scenario_at(v), s, obstacle);
+        return course_metric(scenario_at(v), s, obstacle, reuse);
       },
       limit, s,
       obstacle ? SpeedSearch::kScanAndBisect : SpeedSearch::kPowerLaw);

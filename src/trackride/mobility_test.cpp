@@ -14,10 +14,13 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <numbers>
 #include <string>
 
 #include "trackride/errors.hpp"
+#include "trackride/run.hpp"
+#include "trackride/scenario.hpp"
 
 namespace trackride {
 namespace {
@@ -93,6 +96,41 @@ TEST(Mobility, AMeasuredCoursesScenarioMeasuresTheStretchTheVehicleIsWhollyOn) {
   EXPECT_EQ(s.at("road").at("type"), "profile");
   EXPECT_EQ(s.at("road").at("x_m").get<std::vector<double>>(), course.x_m);
   EXPECT_EQ(s.at("road").at("y_m").get<std::vector<double>>(), course.y_m);
+}
+
+// A course's runs take the road, the calibration and the trajectory of its
+// first run (ScenarioReuse, TrajectoryReuse, as mobility_tables does) and
+// give what each would give on its own, bit for bit.
+TEST(Mobility, ACoursesRunsShareItsFirstRunsTrajectoryAndGiveTheirOwnResults) {
+  std::ifstream in(std::string(TRACKRIDE_SOURCE_DIR) + "/vehicles/m113.json");
+  const std::string vehicle((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const double half_m = 2.6;
+  ScenarioReuse scenario_reuse;
+  TrajectoryReuse trajectory_reuse;
+  std::shared_ptr<const Trajectory> first;
+  for (double speed_kmh : {10.0, 23.7, 41.3}) {
+    const std::string text = obstacle_course_scenario(vehicle, half_m, 6.0, speed_kmh);
+    const Scenario own = scenario_from_text(text, "course", ".", {});
+    const Scenario shared = scenario_from_text(text, "course", ".", {}, nullptr, &scenario_reuse);
+    EXPECT_EQ(shared.band_unstretched_length_m, own.band_unstretched_length_m);
+    const RunArtifacts a = run_scenario(own), b = run_scenario(shared, nullptr, &trajectory_reuse);
+    ASSERT_TRUE(a.failure.empty() && b.failure.empty()) << a.failure << b.failure;
+    if (!first) first = b.model->trajectory_ptr();
+    EXPECT_EQ(b.model->trajectory_ptr(), first) << "built again at " << speed_kmh << " km/h";
+    EXPECT_NE(a.model->trajectory_ptr(), first);
+    EXPECT_EQ(b.result.stats.steps, a.result.stats.steps);
+    EXPECT_EQ(b.result.stats.rhs_evaluations, a.result.stats.rhs_evaluations);
+    EXPECT_EQ(b.rows, a.rows);
+    ASSERT_EQ(b.summary.ride.size(), a.summary.ride.size());
+    for (std::size_t k = 0; k < a.summary.ride.size(); ++k) {
+      EXPECT_EQ(b.summary.ride[k].second.vertical.peak_accel_g, a.summary.ride[k].second.vertical.peak_accel_g);
+      EXPECT_EQ(b.summary.ride[k].second.vertical.absorbed_power_W, a.summary.ride[k].second.vertical.absorbed_power_W);
+    }
+  }
+  // Another road is another trajectory.
+  const Scenario other = scenario_from_text(obstacle_course_scenario(vehicle, half_m, 8.0, 10.0), "course", ".", {},
+                                            nullptr, &scenario_reuse);
+  EXPECT_NE(trajectory_reuse.get(other), first);
 }
 
 TEST(Mobility, MeasuredCoursesAreNamedByTheirFilesStems) {

@@ -336,7 +336,22 @@ void check_finite_row(const std::vector<double>& row, const std::vector<std::str
 }
 }  // namespace
 
-RunArtifacts run_scenario(const Scenario& s, RunWriter* stream) {
+std::shared_ptr<Trajectory> TrajectoryReuse::get(const Scenario& s) {
+  const XRange range = trajectory_range(s);
+  const double nodes = std::ceil((range.end_m - range.begin_m) / s.trajectory_step_m) + 1.0;
+  // Only a trajectory make_trajectory holds whole is kept, and only a built one.
+  if (!s.trajectory_file.empty() || !(nodes <= static_cast<double>(kWholeTrajectoryNodes))) return make_trajectory(s);
+  Key key{s.road, s.vehicle.wheel_radius_m, range.begin_m, s.trajectory_step_m, static_cast<std::size_t>(nodes),
+          s.trajectory_fit(), s.model == ModelKind::kReduced, s.speed_kmh >= 0, s.file};
+  if (key_ != key) {
+    key_.reset();  // a build that throws leaves nothing held
+    trajectory_ = make_trajectory(s);
+    key_ = std::move(key);
+  }
+  return trajectory_;
+}
+
+RunArtifacts run_scenario(const Scenario& s, RunWriter* stream, TrajectoryReuse* reuse) {
   RunArtifacts run;
   run.road = s.road;
   run.columns = timeseries_columns(s.vehicle.wheel_count(), s.vehicle.ride_points);
@@ -344,7 +359,7 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream) {
   const auto t0 = std::chrono::steady_clock::now();
   std::shared_ptr<Trajectory> trajectory;
   try {
-    trajectory = make_trajectory(s);
+    trajectory = reuse ? reuse->get(s) : make_trajectory(s);
   } catch (const Interrupted&) {
     // From here on every failure is the run's: it keeps what it has (here
     // nothing) and says "complete": false, so no earlier result looks current.

@@ -60,6 +60,32 @@ bool sample_road(const Road& road, const ListingGrid& grid, const std::function<
 /// each chunk as it is built. Throws InputError, Interrupted.
 std::shared_ptr<Trajectory> make_trajectory(const Scenario& scenario);
 
+/// The trajectory a run made, given again to later runs that would build the
+/// same one: the same road object (ScenarioReuse hands a course's runs one),
+/// wheel radius, grid (first node, node count, step), fit and wall check, held
+/// whole (a window moves with its run). make_trajectory builds it
+/// deterministically from those, so a run on it is the run without, bit for
+/// bit (the runs of one mobility course differ only in speed and duration,
+/// which leave the grid where it is). Holds the last one; one per thread.
+class TrajectoryReuse {
+ public:
+  /// make_trajectory(scenario), or the one held if it is the same.
+  std::shared_ptr<Trajectory> get(const Scenario& scenario);
+
+ private:
+  struct Key {
+    std::shared_ptr<const Road> road;  // held, so that its address is not reused
+    double wheel_radius_m, x_begin_m, step_m;
+    std::size_t nodes;
+    TrajectoryFit fit;
+    bool wall_check, forward;
+    std::string file;  // the wall check's messages
+    bool operator==(const Key&) const = default;
+  };
+  std::optional<Key> key_;
+  std::shared_ptr<Trajectory> trajectory_;
+};
+
 /// The scenario's model: S_0 calibrated from the pretension, the sprocket
 /// speed from speed_kmh, the landing depth from the solver tolerances.
 std::unique_ptr<Model> make_model(const Scenario& scenario,
@@ -139,7 +165,8 @@ class RunWriter;
 /// the run produces it (RunArtifacts::rows stays empty, and the samples are
 /// kept only if it draws a scene), so that memory does not grow with
 /// simulated time; then call stream->write(run) to finish.
-RunArtifacts run_scenario(const Scenario& scenario, RunWriter* stream = nullptr);
+/// With `reuse`, the trajectory comes from it (TrajectoryReuse::get).
+RunArtifacts run_scenario(const Scenario& scenario, RunWriter* stream = nullptr, TrajectoryReuse* reuse = nullptr);
 
 /// Where a run's files go; empty scene and animation paths are not written.
 struct RunOutputPaths {

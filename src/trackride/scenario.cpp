@@ -236,8 +236,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 
 Scenario scenario_from_text(const std::string& json_text, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides,
-                            const std::atomic<int>* stop) {
-  return scenario_from_json(parse_json_text(json_text, path), path, base_dir, overrides, stop);
+                            const std::atomic<int>* stop, ScenarioReuse* reuse) {
+  return scenario_from_json(parse_json_text(json_text, path), path, base_dir, overrides, stop, reuse);
 }
 
 namespace {
@@ -306,7 +306,7 @@ nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& 
 
 Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides,
-                            const std::atomic<int>* stop) {
+                            const std::atomic<int>* stop, ScenarioReuse* reuse) {
   std::string vehicle_file, vehicle_prefix;
   nlohmann::json root = expand(std::move(root_in), path, base_dir, overrides, vehicle_file, vehicle_prefix);
 
@@ -321,16 +321,41 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
   s.wheel_compliance = r.boolean_or("wheel_compliance", s.vehicle.wheel_contact.has_value());
   if (s.wheel_compliance && !s.vehicle.wheel_contact)
     r.fail("wheel_compliance", "the vehicle gives no road_wheels.contact (its stiffness and damping)");
-  const VehicleCalibration calibration = calibrate_vehicle(s.vehicle, s.wheel_compliance);
-  if (!calibration.problem.empty())
-    throw InputError(vehicle_file,
-                     calibration.problem_key.empty() || vehicle_prefix.empty()
-                         ? vehicle_prefix + calibration.problem_key
-                         : vehicle_prefix + "." + calibration.problem_key,
-                     "the vehicle cannot stand on flat ground: " + calibration.problem);
-  s.band_unstretched_length_m = calibration.unstretched_band_length_m;
-  s.road = read_road(r.raw("road"), path, base_dir, stop);
-  s.road_json = r.raw("road").dump();
+  // The calibration's inputs as text (%a: every bit of the scale); one that
+  // failed is never kept, so a reused one stands.
+  char scale[64];
+  std::snprintf(scale, sizeof scale, "%a %d ", s.vehicle.wheel_inertia_scale, s.wheel_compliance ? 1 : 0);
+  const std::string calibration_key = reuse ? scale + vehicle.dump() : "";
+  if (reuse && reuse->calibration_key == calibration_key) {
+    s.band_unstretched_length_m = reuse->band_unstretched_length_m;
+  } else {
+    const VehicleCalibration calibration = calibrate_vehicle(s.vehicle, s.wheel_compliance);
+    if (!calibration.problem.empty())
+      throw InputError(vehicle_file,
+                       calibration.problem_key.empty() || vehicle_prefix.empty()
+                           ? vehicle_prefix + calibration.problem_key
+                           : vehicle_prefix + "." + calibration.problem_key,
+                       "the vehicle cannot stand on flat ground: " + calibration.problem);
+    s.band_unstretched_length_m = calibration.unstretched_band_length_m;
+    if (reuse) {
+      reuse->calibration_key = calibration_key;
+      reuse->band_unstretched_length_m = s.band_unstretched_length_m;
+    }
+  }
+  const nlohmann::json& road = r.raw("road");
+  s.road_json = road.dump();
+  // A road read from a file is read again: the file may have changed.
+  const bool reusable_road = reuse && road.is_object() && !road.contains("file");
+  const std::string road_key = reusable_road ? base_dir + "\n" + s.road_json : "";
+  if (reusable_road && reuse->road && reuse->road_key == road_key) {
+    s.road = reuse->road;
+  } else {
+    s.road = read_road(road, path, base_dir, stop);
+    if (reusable_road) {
+      reuse->road_key = road_key;
+      reuse->road = s.road;
+    }
+  }
   s.speed_kmh = r.number("speed_kmh", Range::kAny);  // negative: driving backwards
   if (!(std::abs(s.speed_kmh) <= 1000.0)) r.fail("speed_kmh", "must be within +-1000 km/h");
   s.duration_s = r.number("duration_s", Range::kPositive);

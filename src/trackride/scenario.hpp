@@ -88,12 +88,28 @@ struct Scenario {
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides,
                        const std::atomic<int>* stop = nullptr);
 
+/// What a reader of several scenarios may take from the one it read before
+/// instead of making it again, where it would be made from the same input:
+/// the road, from the same road object (and base directory; never a road
+/// read from a file, which may have changed), and the vehicle's calibration,
+/// from the same vehicle object, wheel_inertia_scale and wheel_compliance.
+/// Both are deterministic, so a scenario read with it is the one read
+/// without, bit for bit. A mobility search's runs of one course differ only
+/// in speed, duration and window, and so share both (docs/PERFORMANCE.md,
+/// issue 26). Holds the last one of each; one per thread.
+struct ScenarioReuse {
+  std::string road_key, calibration_key;
+  std::shared_ptr<const Road> road;
+  double band_unstretched_length_m = 0;
+};
+
 /// The same from JSON text (a scenario file's contents); `path` names it in
 /// messages and relative paths (vehicle, profile, trajectory files) are
-/// resolved against `base_dir`.
+/// resolved against `base_dir`. With `reuse`, the road and the calibration
+/// are taken from it where it holds them for this input, and left in it.
 Scenario scenario_from_text(const std::string& json_text, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides,
-                            const std::atomic<int>* stop = nullptr);
+                            const std::atomic<int>* stop = nullptr, ScenarioReuse* reuse = nullptr);
 
 /// Reads a profile CSV with header `x_m,y_m`. Throws InputError naming the line.
 void read_profile_csv(const std::string& path, std::vector<double>& x_m, std::vector<double>& y_m);

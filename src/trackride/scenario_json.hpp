@@ -16,10 +16,10 @@ namespace trackride {
 
 /// load_scenario() from a parsed object; `path` names it in messages and
 /// relative paths (vehicle, profile, trajectory files) are resolved against
-/// `base_dir`.
+/// `base_dir`; `reuse` as for scenario_from_text.
 Scenario scenario_from_json(nlohmann::json root, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides,
-                            const std::atomic<int>* stop = nullptr);
+                            const std::atomic<int>* stop = nullptr, ScenarioReuse* reuse = nullptr);
 
 /// The scenario object a run of it sees: the vehicle file inlined, every
 /// override applied, and under "_file_contents" a fingerprint (FNV-1a) of

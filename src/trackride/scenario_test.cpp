@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "trackride/json_input.hpp"
@@ -11,6 +12,8 @@
 
 namespace trackride {
 namespace {
+
+namespace fs = std::filesystem;
 
 const std::string kSource = TRACKRIDE_SOURCE_DIR;
 
@@ -71,6 +74,39 @@ TEST(Scenario, TheTrajectoryStepFollowsTheRoadsSmoothness) {
   EXPECT_EQ(step({"road={\"type\": \"pit\", \"depth_m\": 2, \"sigma2_m2\": 0.5, \"center_m\": 10}"}), 0.001);  // the paper's pit: bridged
   EXPECT_EQ(step({"road={\"type\": \"pit\", \"depth_m\": 0.1, \"sigma2_m2\": 2, \"center_m\": 10}"}), 0.01);
   EXPECT_EQ(step({"road={\"type\": \"half_round\", \"height_m\": 0.1, \"center_m\": 10}"}), 0.001);
+}
+
+// ScenarioReuse hands on the road and the calibration only where they are
+// made from the same input, and never a road read from a file.
+TEST(Scenario, AReaderReusesTheRoadAndCalibrationOnlyForTheSameInput) {
+  nlohmann::json j = base();
+  j["road"] = {{"type", "rms_course"}, {"rms_in", 1}, {"seed", 1}, {"length_m", 60}};
+  ScenarioReuse reuse;
+  auto read = [&](const nlohmann::json& scenario, ScenarioReuse* with) {
+    return scenario_from_text(scenario.dump(), "s.json", kSource, {}, nullptr, with);
+  };
+  const Scenario first = read(j, &reuse);
+  j["speed_kmh"] = 45;
+  const Scenario faster = read(j, &reuse), own = read(j, nullptr);
+  EXPECT_EQ(faster.road, first.road);
+  EXPECT_NE(own.road, first.road);
+  EXPECT_EQ(faster.band_unstretched_length_m, own.band_unstretched_length_m);
+  for (double x : {0.0, 13.37, 41.0}) EXPECT_EQ(faster.road->at(x).y_m, own.road->at(x).y_m);
+  j["road"]["seed"] = 2;
+  const Scenario reseeded = read(j, &reuse);
+  EXPECT_NE(reseeded.road, first.road);
+  EXPECT_EQ(reseeded.road->at(13.37).y_m, read(j, nullptr).road->at(13.37).y_m);
+  j["vehicle"] = nlohmann::json::parse(std::ifstream(kSource + "/vehicles/paper.json"));
+  j["vehicle"]["track"]["pretension_N"] = 30000;
+  const Scenario tighter = read(j, &reuse);
+  EXPECT_EQ(tighter.road, reseeded.road);
+  EXPECT_NE(tighter.band_unstretched_length_m, first.band_unstretched_length_m);
+  EXPECT_EQ(tighter.band_unstretched_length_m, read(j, nullptr).band_unstretched_length_m);
+  const std::string file = (fs::temp_directory_path() / "trackride_reuse_profile.csv").string();
+  std::ofstream(file) << "x_m,y_m\n0,0\n10,0.01\n20,0\n";
+  j["road"] = {{"type", "profile"}, {"file", file}};
+  EXPECT_NE(read(j, &reuse).road, read(j, &reuse).road);
+  fs::remove(file);
 }
 
 TEST(Scenario, BadInputsNameTheFileTheKeyAndTheProblem) {
