@@ -49,17 +49,11 @@ std::string scenario_text(const std::string& vehicle_json, const nlohmann::json&
   return j.dump(1) + "\n";
 }
 
-// What the runs of one course share: its scenarios differ only in speed,
-// duration and window, so the road, the vehicle's calibration and the
-// trajectory are made by its first run and taken by the others, bit for bit
-// what each would make (ScenarioReuse, TrajectoryReuse).
-struct CourseReuse {
-  ScenarioReuse scenario;
-  TrajectoryReuse trajectory;
-};
-
-// One run of a course; the metric of its ride point.
-double course_metric(const std::string& text, const MobilitySettings& s, bool obstacle, CourseReuse& reuse) {
+// One run of a course; the metric of its ride point. The course's runs share
+// `reuse`: their scenarios differ only in speed, duration and window, so the
+// road, the vehicle's calibration and the trajectory are made by the first
+// run and taken by the others, bit for bit what each would make.
+double course_metric(const std::string& text, const MobilitySettings& s, bool obstacle, RunReuse& reuse) {
   Scenario scen = scenario_from_text(text, "mobility course", ".", {}, s.stop, &reuse.scenario);
   scen.solver.stop_signal = s.stop;
   const RunArtifacts run = run_scenario(scen, nullptr, &reuse.trajectory);
@@ -75,7 +69,7 @@ void search_speeds(MobilityRow& row, const std::function<std::string(double)>& s
                    const MobilitySettings& s, bool obstacle) {
   // Absorbed power grows about as a power of speed; a peak over an obstacle
   // jumps (an impact sampled, docs/RIDE.md s4), so it is scanned and bisected.
-  CourseReuse reuse;
+  RunReuse reuse;
   const LimitSpeed found = find_limit_speed(
       [&](double v) {
         ++row.runs;  // counted as it starts: a failed row says which run failed

@@ -345,6 +345,7 @@ std::shared_ptr<Trajectory> TrajectoryReuse::get(const Scenario& s) {
           s.trajectory_fit(), s.model == ModelKind::kReduced, s.speed_kmh >= 0, s.file};
   if (key_ != key) {
     key_.reset();  // a build that throws leaves nothing held
+    trajectory_.reset();
     trajectory_ = make_trajectory(s);
     key_ = std::move(key);
   }

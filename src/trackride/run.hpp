@@ -71,6 +71,8 @@ class TrajectoryReuse {
  public:
   /// make_trajectory(scenario), or the one held if it is the same.
   std::shared_ptr<Trajectory> get(const Scenario& scenario);
+  /// The one held (null before the first get, or after a build that threw).
+  const std::shared_ptr<Trajectory>& held() const { return trajectory_; }
 
  private:
   struct Key {
@@ -84,6 +86,14 @@ class TrajectoryReuse {
   };
   std::optional<Key> key_;
   std::shared_ptr<Trajectory> trajectory_;
+};
+
+/// What the consecutive runs of one thread share where they can: a mobility
+/// course's runs, a sweep's cases (ScenarioReuse for reading each scenario,
+/// TrajectoryReuse for running it).
+struct RunReuse {
+  ScenarioReuse scenario;
+  TrajectoryReuse trajectory;
 };
 
 /// The scenario's model: S_0 calibrated from the pretension, the sprocket

@@ -132,8 +132,8 @@ std::vector<std::string> joined(const std::vector<std::string>& a, const std::ve
 }  // namespace
 
 Scenario SweepScenario::load(const std::vector<std::string>& sets, const std::vector<std::string>& overrides,
-                             const std::atomic<int>* stop) const {
-  return scenario_from_json(impl_->root, impl_->name, impl_->base_dir, joined(sets, overrides), stop);
+                             const std::atomic<int>* stop, ScenarioReuse* reuse) const {
+  return scenario_from_json(impl_->root, impl_->name, impl_->base_dir, joined(sets, overrides), stop, reuse);
 }
 
 std::string SweepScenario::expanded_text(const std::vector<std::string>& sets,
@@ -149,13 +149,13 @@ std::string SweepScenario::fingerprint(const std::vector<std::string>& sets,
 }
 
 CaseOutcome run_sweep_case(const SweepScenario& scenario, const std::vector<std::string>& sets, const SweepCase& c,
-                           const std::string& keep_runs_dir, const std::atomic<int>* stop_signal) {
+                           const std::string& keep_runs_dir, const std::atomic<int>* stop_signal, RunReuse* reuse) {
   CaseOutcome out;
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    Scenario s = scenario.load(sets, c.overrides, stop_signal);
+    Scenario s = scenario.load(sets, c.overrides, stop_signal, reuse ? &reuse->scenario : nullptr);
     s.solver.stop_signal = stop_signal;
-    const RunArtifacts run = run_scenario(s);
+    const RunArtifacts run = run_scenario(s, nullptr, reuse ? &reuse->trajectory : nullptr);
     if (!keep_runs_dir.empty())
       write_run(run, (std::filesystem::path(keep_runs_dir) / ("case_" + std::to_string(c.index))).string());
     out.summary = run.summary;
@@ -178,9 +178,10 @@ void run_sweep(const SweepScenario& scenario, const std::vector<std::string>& se
   std::exception_ptr reporting_failed;  // on_done threw: stop handing out cases
   auto worker = [&] {
     const SerialTrajectoryBuilds serial;  // the pool already uses the cores
+    RunReuse reuse;
     for (std::size_t k = next++; k < cases.size(); k = next++) {
       if (stop_signal && stop_signal->load() != 0) return;
-      const CaseOutcome out = run_sweep_case(scenario, sets, cases[k], keep_runs_dir, stop_signal);
+      const CaseOutcome out = run_sweep_case(scenario, sets, cases[k], keep_runs_dir, stop_signal, &reuse);
       const std::lock_guard<std::mutex> lock(report);
       if (reporting_failed) return;
       try {

@@ -60,9 +60,10 @@ class SweepScenario {
   std::string text() const;
   /// Its "sweep" list (read_sweep_axes); empty when it has none.
   std::vector<SweepAxis> axes() const;
-  /// The scenario case `overrides` (after `sets`) give, as load_scenario does.
+  /// The scenario case `overrides` (after `sets`) give, as load_scenario does
+  /// (`reuse` as for scenario_from_text).
   Scenario load(const std::vector<std::string>& sets, const std::vector<std::string>& overrides,
-                const std::atomic<int>* stop = nullptr) const;
+                const std::atomic<int>* stop = nullptr, ScenarioReuse* reuse = nullptr) const;
   /// A fingerprint of what a case computes: trackride's version and the
   /// case's expanded scenario (every key after every override, the vehicle
   /// inlined, the contents of the files it reads), "sweep" left out.
@@ -78,8 +79,12 @@ class SweepScenario {
 /// Runs one case: loads it (`sets`, then the case's overrides), runs it and,
 /// with `keep_runs_dir` set, writes its files to keep_runs_dir/case_<k>/.
 /// Never throws for the case's own failures: they are the outcome's error.
+/// With `reuse`, the road, calibration and trajectory of the thread's last
+/// case are taken where this case's are the same (a sweep of suspension
+/// parameters on one road and speed), bit for bit what it would make.
 CaseOutcome run_sweep_case(const SweepScenario& scenario, const std::vector<std::string>& sets, const SweepCase& c,
-                           const std::string& keep_runs_dir = "", const std::atomic<int>* stop_signal = nullptr);
+                           const std::string& keep_runs_dir = "", const std::atomic<int>* stop_signal = nullptr,
+                           RunReuse* reuse = nullptr);
 
 /// Runs `cases` of `scenario` on `jobs` threads (>= 1). Every case is run
 /// exactly once; a case that throws is reported with its message and the
@@ -87,7 +92,8 @@ CaseOutcome run_sweep_case(const SweepScenario& scenario, const std::vector<std:
 /// completion order. With `keep_runs_dir` set, case k's files go to
 /// keep_runs_dir/case_<k>/. `sets` apply to every case first. Once
 /// `*stop_signal` is non-zero no case is started, running ones stop at their
-/// next output instant (reported failed), and run_sweep returns.
+/// next output instant (reported failed), and run_sweep returns. Each thread's
+/// cases share a RunReuse.
 void run_sweep(const SweepScenario& scenario, const std::vector<std::string>& sets,
                const std::vector<SweepCase>& cases, int jobs, const std::string& keep_runs_dir,
                const std::function<void(const SweepCase&, const CaseOutcome&)>& on_done,

@@ -101,5 +101,30 @@ TEST(Sweep, ParallelRunsEveryCaseOnceIsolatesFailuresAndMatchesSerial) {
   EXPECT_NE(physics(serial.at(0).summary), physics(serial.at(2).summary));  // the cases differ
 }
 
+// A thread's cases share what they can (RunReuse): a sweep of the torsion
+// bars' damping on one random road at one speed builds the road and the
+// trajectory once, and each case is that case run on its own, bit for bit.
+TEST(Sweep, CasesOnOneRoadShareItsTrajectoryAndGiveTheirOwnResults) {
+  const nlohmann::json j = {{"vehicle", "vehicles/paper.json"},
+                            {"road", {{"type", "rms_course"}, {"rms_in", 1}, {"seed", 3}, {"length_m", 60}}},
+                            {"speed_kmh", 20}, {"duration_s", 2}, {"amplitude_after_s", 0.5}};
+  const SweepScenario scenario = SweepScenario::from_text(j.dump(), "s.json", kSource);
+  const auto cases =
+      expand_sweep({{"vehicle.road_wheels.torsion_damping_Nms_per_rad", {"2000", "5000", "9000"}}});
+  RunReuse reuse;
+  std::shared_ptr<Trajectory> first;
+  for (const SweepCase& c : cases) {
+    const CaseOutcome shared = run_sweep_case(scenario, {}, c, "", nullptr, &reuse);
+    const CaseOutcome own = run_sweep_case(scenario, {}, c);
+    ASSERT_TRUE(shared.ok && own.ok) << shared.error << own.error;
+    if (!first) first = reuse.trajectory.held();
+    EXPECT_EQ(reuse.trajectory.held(), first) << "built again for case " << c.index;
+    EXPECT_EQ(physics(shared.summary), physics(own.summary)) << c.index;
+  }
+  EXPECT_NE(first, nullptr);
+  const auto damped = [&](int k) { return run_sweep_case(scenario, {}, cases[k]).summary.pitch_amplitude_rad; };
+  EXPECT_NE(damped(0), damped(2));  // the cases differ
+}
+
 }  // namespace
 }  // namespace trackride
