@@ -241,6 +241,7 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/integrator_test.cpp
     src/trackride/dopri_test.cpp
     src/trackride/mobility_test.cpp
+    src/trackride/run_test.cpp
     src/trackride/output_test.cpp)
   target_link_libraries(trackride_tests PRIVATE trackride_lib nlohmann_json::nlohmann_json GTest::gtest_main)
   trackride_warnings(trackride_tests)

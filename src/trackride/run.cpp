@@ -343,13 +343,21 @@ std::shared_ptr<Trajectory> TrajectoryReuse::get(const Scenario& s) {
   if (!s.trajectory_file.empty() || !(nodes <= static_cast<double>(kWholeTrajectoryNodes))) return make_trajectory(s);
   Key key{s.road, s.vehicle.wheel_radius_m, range.begin_m, s.trajectory_step_m, static_cast<std::size_t>(nodes),
           s.trajectory_fit(), s.model == ModelKind::kReduced, s.speed_kmh >= 0, s.file};
-  if (key_ != key) {
-    key_.reset();  // a build that throws leaves nothing held
-    trajectory_.reset();
-    trajectory_ = make_trajectory(s);
-    key_ = std::move(key);
+  auto same = std::find_if(held_.begin(), held_.end(), [&](const Held& h) { return h.key == key; });
+  if (same == held_.end()) {
+    if (held_.size() == 2) held_.pop_back();  // before the build, so that at most two are alive
+    std::shared_ptr<Trajectory> built;
+    try {
+      built = make_trajectory(s);
+    } catch (...) {
+      held_.clear();  // a build that throws leaves nothing given
+      throw;
+    }
+    held_.insert(held_.begin(), Held{std::move(key), std::move(built)});
+  } else {
+    std::rotate(held_.begin(), same, same + 1);
   }
-  return trajectory_;
+  return held_.front().trajectory;
 }
 
 RunArtifacts run_scenario(const Scenario& s, RunWriter* stream, TrajectoryReuse* reuse) {

@@ -60,19 +60,24 @@ bool sample_road(const Road& road, const ListingGrid& grid, const std::function<
 /// each chunk as it is built. Throws InputError, Interrupted.
 std::shared_ptr<Trajectory> make_trajectory(const Scenario& scenario);
 
-/// The trajectory a run made, given again to later runs that would build the
-/// same one: the same road object (ScenarioReuse hands a course's runs one),
-/// wheel radius, grid (first node, node count, step), fit and wall check, held
-/// whole (a window moves with its run). make_trajectory builds it
-/// deterministically from those, so a run on it is the run without, bit for
-/// bit (the runs of one mobility course differ only in speed and duration,
-/// which leave the grid where it is). Holds the last one; one per thread.
+/// The trajectories runs made, given again to later runs that would build
+/// the same one: the same road object (ScenarioReuse hands a course's runs
+/// one), wheel radius, grid (first node, node count, step), fit and wall
+/// check, held whole (a window moves with its run). make_trajectory builds
+/// it deterministically from those, so a run on it is the run without, bit
+/// for bit. The runs of one mobility course differ only in speed and
+/// duration, which leave the grid's length alone but for rounding: the
+/// range's end, 1.1 v T past the start, crosses a node's boundary by an ulp
+/// of v T at some speeds and not at others (Table 1's vehicle's 0.5 in
+/// course: 937 793 and 937 794 nodes), and a grid one node longer is another
+/// trajectory (its road samples are spaced over the whole range). So the
+/// last two are held. One per thread.
 class TrajectoryReuse {
  public:
-  /// make_trajectory(scenario), or the one held if it is the same.
+  /// make_trajectory(scenario), or a held one if it is the same.
   std::shared_ptr<Trajectory> get(const Scenario& scenario);
-  /// The one held (null before the first get, or after a build that threw).
-  const std::shared_ptr<Trajectory>& held() const { return trajectory_; }
+  /// The one the last get gave (null before the first, or after a build that threw).
+  std::shared_ptr<Trajectory> held() const { return held_.empty() ? nullptr : held_.front().trajectory; }
 
  private:
   struct Key {
@@ -84,8 +89,11 @@ class TrajectoryReuse {
     std::string file;  // the wall check's messages
     bool operator==(const Key&) const = default;
   };
-  std::optional<Key> key_;
-  std::shared_ptr<Trajectory> trajectory_;
+  struct Held {
+    Key key;
+    std::shared_ptr<Trajectory> trajectory;
+  };
+  std::vector<Held> held_;  // the last one given first, at most two
 };
 
 /// What the consecutive runs of one thread share where they can: a mobility
