@@ -127,6 +127,11 @@ double reach_margin_m(const Scenario& s) {
   return 2.0 + 2.2 * std::abs(s.speed_mps()) * s.solver.max_step_s;
 }
 
+// The nodes of a run's grid over `range` (as the trajectory counts them), and
+// whether make_trajectory holds it whole.
+double grid_nodes(const XRange& range, double step_m) { return std::ceil((range.end_m - range.begin_m) / step_m) + 1.0; }
+bool held_whole(double nodes) { return nodes <= static_cast<double>(kWholeTrajectoryNodes); }
+
 }  // namespace
 
 std::shared_ptr<Trajectory> make_trajectory(const Scenario& s) {
@@ -138,14 +143,14 @@ std::shared_ptr<Trajectory> make_trajectory(const Scenario& s) {
       // Chunks of at least the vehicle's span with its margins (a window
       // holds three), which must fit the whole trajectory's limit; a grid
       // beyond the windowed limit is refused by windowed().
-      const double nodes = std::ceil((range.end_m - range.begin_m) / s.trajectory_step_m) + 1.0;
+      const double nodes = grid_nodes(range, s.trajectory_step_m);
       const double span_nodes = std::ceil(2.0 * reach / s.trajectory_step_m) + 2.0;
       if (!(span_nodes <= kMaxTrajectoryNodes / 3))
         throw InputError(s.file, "solver.max_step_s",
                          "the trajectory must reach " + std::to_string(reach) + " m around the vehicle, more than " +
                              "a window of the trajectory can hold at trajectory_step_m; give a shorter step");
       const std::size_t chunk =
-          !(nodes <= kMaxWindowedTrajectoryNodes) || nodes <= static_cast<double>(kWholeTrajectoryNodes)
+          !(nodes <= kMaxWindowedTrajectoryNodes) || held_whole(nodes)
               ? kWholeTrajectoryNodes
               : static_cast<std::size_t>(std::max<double>(kTrajectoryChunkNodes, span_nodes));
       return std::make_shared<Trajectory>(Trajectory::windowed(
@@ -338,9 +343,9 @@ void check_finite_row(const std::vector<double>& row, const std::vector<std::str
 
 std::shared_ptr<Trajectory> TrajectoryReuse::get(const Scenario& s) {
   const XRange range = trajectory_range(s);
-  const double nodes = std::ceil((range.end_m - range.begin_m) / s.trajectory_step_m) + 1.0;
+  const double nodes = grid_nodes(range, s.trajectory_step_m);
   // Only a trajectory make_trajectory holds whole is kept, and only a built one.
-  if (!s.trajectory_file.empty() || !(nodes <= static_cast<double>(kWholeTrajectoryNodes))) return make_trajectory(s);
+  if (!s.trajectory_file.empty() || !held_whole(nodes)) return make_trajectory(s);
   Key key{s.road, s.vehicle.wheel_radius_m, range.begin_m, s.trajectory_step_m, static_cast<std::size_t>(nodes),
           s.trajectory_fit(), s.model == ModelKind::kReduced, s.speed_kmh >= 0, s.file};
   auto same = std::find_if(held_.begin(), held_.end(), [&](const Held& h) { return h.key == key; });
