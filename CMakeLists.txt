@@ -73,6 +73,10 @@ add_library(trackride_lib
   src/trackride/road.cpp
   src/trackride/terrain.cpp
   src/trackride/trajectory.cpp
+  src/trackride/trajectory_envelope.cpp
+  src/trackride/trajectory_exact.cpp
+  src/trackride/trajectory_file.cpp
+  src/trackride/trajectory_memory.cpp
   src/trackride/contact.cpp
   src/trackride/ground.cpp
   src/trackride/geometry.cpp

@@ -169,6 +169,8 @@ int main(int argc, char** argv) {
   ride->add_option("signal", ro.signal_file, "CSV with t_s,az_mps2[,ax_mps2], uniformly sampled")->required();
   ride->add_option("--point", ro.point, "read <point>_az_mps2 and <point>_ax_mps2 (a trackride timeseries.csv)");
   ride->add_option("--out", ro.out_file, "output JSON file")->required();
+  ride->add_option("--impacts", ro.impacts_file, "CSV of the signal's impulses (t_s,dvz_mps[,dvx_mps]; with --point, "
+                   "<point>_dvz_mps...): a run's impacts.csv, the Diracs its accelerations do not hold");
   ride->add_option("--settle-s", ro.settle_s, "let the filters settle this long before the metrics' window opens, s "
                    "(ISO 2631-1 measures a steady signal)")->check(CLI::NonNegativeNumber)->capture_default_str();
 

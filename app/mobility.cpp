@@ -117,15 +117,6 @@ std::string fingerprint(const nlohmann::json& vehicle, const trackride::Mobility
   return trackride::fingerprint_hex(j.dump());
 }
 
-// What a row that misses its limit (trackride::misses_its_limit) says of it.
-std::string jump_note(const trackride::MobilityRow& r, double limit, const char* unit) {
-  if (!trackride::misses_its_limit(r, limit)) return "";
-  char note[160];
-  std::snprintf(note, sizeof note, " (a jump, not a crossing: its run gives %.3g %s against %g; docs/RIDE.md §4)",
-                r.metric, unit, limit);
-  return note;
-}
-
 fs::path row_file(const fs::path& dir, const trackride::MobilityCourse& c) {
   return dir / "rows" / (course_stem(c) + ".json");
 }
@@ -250,7 +241,7 @@ int mobility_command(const MobilityOptions& options) {
                              : r.limited ? std::to_string(r.speed_kmh) + " km/h"
                                          : "not limited below the top speed";
         const bool peak = c.table == MobilityTable::kObstacle;
-        result += jump_note(r, peak ? s.peak_limit_g : s.power_limit_W, peak ? "g" : "W");
+        result += trackride::jump_note(r, peak ? s.peak_limit_g : s.power_limit_W, peak ? "g" : "W");
         progress.update(r.ok, what, how + (" " + result));
       },
       finished);

@@ -75,14 +75,15 @@ grep -q '^6.0000001,' "$tmp/close/obstacle_speed.csv" || { echo "FAIL the table 
 [ $rc -eq 1 ] && grep -q '^39,failed,,1,"the run at 5' "$tmp/failing/obstacle_speed.csv" \
   && grep -q '^4,above 10,' "$tmp/failing/obstacle_speed.csv" && grep -q '^0.5,' "$tmp/failing/ride_limited_speed.csv" \
   || { echo "FAIL a failing course: rc $rc $(cat "$tmp/failing/obstacle_speed.csv")"; fail=1; }
-# A row whose run misses its limit by more than 2 % says it is a jump, not a
-# crossing: the M113's rigid wheels on the 4 in half-round give 0.73 g at the
-# row's 29.95 km/h and 5.08 g at 30 (an impact sampled, docs/RIDE.md §4); the
-# row limited at 5 km/h and the row that crosses (8 in, 2.49994 g) say nothing.
-"$exe" mobility "$src/vehicles/m113.json" --roughness-in 4 --window-m 50 --obstacles-in 4,8 --out "$tmp/jump" >"$tmp/jump.out" 2>&1
-grep -q '^half-round 4 in .* (a jump, not a crossing: its run gives 0.728 g against 2.5; docs/RIDE.md §4)$' "$tmp/jump.out" \
-  && ! grep -q '^roughness 4 in .*jump' "$tmp/jump.out" && ! grep -q '^half-round 8 in .*jump' "$tmp/jump.out" \
-  || { echo "FAIL the jump's note: $(cat "$tmp/jump.out")"; fail=1; }
+# Every row is a crossing (docs/RIDE.md §4): the M113's rigid wheels on the 4 in
+# half-round gave 0.73 g at the row's 29.95 km/h and 5.08 g at 30 (an impact
+# sampled) until the corners became impacts in closed form, and its 16 in row
+# stopped 4 % off the limit on a peak that rises 0.8 g per 0.01 km/h at walking
+# pace; the row limited at 5 km/h says nothing. (The note itself:
+# Mobility.TheBisectionEndsAtACrossingOfASteepPeak.)
+"$exe" mobility "$src/vehicles/m113.json" --roughness-in 4 --window-m 50 --obstacles-in 4,16 --out "$tmp/rows" >"$tmp/rows.out" 2>&1
+grep -q '^half-round 16 in .* ok after' "$tmp/rows.out" && ! grep -q 'a jump, not a crossing' "$tmp/rows.out" \
+  || { echo "FAIL a row that is not a crossing: $(cat "$tmp/rows.out")"; fail=1; }
 # A fresh run stopped before it ends leaves no table of the run before it.
 "$exe" mobility "$src/vehicles/m113.json" "${quick[@]}" --obstacles-in 4,6,8 --jobs 1 --out "$tmp/close" >/dev/null 2>&1 & pid=$!
 until_seen test -e "$tmp/close/rows/obstacle_4in.json" || { echo "FAIL no course kept in 60 s"; fail=1; }

@@ -9,18 +9,28 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0
 "$exe" run "$src/scenarios/paper/pit_30kmh.json" --set output_interval_s=0.001 --out "$tmp/run" >/dev/null \
   || { echo "FAIL run"; fail=1; }
-"$exe" ride-metrics "$tmp/run/timeseries.csv" --point driver --settle-s 0 --out "$tmp/m.json" >/dev/null \
-  || { echo "FAIL ride-metrics on a time series"; fail=1; }
-/usr/bin/python3 - "$tmp/m.json" "$tmp/run/summary.json" <<'PY' || fail=1
+"$exe" ride-metrics "$tmp/run/timeseries.csv" --point driver --settle-s 0 --impacts "$tmp/run/impacts.csv" \
+  --out "$tmp/m.json" >/dev/null || { echo "FAIL ride-metrics on a time series"; fail=1; }
+"$exe" ride-metrics "$tmp/run/timeseries.csv" --point driver --settle-s 0 --out "$tmp/no_impacts.json" >/dev/null \
+  || { echo "FAIL ride-metrics on a time series without its impacts"; fail=1; }
+/usr/bin/python3 - "$tmp/m.json" "$tmp/run/summary.json" "$tmp/no_impacts.json" "$tmp/run/impacts.csv" <<'PY' || fail=1
 import json, sys
 m = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))["ride"]["driver"]
 for axis in ("vertical", "longitudinal"):
     for k, v in m[axis].items():
-        # The summary's from the dense output's rates on the 1 kHz grid, the
-        # command's from the model's accelerations at the samples: within 0.5 %.
+        # The summary's from the mean accelerations over each millisecond of
+        # the dense output, the command's from the model's accelerations at
+        # the samples, both with the impacts' Diracs: within 0.5 %.
         if abs(v - s[axis][k]) > 5e-3 * abs(s[axis][k]) + 1e-9:
             print(f"FAIL {axis}.{k}: ride-metrics {v} against the summary's {s[axis][k]}"); sys.exit(1)
 if s["vertical"]["absorbed_power_W"] <= 0 or abs(s["duration_s"] - 3.5) > 1e-3: print("FAIL summary ride", s); sys.exit(1)
+# The pit's floor is bridged: the wheels meet its corners (and land) in
+# impacts, which the samples alone do not hold.
+impacts = open(sys.argv[4]).read().splitlines()
+if not impacts[0].startswith("t_s,chassis_dvx_mps,chassis_dvy_mps,chassis_dpitch_rate_radps,driver_dvz_mps") or len(impacts) < 5:
+    print("FAIL impacts.csv:", impacts[:3]); sys.exit(1)
+p = json.load(open(sys.argv[3]))["vertical"]["absorbed_power_W"]
+if not p < 0.97 * s["vertical"]["absorbed_power_W"]: print("FAIL the impacts weigh nothing:", p, s["vertical"]); sys.exit(1)
 PY
 # A 5 Hz sine of 1 m/s^2 RMS at 1 kHz for 20 s: 2.109 W (Pradko and Lee's check value).
 awk 'BEGIN { print "t_s,az_mps2"; for (k = 0; k <= 20000; k++) { t = k / 1000; printf "%.3f,%.12g\n", t, sqrt(2) * sin(2 * 3.141592653589793 * 5 * t) } }' >"$tmp/sine.csv"
@@ -70,6 +80,29 @@ bad unix-gap "line 3004: t_s is not uniformly sampled" "$(awk 'BEGIN { print "t_
 bad settle "leave less than the 1 s the running RMS needs after the 5" "$(head -3000 "$tmp/sine.csv" | sed 's/$/\\n/' | tr -d '\n')"
 bad short "cover less than the 1 s" "$(head -500 "$tmp/sine.csv" | sed 's/$/\\n/' | tr -d '\n')"
 bad slow "sampled at 100.000000 Hz, below the 400 Hz" "$(awk 'BEGIN { print "t_s,az_mps2"; for (k = 0; k <= 300; k++) printf "%.2f,0\n", k / 100 }' | sed 's/$/\\n/' | tr -d '\n')"
+# Bad impacts files: one line naming the impacts file and its line, exit 2.
+bad_impacts() {  # name, expected text, impacts file contents
+  printf '%b' "$3" >"$tmp/$1.csv"
+  "$exe" ride-metrics "$tmp/sine.csv" --impacts "$tmp/$1.csv" --out "$tmp/bad.json" >/dev/null 2>"$tmp/err"; local rc=$?
+  [ $rc -eq 2 ] || { echo "FAIL $1: exit $rc"; fail=1; }
+  [ "$(wc -l <"$tmp/err")" -eq 1 ] || { echo "FAIL $1: not one line: $(cat "$tmp/err")"; fail=1; }
+  grep -qF -- "$2" "$tmp/err" || { echo "FAIL $1: expected '$2' in: $(cat "$tmp/err")"; fail=1; }
+  [ -e "$tmp/bad.json" ] && { echo "FAIL $1: output written"; fail=1; }
+}
+bad_impacts impacts-column "impacts-column.csv: line 1: the header needs columns t_s and dvz_mps" "t_s,dv\n1,2\n"
+bad_impacts impacts-outside "impacts-outside.csv: line 2: t_s lies outside the signal" "t_s,dvz_mps\n25,0.1\n"
+bad_impacts impacts-order "impacts-order.csv: line 3: t_s comes before the line above it" "t_s,dvz_mps\n2,0.1\n1,0.1\n"
+bad_impacts impacts-nan "impacts-nan.csv: line 2: dvz_mps 'nan' is not a finite number" "t_s,dvz_mps\n2,nan\n"
+# One impulse of 0.5 m/s at t = 10 s on a silent signal, between two samples:
+# its peak after the 30 Hz low-pass is the area times the peak of the 4-pole
+# Butterworth's impulse response, 0.381567 w_c = 71.924 1/s, 15.35 ms after it.
+awk 'BEGIN { print "t_s,az_mps2"; for (k = 0; k <= 20000; k++) printf "%.3f,0\n", k / 1000 }' >"$tmp/silent.csv"
+printf 't_s,dvz_mps\n10.0004,0.5\n' >"$tmp/one.csv"
+"$exe" ride-metrics "$tmp/silent.csv" --impacts "$tmp/one.csv" --out "$tmp/one.json" >/dev/null || { echo "FAIL one impulse"; fail=1; }
+/usr/bin/python3 -c "
+import json, sys; v = json.load(open('$tmp/one.json'))['vertical']
+sys.exit(0 if abs(v['peak_accel_g'] - 0.5 * 71.924 / 9.80665) < 1e-3 * v['peak_accel_g'] else 1)" \
+  || { echo "FAIL one impulse's peak: $(cat "$tmp/one.json")"; fail=1; }
 # `trackride road` writes a scenario's road: a half-round's crest is its height.
 cat >"$tmp/hr.json" <<JSON
 {"vehicle": "$src/vehicles/m113.json", "road": {"type": "half_round", "height_m": 0.2032, "center_m": 10},

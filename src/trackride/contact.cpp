@@ -125,10 +125,24 @@ void trajectory_contact(const Trajectory& trajectory, const Vec2& c, double radi
       x = side > 0.0 ? refine(near, far, slope, newton, converged) : refine(far, near, slope, newton, converged);
     }
   }
-  at = trajectory.at(x);
-  const double n_y = 1.0 / std::sqrt(1.0 + at.slope * at.slope);
-  const Vec2 n{-at.slope * n_y, n_y};
-  const double delta = n.dot(Vec2{x, at.y_m} - c);
+  // At a corner of the trajectory (its slope jumps up, so g jumps from
+  // negative to positive) the nearest point is the corner itself, and the
+  // normal points from the centre to it, between its branches' normals.
+  Vec2 n;
+  double delta;
+  const TrajectoryCorner* corner = trajectory.corner_nearest(x);
+  if (corner && std::abs(corner->x_m - x) <= 1e-9 * (1.0 + std::abs(x))) {
+    x = corner->x_m;
+    at = trajectory.at(x);
+    const Vec2 to{x - c.x(), corner->y_m - c.y()};
+    delta = to.norm();
+    n = to / delta;
+  } else {
+    at = trajectory.at(x);
+    const double n_y = 1.0 / std::sqrt(1.0 + at.slope * at.slope);
+    n = Vec2{-at.slope * n_y, n_y};
+    delta = n.dot(Vec2{x, at.y_m} - c);
+  }
   out.clearance_m = -delta;
   if (!(delta > 0.0)) return;
   RoadContact& contact = out.contact[0];

@@ -144,19 +144,6 @@ bool Dopri5::step(double h) {
   return true;
 }
 
-void Dopri5::derivative(double t, double* out) const {
-  // d/dt of interpolate(): P = r1 + th (r2 + th1 (r3 + th (r4 + th1 r5))), th1 = 1 - th.
-  const double theta = h_prev_ > 0.0 ? (t - t_prev_) / h_prev_ : 0.0;
-  const double theta1 = 1.0 - theta;
-  const double inv_h = h_prev_ > 0.0 ? 1.0 / h_prev_ : 0.0;
-  for (int k = 0; k < n_; ++k) {
-    const double u = r4_[k] + theta1 * r5_[k], du = -r5_[k];
-    const double v = r3_[k] + theta * u, dv = u + theta * du;
-    const double w = r2_[k] + theta1 * v, dw = -v + theta1 * dv;
-    out[k] = (w + theta * dw) * inv_h;
-  }
-}
-
 void Dopri5::interpolate(double theta, double* out) const {
   const double theta1 = 1.0 - theta;
   for (int k = 0; k < n_; ++k)

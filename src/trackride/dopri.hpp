@@ -53,9 +53,6 @@ class Dopri5 {
   long rhs_evaluations() const { return rhs_calls_; }
   long root_iterations() const { return root_calls_; }
   double last_step_s() const { return h_; }
-  /// dy/dt of the continuous extension at t, within the last accepted step
-  /// (the stage derivatives it interpolates are the right-hand side's).
-  void derivative(double t, double* out) const;
 
  private:
   bool step(double h);                       // one trial step from (t_, y_); true if accepted

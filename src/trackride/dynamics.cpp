@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include <Eigen/LU>
 #include <array>
@@ -84,6 +85,7 @@ Evaluation Model::make_evaluation() const {
   const int n = wheel_count();
   Evaluation ev;
   ev.wheels.resize(n);
+  ev.corners.assign(n, CornerBracket{});
   ev.arm_guess.assign(n, ArmOnTrajectory::at_angle(vehicle_.arm_free_angle_rad));
   ev.arm_solves.reserve(n);
   ev.circles.resize(n + 2);
@@ -612,11 +614,13 @@ void Model::roots(const std::vector<WheelMode>& modes, const Evaluation& ev, dou
     double* gi = g + kRootsPerWheel * i;
     const double reach_margin = std::min(std::min(w.arm.reach, w.arm.cos_theta) - kReachMargin, w.wall_margin());
     switch (modes[i]) {
-      case WheelMode::kContact:
+      case WheelMode::kContact: {
+        const CornerBracket& c = ev.corners[i];
         gi[0] = w.load_N;
         gi[1] = reach_margin;
-        gi[2] = 1.0;
+        gi[2] = std::min(1.0, std::min(w.p_W.x() - c.behind_m, c.ahead_m - w.p_W.x()));
         break;
+      }
       case WheelMode::kHeld:
         gi[0] = -w.contact_load_N;
         gi[1] = reach_margin;
@@ -632,6 +636,21 @@ void Model::roots(const std::vector<WheelMode>& modes, const Evaluation& ev, dou
         break;
     }
   }
+}
+
+void Model::bracket_corners(const std::vector<WheelMode>& modes, Evaluation& ev) const {
+  for (int i = 0; i < wheel_count(); ++i) {
+    CornerBracket& c = ev.corners[i];
+    c = CornerBracket{};
+    if (modes[i] != WheelMode::kContact || trajectory_->fit() != TrajectoryFit::kQuintic) continue;
+    c.from_m = ev.wheels[i].p_W.x();
+    std::tie(c.behind_m, c.ahead_m) = trajectory_->corners_around(c.from_m);
+  }
+}
+
+void Model::rebracket_corners(Evaluation& ev) const {
+  for (CornerBracket& c : ev.corners)
+    if (!std::isnan(c.from_m)) std::tie(c.behind_m, c.ahead_m) = trajectory_->corners_around(c.from_m);
 }
 
 }  // namespace trackride

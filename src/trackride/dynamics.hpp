@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -97,6 +98,16 @@ struct WheelState {
   double wall_margin() const { return 1.0 - std::abs(normal.x()) / (kSteepestContact * normal.y()); }
 };
 
+/// The corners of the trajectory around a wheel on the road (docs/MODEL.md
+/// s11b): discrete state the driver sets at every settle, from the centre's
+/// abscissa there, and keeps as the trajectory's window moves. The wheel's
+/// corner root fires where its centre reaches either.
+struct CornerBracket {
+  double from_m = std::numeric_limits<double>::quiet_NaN();  ///< the centre's x at the settle (NaN: none)
+  double behind_m = -std::numeric_limits<double>::infinity();  ///< the last corner at or before it
+  double ahead_m = std::numeric_limits<double>::infinity();    ///< the first after it
+};
+
 /// Workspace and results of one evaluation; preallocated, reused every call.
 struct Evaluation {
   std::vector<WheelState> wheels;
@@ -128,6 +139,10 @@ struct Evaluation {
   std::array<std::vector<double>, 5> ground_chain;  ///< scratch of the inertia solve's span tensions
   bool on_ground = false;                    ///< some span rests on the ground now
   Vec2 ground_force{0, 0};                   ///< the ground's force on the band, all spans, N
+  /// Per wheel: the corners around it while it is on the road, set by the
+  /// driver (Model::bracket_corners), read by Model::roots; evaluate() leaves
+  /// them alone.
+  std::vector<CornerBracket> corners;
   int unreachable_wheel = -1;      ///< after a failed evaluate: the wheel whose arm missed
   int friction_held = 0;           ///< wheels whose friction is held (kFrictionHold)
   Vec2 chassis_acc{0, 0};          ///< m/s^2, ground frame
@@ -244,11 +259,19 @@ class Model {
                    double* ydot) const;
   /// Switching functions; a mode changes where one crosses from + to -
   /// (penalty wheels: all 1, they never switch):
-  /// contact: [F_N, reach margin, 1]; held: [-contact F_N, reach margin,
-  /// -separation]; airborne: [gap + landing depth, cos theta - kReachMargin,
-  /// 1] (the second stops the run); reach margin = min(min(reach, cos theta)
-  /// - kReachMargin, wall margin).
+  /// contact: [F_N, reach margin, corner distance]; held: [-contact F_N,
+  /// reach margin, -separation]; airborne: [gap + landing depth, cos theta -
+  /// kReachMargin, 1] (the second stops the run); reach margin =
+  /// min(min(reach, cos theta) - kReachMargin, wall margin); corner distance
+  /// = min(1, x_W - behind, ahead - x_W), m, from ev.corners (a corner is an
+  /// impact, not a switch: docs/MODEL.md s11b).
   void roots(const std::vector<WheelMode>& modes, const Evaluation& ev, double* g) const;
+  /// Sets ev.corners of every wheel in contact from its centre in `ev` (a
+  /// settled evaluation), and clears the others'.
+  void bracket_corners(const std::vector<WheelMode>& modes, Evaluation& ev) const;
+  /// Brackets again from each wheel's centre at its settle, with the corners
+  /// the trajectory's window holds now (it has moved on since).
+  void rebracket_corners(Evaluation& ev) const;
 
  private:
   // The stages of evaluate(), in order (dynamics.cpp says what each reads and

@@ -192,6 +192,12 @@ InitialState solve_from(const Model& model, InitialState s) {
       if (norm > std::max(1e-8, outcome.round_off_floor))
         throw std::runtime_error("static equilibrium not found: residual acceleration " +
                                  format_g(norm) + " (round-off alone leaves " + format_g(outcome.round_off_floor) + ")");
+      // Damped Newton from a level chassis can end at a balance no vehicle
+      // stands in (found on the ISO road: pitch 1.19 rad, an arm at -1.84
+      // rad, on the rear wheel and its band alone), which the run stops on
+      // at once; the next start is tried instead.
+      if (!(std::abs(s.y[2]) < kMaxPitch_rad))
+        throw std::runtime_error("static equilibrium found pitched " + format_g(s.y[2]) + " rad");
       // Arms on the road carry their kinematic angle and rate in y too.
       for (int i = 0; i < n; ++i) {
         s.y[kChassisStates + 2 * i] = ev.wheels[i].alpha_rad;

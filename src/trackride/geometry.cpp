@@ -81,7 +81,9 @@ Newton newton_iteration(const Trajectory& trajectory, const Vec2& p_B, double l,
   if (!(std::abs(step) < 1e-8)) return Newton::kGoing;
   const double dx = sense * l * (g.arm.cos_theta - c);  // x_new - x_old, x = B_x - sense l cos
   TrajectorySample& f = arm.centre = g.arm.centre;
-  if (trajectory.fit() == TrajectoryFit::kQuintic) {  // its polynomial to the fifth power, exactly
+  if (f.beside_corner) {  // the polynomial may end at a corner within dx: look up again
+    f = trajectory.at(p_B.x() - sense * l * c);
+  } else if (trajectory.fit() == TrajectoryFit::kQuintic) {  // its polynomial to the fifth power, exactly
     const double f4 = f.fourth_per_m3, f5 = f.fifth_per_m4;
     f.y_m += dx * (f.slope + dx * (0.5 * f.curvature_per_m +
                                    dx * (f.third_per_m2 / 6.0 + dx * (f4 / 24.0 + dx * (f5 / 120.0)))));

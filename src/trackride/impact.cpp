@@ -1,29 +1,50 @@
 #include "trackride/impact.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include <Eigen/LU>
 
 namespace trackride {
 
-std::vector<double> apply_landing_impulse(const Model& model, const std::vector<bool>& landing,
-                                          const std::vector<WheelMode>& modes, std::vector<double>& y,
-                                          Evaluation& ev) {
+double free_arm_rate(const Model& model, const std::vector<double>& y, int i) {
+  return y[kChassisStates + 2 * i + 1] + model.vehicle().sense(i) * y[5];
+}
+
+double arm_rate_on_branch(const Model& model, const Evaluation& ev, int i, double slope) {
+  const WheelState& w = ev.wheels[i];
+  ArmOnTrajectory arm = w.arm;
+  arm.centre.slope = slope;
+  arm.reach = arm.cos_theta + model.vehicle().sense(i) * slope * arm.sin_theta;
+  if (!(arm.reach > 1e-9)) return std::numeric_limits<double>::quiet_NaN();
+  return arm_rate_on_trajectory(arm, w.v_B, model.vehicle().arm_length_m);
+}
+
+std::vector<double> apply_impact(const Model& model, const std::vector<StruckWheel>& struck,
+                                 const std::vector<WheelMode>& modes, std::vector<double>& y, Evaluation& ev) {
   const VehicleParams& p = model.vehicle();
   const int n = model.wheel_count();
   if (!model.evaluate(y.data(), modes, ev)) return {};
-  // The wheels the impact acts on: the landing ones, and with the inertia
+  // The wheels the impact acts on: the struck ones, and with the inertia
   // kept the others on the road too (their arms' momenta must follow the
-  // chassis's jump).
+  // chassis's jump), each with its rate before.
   std::vector<int> hit;
+  std::vector<double> rate_before;
+  const ChassisAcc u{y[3], y[4], y[5]};  // chassis velocities before
+  const Vec2 r_c{y[0], y[1]};
   for (int i = 0; i < n; ++i) {
+    const auto s = std::find_if(struck.begin(), struck.end(), [i](const StruckWheel& w) { return w.wheel == i; });
     const bool on_road = modes[i] == WheelMode::kContact || modes[i] == WheelMode::kHeld;
-    if (landing[i] || (on_road && model.wheel_inertia_on_road())) hit.push_back(i);
+    if (s == struck.end() && !(on_road && model.wheel_inertia_on_road())) continue;
+    hit.push_back(i);
+    rate_before.push_back(s != struck.end() ? s->rate_before_radps
+                                            : arm_chassis_gain(ev.wheels[i], r_c, p.arm_length_m).dot(u));
   }
   std::vector<double> impulse_Ns(n, 0.0);
   if (hit.empty()) return impulse_Ns;
   const int k_count = static_cast<int>(hit.size());
   const double j_w = p.arm_inertia_kgm2();
-  const Vec2 r_c{y[0], y[1]};
-  const ChassisAcc u{y[3], y[4], y[5]};  // chassis velocities before
   // Per unit normal impulse P_k on wheel k (eqs 1, 2 and 5 integrated over
   // the impact): the chassis velocities jump by du_k = (n / m, r_CG x n / J)
   // and the arm's rate by sense (r_BG x n) / J_w. After the impact the arm
@@ -33,12 +54,10 @@ std::vector<double> apply_landing_impulse(const Model& model, const std::vector<
   std::vector<ChassisAcc> du(k_count), e(k_count);
   Eigen::VectorXd rhs(k_count);
   for (int k = 0; k < k_count; ++k) {
-    const int i = hit[k];
-    const WheelState& w = ev.wheels[i];
+    const WheelState& w = ev.wheels[hit[k]];
     e[k] = arm_chassis_gain(w, r_c, p.arm_length_m);
     du[k] = chassis_response(p, r_c, w.p_G, w.normal);
-    const double rate_before = landing[i] ? y[kChassisStates + 2 * i + 1] + p.sense(i) * y[5] : e[k].dot(u);
-    rhs(k) = j_w * (rate_before - e[k].dot(u));
+    rhs(k) = j_w * (rate_before[k] - e[k].dot(u));
   }
   Eigen::MatrixXd a(k_count, k_count);
   for (int k = 0; k < k_count; ++k) {

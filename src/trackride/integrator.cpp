@@ -28,9 +28,6 @@ std::string format_seconds(double s) {
 }
 
 
-// Beyond this pitch the hull of any tracked vehicle meets the road, which
-// neither model represents: the run stops rather than tumble on.
-constexpr double kMaxPitchRad = 1.0;
 
 // trackride's own Dormand-Prince stepper (dopri.hpp) behind the same driver
 // loop: the switching functions come from each step's last stage, roots are
@@ -57,7 +54,6 @@ class DopriStepper final : public Stepper, private Dopri5::System {
   }
   Counters counters() override { return {dopri_.steps() - base_.steps, dopri_.rejected_steps() - base_.error_test_failures, 0}; }
   long root_location_evaluations() override { return dopri_.root_iterations(); }
-  void derivative(double t, double* dydt) override { dopri_.derivative(t, dydt); }
 
  private:
   bool rhs(const double* y, double* ydot) override {
@@ -146,11 +142,22 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   RunResult result;
   // A wheel the start-up equilibrium left touching at zero load may already be
   // separating: the switching rules decide before the first step.
-  try {
-    result.stats.contact_switches += settle_contact_modes(model, nullptr, y, cb.modes, cb.ev);
-  } catch (const std::runtime_error& e) {
-    throw SolverError(0.0, e.what());
-  }
+  // Settles at t with the roots that fired (or none), taking the stats and
+  // handing any impact's velocity jump on.
+  auto settle = [&](double t_s, RootFlags fired) {
+    std::vector<double> before;
+    if (hooks.impact) before = y;
+    try {
+      const SettledModes s = settle_contact_modes(model, fired, y, cb.modes, cb.ev);
+      result.stats.contact_switches += s.switches;
+      result.stats.corner_impacts += s.corner_impacts;
+    } catch (const std::runtime_error& e) {
+      throw SolverError(t_s, e.what());
+    }
+    if (hooks.impact && (y[3] != before[3] || y[4] != before[4] || y[5] != before[5]))
+      hooks.impact(t_s, before.data(), y.data());
+  };
+  settle(0.0, nullptr);
   auto emit = [&](Sample&& sample) {
     if (hooks.sample)
       hooks.sample(sample);
@@ -170,8 +177,9 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   else
     stepper = make_sundials_stepper(yv, n_state, options, duration_s, model.active_root_count(), cb);
   std::vector<int> root_info(model.active_root_count());
-  std::vector<double> rate;  // dy/dt at grid points, for hooks.grid
   const bool trace = std::getenv("TRACKRIDE_TRACE_SWITCHES") != nullptr;
+  const bool windowed_corners =
+      model.trajectory().is_windowed() && model.trajectory().fit() == TrajectoryFit::kQuintic;
 
   Counters before;  // over the integrator's earlier lives (each reinit resets them)
   long output_index = 1;
@@ -234,22 +242,14 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
       result.extremes.add(t, yv[1], yv[2]);
       // Before a switch re-initialises the stepper, whose dense output then
       // still spans the step that reached t.
-      if (hooks.grid && std::abs(t - grid) <= 1e-6 * kExtremesInterval_s) {  // an output instant may round it
-        rate.resize(n_state);
-        stepper->derivative(t, rate.data());
-        hooks.grid(t, yv, rate.data());
-      }
+      if (hooks.grid && std::abs(t - grid) <= 1e-6 * kExtremesInterval_s)  // an output instant may round it
+        hooks.grid(t, yv);
       if (outcome == Stepper::kRoot) {
         stepper->root_info(root_info.data());
         if (trace) trace_roots(t, root_info);
         y.assign(yv, yv + n_state);
         cb.evaluated_y.clear();  // the settle evaluates other states and modes in cb.ev
-        try {
-          result.stats.contact_switches +=
-              settle_contact_modes(model, root_info.data(), y, cb.modes, cb.ev);
-        } catch (const std::runtime_error& e) {
-          throw SolverError(t, e.what());
-        }
+        settle(t, root_info.data());
         repeated_roots = (t - last_root_t < 1e-9) ? repeated_roots + 1 : 0;
         last_root_t = t;
         if (repeated_roots > 50) throw SolverError(t, "switches repeat at one instant (Zeno)");
@@ -259,10 +259,12 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         ++result.stats.reinitialisations;
       }
       if (hooks.advanced) hooks.advanced(t, yv);
+      // The window may have moved on and brought the corners ahead.
+      if (windowed_corners) model.rebracket_corners(cb.ev);
       if (t < t_out) continue;  // a switch or a check point between output instants
       emit({t, std::vector<double>(yv, yv + n_state), cb.modes});
       ++output_index;
-      if (std::abs(yv[2]) > kMaxPitchRad)
+      if (std::abs(yv[2]) > kMaxPitch_rad)
         throw SolverError(t, "the chassis pitches past 1 rad (57 deg): its hull would strike the road, "
                              "which the model does not have (no hull contact)");
     }

@@ -78,6 +78,7 @@ struct RunStats {
   long rhs_evaluations = 0;   ///< every call of the right-hand side (Jacobian ones included)
   long root_evaluations = 0;
   long contact_switches = 0;  ///< mode changes of any wheel
+  long corner_impacts = 0;    ///< wheels on the road that met a corner of the trajectory (docs/MODEL.md s11b)
   long reinitialisations = 0;
   long error_test_failures = 0;        ///< steps rejected by the local error test
   long convergence_failures = 0;       ///< nonlinear solver failures (implicit methods; 0 for ERK)
@@ -97,6 +98,11 @@ struct ChassisExtremes {
   bool any = false, window_any = false;  ///< whether any point was seen
   void add(double t_s, double y_m, double pitch_rad);
 };
+/// Beyond this pitch (rad) the hull of any tracked vehicle meets the road,
+/// which neither model represents: a run stops rather than tumble on, and
+/// the start-up equilibrium refuses a state past it.
+constexpr double kMaxPitch_rad = 1.0;
+
 /// Grid on which ChassisExtremes are tracked, s (also how often the stop
 /// signal and the wall-clock limit are checked).
 constexpr double kExtremesInterval_s = 1e-3;
@@ -145,10 +151,15 @@ struct RunHooks {
   /// window here.
   std::function<void(double t_s, const double* y)> advanced;
   /// At every point k kExtremesInterval_s (k >= 1) of the driver's grid: the
-  /// state and its rate dy/dt from the stepper's dense output there (a
-  /// uniform series of the model's accelerations at 1 kHz, for ride metrics;
-  /// at a switch on a grid point, the rate before it).
-  std::function<void(double t_s, const double* y, const double* dydt)> grid;
+  /// state there from the stepper's dense output (a uniform series of the
+  /// velocities at 1 kHz, for ride metrics; at a switch on a grid point, the
+  /// state before it).
+  std::function<void(double t_s, const double* y)> grid;
+  /// At every impact (a landing, a corner: docs/MODEL.md s11a, s11b), the
+  /// state just before and just after it, which differ in the chassis
+  /// velocities: their jump is the impulse's, a Dirac in the accelerations
+  /// (the ride meters take it in closed form, docs/RIDE.md).
+  std::function<void(double t_s, const double* y_before, const double* y_after)> impact;
 };
 
 /// Integrates from `start` at t = 0 to `duration_s`, sampling every

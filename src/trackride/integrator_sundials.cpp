@@ -146,8 +146,7 @@ class SundialsStepper : public Stepper {
   SundialsStepper(double* y, int n) : n_(n) {
     if (SUNContext_Create(nullptr, &ctx_) != 0) throw SolverError(0, "SUNContext_Create failed");
     y_ = N_VMake_Serial(n, y, ctx_);
-    rate_ = N_VNew_Serial(n, ctx_);
-    if (!y_ || !rate_) {
+    if (!y_) {
       release();
       throw SolverError(0, "N_VMake_Serial failed");
     }
@@ -163,14 +162,13 @@ class SundialsStepper : public Stepper {
     return y_;
   }
   void release() {
-    if (rate_) N_VDestroy(rate_);
     if (y_) N_VDestroy(y_);
     if (ctx_) SUNContext_Free(&ctx_);
-    rate_ = y_ = nullptr;
+    y_ = nullptr;
   }
   int n_;
   SUNContext ctx_ = nullptr;
-  N_Vector y_ = nullptr, rate_ = nullptr;
+  N_Vector y_ = nullptr;
 };
 
 class CvodeStepper final : public SundialsStepper {
@@ -214,10 +212,6 @@ class CvodeStepper final : public SundialsStepper {
     if (nonlinear_) SUNNonlinSolFree(nonlinear_);
     if (linear_) SUNLinSolFree(linear_);
     if (matrix_) SUNMatDestroy(matrix_);
-  }
-  void derivative(double t, double* dydt) override {
-    check(CVodeGetDky(mem_, t, 1, rate_), t, "CVodeGetDky", cvode_name);
-    std::copy_n(N_VGetArrayPointer(rate_), n_, dydt);
   }
   Outcome advance(double t_out, double* yv, double& t) override {
     const N_Vector y = state(yv);
@@ -275,10 +269,6 @@ class ErkStepper final : public SundialsStepper {
     }
   }
   ~ErkStepper() override { ERKStepFree(&mem_); }
-  void derivative(double t, double* dydt) override {
-    check(ERKStepGetDky(mem_, t, 1, rate_), t, "ERKStepGetDky", erk_name);
-    std::copy_n(N_VGetArrayPointer(rate_), n_, dydt);
-  }
   Outcome advance(double t_out, double* yv, double& t) override {
     const N_Vector y = state(yv);
     const int flag = ERKStepEvolve(mem_, t_out, y, &t, ARK_NORMAL);

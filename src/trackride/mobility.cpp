@@ -143,7 +143,16 @@ LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metri
   // two runs; by bisection again wherever two runs did not halve it.
   double width_two_runs_ago = HUGE_VAL, width_one_run_ago = HUGE_VAL;
   bool hi_moved = true;
-  while (hi - lo > tol) {
+  // A peak over an obstacle is a continuous function of speed (the impacts
+  // taken in closed form, docs/RIDE.md s2) but it can be steep at walking
+  // pace (the M113 over its 16 in half-round: 0.8 g per 0.01 km/h near
+  // 5 km/h), so bisection goes on below the tolerance while both ends of the
+  // bracket miss the limit by more than a row may: it ends at a crossing
+  // (or, for a metric that jumps, at the jump, to kFinestBracket_kmh).
+  auto ends_miss = [&] {
+    return !power_law && m_lo < (1.0 - kRowTolerance) * limit && m_hi > (1.0 + kRowTolerance) * limit;
+  };
+  while (hi - lo > tol || (ends_miss() && hi - lo > kFinestBracket_kmh)) {
     double v = 0.5 * (lo + hi);
     const bool halving = hi - lo <= 0.5 * width_two_runs_ago;
     if (power_law && halving && m_lo > 0.0 && m_hi > m_lo) {
@@ -174,7 +183,15 @@ LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metri
 }
 
 bool misses_its_limit(const MobilityRow& row, double limit) {
-  return row.ok && row.limited && !row.at_lowest && std::abs(row.metric / limit - 1.0) > 0.02;
+  return row.ok && row.limited && !row.at_lowest && std::abs(row.metric / limit - 1.0) > kRowTolerance;
+}
+
+std::string jump_note(const MobilityRow& row, double limit, const char* unit) {
+  if (!misses_its_limit(row, limit)) return "";
+  char note[160];
+  std::snprintf(note, sizeof note, " (a jump, not a crossing: its run gives %.3g %s against %g; docs/RIDE.md §4)",
+                row.metric, unit, limit);
+  return note;
 }
 
 std::string roughness_course_scenario(const std::string& vehicle_json, double half_length_m, double rms_in,

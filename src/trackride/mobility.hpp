@@ -111,11 +111,19 @@ std::string measured_course_scenario(const std::string& vehicle_json, double hal
 std::string obstacle_course_scenario(const std::string& vehicle_json, double half_length_m, double height_in,
                                      double speed_kmh);
 
+/// How far (relative) a row's own run may be from its limit: the 2 % its
+/// scenario file is rerun to (misses_its_limit).
+constexpr double kRowTolerance = 0.02;
+/// The narrowest bracket the obstacles' bisection goes to where both its ends
+/// still miss the limit by more than kRowTolerance, km/h.
+constexpr double kFinestBracket_kmh = 1e-4;
+
 /// How find_limit_speed narrows in on the limit.
 enum class SpeedSearch {
   /// A scan from low_speed_kmh in bracket_step_kmh steps to the first speed at
-  /// or over the limit, then bisection: for any metric (a peak over an
-  /// obstacle jumps with speed).
+  /// or over the limit, then bisection, below the tolerance too while both
+  /// ends of the bracket miss the limit by more than kRowTolerance: for any
+  /// metric (a peak over an obstacle can be steep and not monotone in speed).
   kScanAndBisect,
   /// For a metric that grows about as a power of speed (absorbed power): each
   /// run goes to the crossing predicted on log-log axes from the runs so far
@@ -133,9 +141,11 @@ struct LimitSpeed {
 
 /// The speed (km/h) at which `metric` (of a speed in km/h) first reaches
 /// `limit`, to settings.tolerance_kmh: the bracket is narrowed to the
-/// tolerance, one more run at the speed interpolated in it is made, and the
-/// row is whichever of that run and the bracket's two ends is closest to the
-/// limit. Uses low_speed_kmh, top_speed_kmh, bracket_step_kmh, tolerance_kmh.
+/// tolerance (kScanAndBisect: further, while both its ends miss the limit by
+/// more than kRowTolerance), one more run at the speed interpolated in it is
+/// made, and the row is whichever of that run and the bracket's two ends is
+/// closest to the limit. Uses low_speed_kmh, top_speed_kmh,
+/// bracket_step_kmh, tolerance_kmh.
 LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metric, double limit,
                             const MobilitySettings& settings, SpeedSearch how);
 
@@ -144,6 +154,10 @@ LimitSpeed find_limit_speed(const std::function<double(double speed_kmh)>& metri
 /// jumps across `limit` inside the bracket (a rigid wheel's impact sampled,
 /// docs/RIDE.md §4), so the row's speed is not a crossing.
 bool misses_its_limit(const MobilityRow& row, double limit);
+/// What a row that misses its limit says of it on its progress line
+/// (" (a jump, not a crossing: its run gives 0.728 g against 2.5; ...)", in
+/// `unit`), or "" for one that does not.
+std::string jump_note(const MobilityRow& row, double limit, const char* unit);
 
 /// Checks the settings and the vehicle file, as mobility_tables does before
 /// it runs anything: throws InputError naming the option (a level out of

@@ -225,6 +225,30 @@ TEST(Mobility, TheScanFindsAJumpsFirstCrossingToTheTolerance) {
   EXPECT_EQ(r.metric, 3.5);
 }
 
+// A peak that is continuous but steep and not monotone in speed (the M113
+// over its 16 in half-round near walking pace: 2.33 g at 5, 3.27 g at 5.03,
+// 2.41 g at 5.078 and 3.41 g at 5.15 km/h): bisection goes on below the
+// tolerance until the row's run is within 2 % of the limit, at a crossing,
+// where it used to stop with both ends of a 0.08 km/h bracket 4 % off. A step
+// is followed down to kFinestBracket_kmh and stays a jump.
+TEST(Mobility, TheBisectionEndsAtACrossingOfASteepPeak) {
+  const MobilitySettings s;
+  CountedMetric steep{[](double v) { return 2.33 + 0.8 * std::sin(60.0 * (v - 5.0)) + 2.0 * std::max(0.0, v - 5.2); }};
+  const LimitSpeed r = find_limit_speed(steep.fn(), 2.5, s, SpeedSearch::kScanAndBisect);
+  ASSERT_TRUE(r.limited);
+  EXPECT_NEAR(r.metric, 2.5, 0.02 * 2.5);
+  EXPECT_NEAR(steep.fn()(r.speed_kmh), r.metric, 1e-12);
+  MobilityRow row;
+  row.ok = row.limited = true;
+  row.metric = r.metric;
+  EXPECT_EQ(jump_note(row, 2.5, "g"), "");
+  CountedMetric step{[](double v) { return v < 7.3 ? 1.0 : 3.5; }};
+  const LimitSpeed j = find_limit_speed(step.fn(), 2.5, s, SpeedSearch::kScanAndBisect);
+  EXPECT_NEAR(j.speed_kmh, 7.3, kFinestBracket_kmh);
+  row.metric = j.metric;
+  EXPECT_EQ(jump_note(row, 2.5, "g"), " (a jump, not a crossing: its run gives 3.5 g against 2.5; docs/RIDE.md §4)");
+}
+
 TEST(Mobility, ARowMissesItsLimitOnlyWhereItsOwnRunIsMoreThanTwoPerCentOff) {
   MobilityRow row;
   row.ok = row.limited = true;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -16,6 +17,13 @@ PointAcceleration point_acceleration(double x_m, double y_m, double pitch_rad, d
   const double w2 = pitch_rate_radps * pitch_rate_radps;
   // a_P = a_C + psi'' k x r - psi'^2 r, with k x (rx, ry) = (-ry, rx).
   return {chassis_ax_mps2 - pitch_acc_radps2 * ry - w2 * rx, chassis_ay_mps2 + pitch_acc_radps2 * rx - w2 * ry};
+}
+
+PointVelocity point_velocity(double x_m, double y_m, double pitch_rad, double chassis_vx_mps, double chassis_vy_mps,
+                             double pitch_rate_radps) {
+  const double c = std::cos(pitch_rad), s = std::sin(pitch_rad);
+  const double rx = c * x_m - s * y_m, ry = s * x_m + c * y_m;
+  return {chassis_vx_mps - pitch_rate_radps * ry, chassis_vy_mps + pitch_rate_radps * rx};
 }
 
 namespace {
@@ -131,16 +139,37 @@ struct PowerScale {
   double value(double in_units) const { return exponent == 0 ? in_units : std::ldexp(in_units, exponent); }
 };
 
+// The largest value of a sampled signal, each local maximum of its samples
+// taken at the top of the parabola through it and its neighbours: the
+// samples alone miss a smooth peak by up to (w dt)^2 / 8 (3e-3 for a
+// weighted impulse's at 2 kHz), the parabola by a term in (w dt)^3.
+struct PeakTracker {
+  double peak = -std::numeric_limits<double>::infinity();
+  double before = 0, last = 0;
+  long seen = 0;
+  void add(double v) {
+    peak = std::max(peak, v);
+    if (seen >= 2 && last >= before && last >= v) {
+      const double curvature = 2.0 * last - before - v;
+      if (curvature > 0.0) peak = std::max(peak, last + (before - v) * (before - v) / (8.0 * curvature));
+    }
+    before = last;
+    last = v;
+    ++seen;
+  }
+};
+
 // Weighted-signal statistics over the window: RMS, VDV, the 1 s running RMS's
 // maximum and the peak.
 struct WeightedStats {
-  double sum2 = 0, sum4 = 0, peak = 0, mtvv2 = 0, running2 = 0;  // sums in `scale`'s units
+  double sum2 = 0, sum4 = 0, mtvv2 = 0, running2 = 0;  // sums in `scale`'s units
+  PeakTracker peak;  // of |a_w|
   std::deque<double> last_second;  // squares over the last 1 s
   std::size_t per_second = 1;
   long count = 0;
   PowerScale scale;
   void add(double aw_mps2) {
-    peak = std::max(peak, std::abs(aw_mps2));
+    peak.add(std::abs(aw_mps2));
     double f = 1.0;
     const double aw = scale.units(aw_mps2, f);
     if (f != 1.0) {
@@ -168,8 +197,67 @@ struct WeightedStats {
     m.vdv_mps175 = scale.value(std::pow(sum4 * dt, 0.25));
     // A window shorter than 1 s: its RMS.
     m.mtvv_mps2 = last_second.size() < per_second ? m.aw_rms_mps2 : scale.value(std::sqrt(mtvv2));
-    m.crest_factor = m.aw_rms_mps2 > 0.0 ? peak / m.aw_rms_mps2 : 0.0;
+    m.crest_factor = m.aw_rms_mps2 > 0.0 ? peak.peak / m.aw_rms_mps2 : 0.0;
   }
+};
+
+// A chain of analog sections as the sum of its modes, H(s) = sum r / (s - p)
+// (every chain here is strictly proper, with simple poles), and its response
+// to Dirac impulses in closed form: an impulse of area A at t_i adds
+// A sum r e^(p (t - t_i)) to the output at every t >= t_i. The state z_p =
+// sum over past impulses of A r e^(p (t - t_i)) steps by e^(p dt).
+class ModalImpulses {
+ public:
+  ModalImpulses(const std::vector<AnalogSection>& sections, double dt) {
+    using C = std::complex<double>;
+    auto poly = [](double c2, double c1, double c0, C s) { return (c2 * s + c1) * s + c0; };
+    for (std::size_t k = 0; k < sections.size(); ++k) {
+      const AnalogSection& a = sections[k];
+      std::vector<C> roots;
+      if (a.d2 == 0.0) {
+        roots.push_back(-a.d0 / a.d1);
+      } else {
+        const C disc = std::sqrt(C(a.d1 * a.d1 - 4.0 * a.d2 * a.d0));
+        roots = {(-a.d1 + disc) / (2.0 * a.d2), (-a.d1 - disc) / (2.0 * a.d2)};
+      }
+      for (const C p : roots) {
+        // r = N(p) / D'(p), D' at p the owning section's derivative times
+        // the other sections' denominators.
+        C num = 1.0, den = (2.0 * a.d2 * p + a.d1);
+        for (std::size_t i = 0; i < sections.size(); ++i) {
+          const AnalogSection& b = sections[i];
+          num *= poly(b.c2, b.c1, b.c0, p);
+          if (i != k) den *= poly(b.d2, b.d1, b.d0, p);
+        }
+        poles_.push_back(p);
+        residues_.push_back(num / den);
+        step_.push_back(std::exp(p * dt));
+      }
+    }
+    z_.assign(poles_.size(), 0.0);
+  }
+  // Moves the state on by one step of dt.
+  void step() {
+    for (std::size_t m = 0; m < z_.size(); ++m) z_[m] *= step_[m];
+  }
+  // An impulse of `area` at `elapsed_s` (>= 0) before the state's instant.
+  void add(double area, double elapsed_s) {
+    for (std::size_t m = 0; m < z_.size(); ++m) z_[m] += area * residues_[m] * std::exp(poles_[m] * elapsed_s);
+  }
+  double output() const {
+    double y = 0.0;
+    for (const auto& z : z_) y += z.real();
+    return y;
+  }
+  // The impulse response h(t) at t >= 0.
+  double response(double t_s) const {
+    double y = 0.0;
+    for (std::size_t m = 0; m < poles_.size(); ++m) y += (residues_[m] * std::exp(poles_[m] * t_s)).real();
+    return y;
+  }
+
+ private:
+  std::vector<std::complex<double>> poles_, residues_, step_, z_;
 };
 
 constexpr int kLanczosLobes = 8;
@@ -201,8 +289,15 @@ struct RideMeter::Impl {
   long inputs = 0, outputs = 0;
   double t0 = 0;
   Cascade wk, wd, power, legacy;
+  // The impulses' share of each filter's output, in closed form, and the
+  // impulses not yet reached by the emitted samples (t, dvz, dvx).
+  ModalImpulses wk_impulses, wd_impulses, power_impulses, legacy_impulses;
+  std::deque<std::array<double, 3>> pending;
+  bool impulses = false;  // any impulse yet (until then the modes are idle)
+  double power_h0 = 0, last_power = 0;  // the power filter's impulse response at 0+; its last output
   WeightedStats vertical, longitudinal;
-  double power_sum = 0, legacy_peak = -std::numeric_limits<double>::infinity();  // power_sum in power_scale's units
+  double power_sum = 0;  // in power_scale's units
+  PeakTracker legacy_peak;
   PowerScale power_scale;
   long power_count = 0;
 
@@ -210,7 +305,11 @@ struct RideMeter::Impl {
       : rate_hz(rate), window_start_s(window), up(std::max(1, static_cast<int>(std::ceil(kInternalRate_hz / rate - 1e-9)))),
         internal_dt(1.0 / (rate * up)), wk(weighting_sections(Weighting::kWk), rate * up),
         wd(weighting_sections(Weighting::kWd), rate * up), power(absorbed_power_sections(), rate * up),
-        legacy(legacy_lowpass_sections(), rate * up) {
+        legacy(legacy_lowpass_sections(), rate * up),
+        wk_impulses(weighting_sections(Weighting::kWk), internal_dt),
+        wd_impulses(weighting_sections(Weighting::kWd), internal_dt),
+        power_impulses(absorbed_power_sections(), internal_dt),
+        legacy_impulses(legacy_lowpass_sections(), internal_dt), power_h0(power_impulses.response(0.0)) {
     for (int m = 0; m < up; ++m) {
       std::vector<double> w;
       double sum = 0.0;
@@ -225,19 +324,62 @@ struct RideMeter::Impl {
 
   // One sample at the internal rate.
   void emit(double az, double ax) {
-    const double t = t0 + static_cast<double>(outputs++) * internal_dt;
-    const double awz = wk.step(az), awx = wd.step(ax);
-    const double p = power.step(az / 0.3048);  // ft/s^2 in
-    const double l = legacy.step(az);
+    const double t = t0 + static_cast<double>(outputs) * internal_dt;
+    double awz = wk.step(az), awx = wd.step(ax);
+    double p = power.step(az / 0.3048);  // ft/s^2 in
+    double l = legacy.step(az);
+    ++outputs;
+    // The absorbed-power filter's impulse response jumps at the impulse (H
+    // has one pole more than zeros), so its square is integrated over the
+    // sample's interval split there (power_jump), not from the sample alone:
+    // that alone moved one impulse's power by up to 1.8 % with where it fell
+    // between the 2 kHz samples.
+    double power_jump = 0.0;
+    if (impulses) {
+      for (ModalImpulses* m : {&wk_impulses, &wd_impulses, &power_impulses, &legacy_impulses}) m->step();
+      // Every impulse up to this instant, at its own instant.
+      const double p_smooth = p;
+      double before = 0.0;  // the impulses' share at t of those already in the state
+      bool first = true;
+      while (!pending.empty() && pending.front()[0] <= t) {
+        const auto [t_i, dvz, dvx] = pending.front();
+        pending.pop_front();
+        if (first) before = power_impulses.output();
+        first = false;
+        wk_impulses.add(dvz, t - t_i);
+        wd_impulses.add(dvx, t - t_i);
+        power_impulses.add(dvz / 0.3048, t - t_i);
+        legacy_impulses.add(dvz, t - t_i);
+        if (outputs > 1 && t - t_i < internal_dt) {
+          // The interval [t - dt, t] split at t_i: the trapezoid of p^2 on each
+          // side, the signal linear on each but for the jump, less the
+          // trapezoid over the whole interval that the sum stands for.
+          const double theta = 1.0 - (t - t_i) / internal_dt;
+          const double p_end = p_smooth + power_impulses.output();
+          const double p_minus = last_power + theta * (p_smooth + before - last_power);
+          const double p_plus = p_minus + dvz / 0.3048 * power_h0;
+          power_jump += theta * 0.5 * (last_power * last_power + p_minus * p_minus) +
+                        (1.0 - theta) * 0.5 * (p_plus * p_plus + p_end * p_end) -
+                        0.5 * (last_power * last_power + p_end * p_end);
+          before = power_impulses.output();
+        }
+      }
+      awz += wk_impulses.output();
+      awx += wd_impulses.output();
+      p += power_impulses.output();
+      l += legacy_impulses.output();
+    }
+    last_power = p;
     if (t < window_start_s - 1e-9) return;
     vertical.add(awz);
     longitudinal.add(awx);
     double f = 1.0;
     const double pu = power_scale.units(p, f);
-    power_sum = power_sum * f + pu * pu;
+    power_sum = power_sum * f + pu * pu + (power_jump != 0.0 ? std::ldexp(power_jump, -2 * power_scale.exponent) : 0.0);
     ++power_count;
-    legacy_peak = std::max(legacy_peak, l);
+    legacy_peak.add(l);
   }
+
 
   // The input sample `lobes` behind the newest is now interpolable: it and
   // the `fractions` - 1 internal samples after it.
@@ -263,7 +405,47 @@ struct RideMeter::Impl {
     if (static_cast<int>(history.size()) == 2 * kLanczosLobes) interpolate(up);
   }
 
+  // Velocity mode (add_velocity): the velocity and time of the last call, the
+  // impulses since, and the last two interval means, as (t, az, ax) at the
+  // intervals' midpoints: each is compensated once the next is known.
+  bool have_velocity = false, have_mean = false;
+  double last_t = 0, last_vz = 0, last_vx = 0, jump_z = 0, jump_x = 0;
+  std::array<double, 3> before{}, waiting{};
+
+  // The mean of the acceleration over an interval is its value filtered by
+  // the box of the interval, sin(w dt / 2) / (w dt / 2) = 1 - (w dt)^2 / 24 +
+  // ...; the taps (-1, 26, -1) / 24 undo that to (w dt)^4 (1e-6 at 10 Hz and
+  // 1 kHz) and keep the area of a pulse shorter than the interval.
+  void add_compensated(const std::array<double, 3>& after) {
+    add(waiting[0], waiting[1] - (after[1] - 2.0 * waiting[1] + before[1]) / 24.0,
+        waiting[2] - (after[2] - 2.0 * waiting[2] + before[2]) / 24.0);
+  }
+
+  void add_velocity(double t, double vz, double vx) {
+    if (have_velocity) {
+      const double dt = t - last_t;
+      const std::array<double, 3> mean{0.5 * (t + last_t), (vz - last_vz - jump_z) / dt, (vx - last_vx - jump_x) / dt};
+      if (!have_mean) {
+        before = mean;  // held before the first
+      } else {
+        add_compensated(mean);
+        before = waiting;
+      }
+      waiting = mean;
+      have_mean = true;
+    }
+    have_velocity = true;
+    last_t = t;
+    last_vz = vz;
+    last_vx = vx;
+    jump_z = jump_x = 0.0;
+  }
+
   void flush() {
+    if (have_mean) {  // the last mean, held beyond the end
+      add_compensated(waiting);
+      have_mean = false;
+    }
     if (inputs == 0) return;
     const auto last = history.back();
     // The rest of the inputs, with the last sample held beyond the end, and
@@ -287,6 +469,20 @@ RideMeter& RideMeter::operator=(RideMeter&&) noexcept = default;
 
 void RideMeter::add(double t_s, double az_mps2, double ax_mps2) { impl_->add(t_s, az_mps2, ax_mps2); }
 
+void RideMeter::add_velocity(double t_s, double vz_mps, double vx_mps) {
+  if (impl_->inputs > 0 && !impl_->have_velocity) throw std::logic_error("a ride meter takes samples or velocities");
+  impl_->add_velocity(t_s, vz_mps, vx_mps);
+}
+
+void RideMeter::add_impulse(double t_s, double dvz_mps, double dvx_mps) {
+  if (!impl_->pending.empty() && t_s < impl_->pending.back()[0])
+    throw std::invalid_argument("ride impulses must come in time order");
+  impl_->pending.push_back({t_s, dvz_mps, dvx_mps});
+  impl_->impulses = true;
+  impl_->jump_z += dvz_mps;  // not in the next interval's mean (velocity mode)
+  impl_->jump_x += dvx_mps;
+}
+
 RideMetrics RideMeter::finish() const {
   Impl done = *impl_;  // the flush pads a copy: the meter can go on
   done.flush();
@@ -299,7 +495,7 @@ RideMetrics RideMeter::finish() const {
     // The mean square, back from the scale's units (squared: twice its exponent).
     m.vertical.absorbed_power_W =
         std::ldexp(done.power_sum / static_cast<double>(done.power_count), 2 * done.power_scale.exponent);
-    m.vertical.peak_accel_g = done.legacy_peak / kStandardGravity_mps2;
+    m.vertical.peak_accel_g = done.legacy_peak.peak / kStandardGravity_mps2;
   }
   return m;
 }
@@ -336,7 +532,7 @@ std::optional<RideSignalProblem> ride_signal_problem(const std::vector<double>& 
 }
 
 RideMetrics ride_metrics(const std::vector<double>& t, const std::vector<double>& az,
-                         const std::vector<double>& ax, double settle_s) {
+                         const std::vector<double>& ax, double settle_s, const std::vector<RideImpulse>& impulses) {
   if (az.size() != t.size() || (!ax.empty() && ax.size() != t.size()))
     throw std::invalid_argument("the accelerations must have as many samples as t_s");
   if (!(settle_s >= 0.0) || !std::isfinite(settle_s)) throw std::invalid_argument("the settling time must be >= 0 s");
@@ -344,12 +540,27 @@ RideMetrics ride_metrics(const std::vector<double>& t, const std::vector<double>
   if (t.back() - t.front() < settle_s + 1.0)
     throw std::invalid_argument("the signal's " + std::to_string(t.back() - t.front()) + " s leave less than the 1 s "
                                 "the running RMS needs after the " + std::to_string(settle_s) + " s the filters settle for");
+  for (std::size_t k = 0; k < impulses.size(); ++k) {
+    const RideImpulse& i = impulses[k];
+    if (!std::isfinite(i.t_s) || !std::isfinite(i.dvz_mps) || !std::isfinite(i.dvx_mps))
+      throw std::invalid_argument("impulse " + std::to_string(k + 1) + " is not finite");
+    if (i.t_s < t.front() || i.t_s > t.back())
+      throw std::invalid_argument("impulse " + std::to_string(k + 1) + " at t = " + std::to_string(i.t_s) +
+                                  " s lies outside the signal");
+    if (k > 0 && i.t_s < impulses[k - 1].t_s)
+      throw std::invalid_argument("impulse " + std::to_string(k + 1) + " comes before the one above it");
+  }
   // The filters run from the first sample; the window opens once they have
   // settled (half an internal step early, so that the rounding of times far
   // from 0 cannot drop the sample on its edge).
   const double dt = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
   RideMeter meter(1.0 / dt, t.front() + settle_s - 0.25 * std::min(dt, 1.0 / kInternalRate_hz));
-  for (std::size_t k = 0; k < t.size(); ++k) meter.add(t[k], az[k], ax.empty() ? 0.0 : ax[k]);
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    meter.add(t[k], az[k], ax.empty() ? 0.0 : ax[k]);
+    for (; next < impulses.size() && (k + 1 == t.size() || impulses[next].t_s < t[k + 1]); ++next)
+      meter.add_impulse(impulses[next].t_s, impulses[next].dvz_mps, impulses[next].dvx_mps);
+  }
   const RideMetrics m = meter.finish();
   for (const AxisMetrics* a : {&m.vertical, &m.longitudinal})
     for (double v : {a->aw_rms_mps2, a->vdv_mps175, a->mtvv_mps2, a->crest_factor, a->absorbed_power_W, a->peak_accel_g})

@@ -25,6 +25,15 @@ struct PointAcceleration {
 PointAcceleration point_acceleration(double x_m, double y_m, double pitch_rad, double pitch_rate_radps,
                                      double chassis_ax_mps2, double chassis_ay_mps2, double pitch_acc_radps2);
 
+/// Ground-frame velocity of a point fixed to the chassis (m/s): v_C + psi'
+/// k x r, r as for point_acceleration. An impact's jump of it is the area of
+/// the Dirac it puts into the point's acceleration.
+struct PointVelocity {
+  double vx_mps = 0, vz_mps = 0;  ///< longitudinal (ground x), vertical (ground y)
+};
+PointVelocity point_velocity(double x_m, double y_m, double pitch_rad, double chassis_vx_mps, double chassis_vy_mps,
+                             double pitch_rate_radps);
+
 /// The frequency weightings of ISO 2631-1 (analog definitions).
 enum class Weighting {
   kWk,  ///< vertical, seated
@@ -76,6 +85,19 @@ class RideMeter {
   RideMeter& operator=(RideMeter&&) noexcept;
   /// The next sample (t in s; accelerations in m/s^2).
   void add(double t_s, double az_mps2, double ax_mps2);
+  /// Instead of samples: the point's velocity (m/s) at t (s), at the sample
+  /// rate. The meter takes the mean acceleration over each interval between
+  /// two calls, less the impulses in it, as the sample at its midpoint (with
+  /// the box's low-pass undone to (w dt)^4): a pulse shorter than the interval
+  /// keeps its area, where a sample of the acceleration would catch its peak
+  /// or miss it (docs/RIDE.md s1).
+  void add_velocity(double t_s, double vz_mps, double vx_mps);
+  /// A Dirac impulse in the acceleration at t (s, at or after the last
+  /// sample or velocity added, in time order): the velocity jump of an
+  /// impact, m/s. Each filter takes its response to it in closed form
+  /// (docs/RIDE.md s2), on top of its response to the samples, which hold
+  /// the rest of the signal.
+  void add_impulse(double t_s, double dvz_mps, double dvx_mps);
   /// The metrics over the window (zeros if it holds no sample).
   RideMetrics finish() const;
 
@@ -108,13 +130,21 @@ std::optional<RideSignalProblem> ride_signal_problem(const std::vector<double>& 
 /// high-pass has settled to 1e-3 within 5 s.
 constexpr double kRideSettle_s = 5.0;
 
+/// A Dirac impulse in a signal's acceleration: its instant and areas (the
+/// velocity jumps of an impact).
+struct RideImpulse {
+  double t_s = 0, dvz_mps = 0, dvx_mps = 0;
+};
+
 /// The metrics of a uniformly sampled signal (times in s, accelerations in
-/// m/s^2, `ax_mps2` empty or as long as `t_s`): the filters run from its
-/// first sample, and the window holds what follows the first `settle_s`
-/// seconds (at least 1 s must remain). Throws std::invalid_argument with
-/// ride_signal_problem's text, for a signal too short, or for accelerations
-/// the filters overflow on.
+/// m/s^2, `ax_mps2` empty or as long as `t_s`) and of the impulses in it (in
+/// time order, within the signal's span): the filters run from its first
+/// sample, and the window holds what follows the first `settle_s` seconds
+/// (at least 1 s must remain). Throws std::invalid_argument with
+/// ride_signal_problem's text, for a signal too short, for impulses out of
+/// order or outside the signal, or for accelerations the filters overflow on.
 RideMetrics ride_metrics(const std::vector<double>& t_s, const std::vector<double>& az_mps2,
-                         const std::vector<double>& ax_mps2, double settle_s = kRideSettle_s);
+                         const std::vector<double>& ax_mps2, double settle_s = kRideSettle_s,
+                         const std::vector<RideImpulse>& impulses = {});
 
 }  // namespace trackride

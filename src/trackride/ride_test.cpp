@@ -1,14 +1,18 @@
 // Ride metrics against answers known in closed form: the standard's tabulated
 // weightings, sines and sums of sines through the discrete filters, the
-// absorbed power's check values, and a point's acceleration by differencing
-// a prescribed motion.
+// absorbed power's check values, a point's acceleration by differencing a
+// prescribed motion, an impulse against the analog filters' own response,
+// and a pulse shorter than the meter's interval by its area.
 #include "trackride/ride.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <vector>
 
 namespace trackride {
 namespace {
@@ -154,6 +158,177 @@ TEST(Ride, APointsAccelerationIsTheSecondDerivativeOfItsPosition) {
 TEST(Ride, ARateBelowTheFloorIsRefused) {
   EXPECT_THROW(RideMeter(399.0, 0.0), std::invalid_argument);
   EXPECT_THROW(RideMeter(std::nan(""), 0.0), std::invalid_argument);
+}
+
+// An analog section (c2 s^2 + c1 s + c0) / (d2 s^2 + d1 s + d0), from the
+// standard's definitions (ISO 2631-1 Annex A; Pradko and Lee; Butterworth),
+// written here again so that the check does not share the meter's code.
+struct Section {
+  double c2, c1, c0, d2, d1, d0;
+};
+std::vector<Section> iso_wk() {
+  const double w1 = 2 * kPi * 0.4, w2 = 2 * kPi * 100, w3 = 2 * kPi * 12.5, w4 = w3, q4 = 0.63;
+  const double w5 = 2 * kPi * 2.37, w6 = 2 * kPi * 3.35, q5 = 0.91, q6 = 0.91, g = (w5 / w6) * (w5 / w6);
+  return {{1, 0, 0, 1, std::sqrt(2.0) * w1, w1 * w1},
+          {0, 0, w2 * w2, 1, std::sqrt(2.0) * w2, w2 * w2},
+          {0, 1 / w3, 1, 1 / (w4 * w4), 1 / (q4 * w4), 1},
+          {g / (w5 * w5), g / (q5 * w5), g, 1 / (w6 * w6), 1 / (q6 * w6), 1}};
+}
+std::vector<Section> pradko_lee() { return {{0, 14.5, 0, 0, 1, 63}, {0, 1, 44, 1, 24, 750}}; }
+std::vector<Section> butterworth_30hz() {
+  const double w = 2 * kPi * 30;
+  return {{0, 0, w * w, 1, 2 * std::sin(kPi / 8) * w, w * w}, {0, 0, w * w, 1, 2 * std::sin(3 * kPi / 8) * w, w * w}};
+}
+
+// The impulse response of a chain of sections, by integrating its state
+// equations (controllable canonical form per section) with RK4 at 2 us from
+// the state a unit Dirac leaves: each section's state takes B times the
+// Dirac it receives and passes on D times it. Samples every `dt_s` to
+// `duration_s`.
+std::vector<double> impulse_response(const std::vector<Section>& chain, double dt_s, double duration_s) {
+  struct Ss {  // x' = A x + B u, y = C x + D u, x of size n (1 or 2)
+    int n;
+    double a[2][2], b[2], c[2], d;
+  };
+  std::vector<Ss> ss;
+  for (const Section& s : chain) {
+    Ss q{};
+    if (s.d2 == 0.0) {  // (c1 s + c0) / (d1 s + d0)
+      const double a0 = s.d0 / s.d1, b1 = s.c1 / s.d1, b0 = s.c0 / s.d1;
+      q.n = 1;
+      q.a[0][0] = -a0;
+      q.b[0] = 1;
+      q.d = b1;
+      q.c[0] = b0 - b1 * a0;
+    } else {
+      const double a1 = s.d1 / s.d2, a0 = s.d0 / s.d2, b2 = s.c2 / s.d2, b1 = s.c1 / s.d2, b0 = s.c0 / s.d2;
+      q.n = 2;
+      q.a[0][1] = 1;
+      q.a[1][0] = -a0;
+      q.a[1][1] = -a1;
+      q.b[1] = 1;
+      q.d = b2;
+      q.c[0] = b0 - b2 * a0;
+      q.c[1] = b1 - b2 * a1;
+    }
+    ss.push_back(q);
+  }
+  const std::size_t m = ss.size();
+  std::vector<std::array<double, 2>> x(m, {0.0, 0.0});
+  double dirac = 1.0;
+  for (std::size_t k = 0; k < m; ++k) {
+    for (int i = 0; i < ss[k].n; ++i) x[k][i] = ss[k].b[i] * dirac;
+    dirac *= ss[k].d;
+  }
+  auto rate = [&](const std::vector<std::array<double, 2>>& s, std::vector<std::array<double, 2>>& ds) {
+    double u = 0.0;  // the chain's input, zero after the Dirac
+    for (std::size_t k = 0; k < m; ++k) {
+      const Ss& q = ss[k];
+      double y = q.d * u;
+      for (int i = 0; i < q.n; ++i) {
+        ds[k][i] = q.b[i] * u;
+        for (int j = 0; j < q.n; ++j) ds[k][i] += q.a[i][j] * s[k][j];
+        y += q.c[i] * s[k][i];
+      }
+      u = y;
+    }
+    return u;
+  };
+  const double h = 2e-6;
+  const int per_sample = static_cast<int>(std::lround(dt_s / h));
+  std::vector<double> out;
+  std::vector<std::array<double, 2>> k1(m), k2(m), k3(m), k4(m), tmp(m);
+  auto axpy = [&](const std::vector<std::array<double, 2>>& k, double f) {
+    for (std::size_t i = 0; i < m; ++i) tmp[i] = {x[i][0] + f * k[i][0], x[i][1] + f * k[i][1]};
+    return tmp;
+  };
+  const long samples = std::lround(duration_s / dt_s);
+  for (long sample = 0; sample <= samples; ++sample) {
+    out.push_back(rate(x, k1));
+    for (int it = 0; it < per_sample; ++it) {
+      rate(x, k1);
+      rate(axpy(k1, 0.5 * h), k2);
+      rate(axpy(k2, 0.5 * h), k3);
+      rate(axpy(k3, h), k4);
+      for (std::size_t i = 0; i < m; ++i)
+        for (int j = 0; j < 2; ++j) x[i][j] += h / 6 * (k1[i][j] + 2 * k2[i][j] + 2 * k3[i][j] + k4[i][j]);
+    }
+  }
+  return out;
+}
+
+// One impulse of area A (m/s) on a signal otherwise silent: each metric is
+// the filter's impulse response h scaled by A (docs/RIDE.md s2, "A single
+// impulse"): a_w = A (int h_w^2 / T)^1/2, VDV = A (int h_w^4)^1/4, MTVV =
+// A (int over the 1 s after it of h_w^2)^1/2, crest factor max|h_w| / the RMS,
+// absorbed power (A / 0.3048)^2 int h_P^2 / T, peak A max h_30 / g. Checked
+// against the responses of the analog filters, integrated here on their own
+// (impulse_response), for impulses anywhere between samples and at three
+// sample rates: the meter takes the impulse in closed form, so neither
+// moves a metric.
+TEST(Ride, AnImpulsesMetricsAreTheFiltersOwnResponses) {
+  const double area = 0.5, t_impulse = 10.0, settle = 5.0, end = 30.0;
+  const double dt = 1e-5;  // the impulses' responses have decayed to 1e-8 in 12 s
+  const std::vector<double> hw = impulse_response(iso_wk(), dt, 12.0);
+  const std::vector<double> hp = impulse_response(pradko_lee(), dt, 12.0);
+  const std::vector<double> hl = impulse_response(butterworth_30hz(), dt, 0.2);
+  double e2 = 0, e4 = 0, e2_first_second = 0, hw_max = 0, ep = 0, hl_max = 0;
+  for (std::size_t k = 0; k < hw.size(); ++k) {
+    const double w = k == 0 || k + 1 == hw.size() ? 0.5 : 1.0;  // trapezoid
+    e2 += w * hw[k] * hw[k] * dt;
+    e4 += w * std::pow(hw[k], 4) * dt;
+    if (k * dt <= 1.0) e2_first_second += w * hw[k] * hw[k] * dt;
+    hw_max = std::max(hw_max, std::abs(hw[k]));
+    ep += w * hp[k] * hp[k] * dt;
+  }
+  for (double v : hl) hl_max = std::max(hl_max, v);
+  const double T = end - settle;
+  for (const double rate : {1000.0, 400.0, 2048.0})
+    for (const double offset : {0.0, 0.3, 0.71}) {
+      SCOPED_TRACE("rate " + std::to_string(rate) + ", offset " + std::to_string(offset));
+      std::vector<double> t, zero;
+      for (long k = 0; k <= std::lround(end * rate); ++k) t.push_back(static_cast<double>(k) / rate);
+      zero.assign(t.size(), 0.0);
+      const RideMetrics m = ride_metrics(t, zero, {}, settle, {{t_impulse + offset / rate, area, 0.0}});
+      EXPECT_NEAR(m.duration_s, T, 1.0 / rate);
+      EXPECT_NEAR(m.vertical.aw_rms_mps2, area * std::sqrt(e2 / T), 1e-3 * m.vertical.aw_rms_mps2);
+      EXPECT_NEAR(m.vertical.vdv_mps175, area * std::pow(e4, 0.25), 1e-3 * m.vertical.vdv_mps175);
+      EXPECT_NEAR(m.vertical.mtvv_mps2, area * std::sqrt(e2_first_second), 1e-3 * m.vertical.mtvv_mps2);
+      EXPECT_NEAR(m.vertical.crest_factor, hw_max / std::sqrt(e2 / T), 1e-3 * m.vertical.crest_factor);
+      EXPECT_NEAR(m.vertical.absorbed_power_W, area * area / (0.3048 * 0.3048) * ep / T,
+                  1e-3 * m.vertical.absorbed_power_W);
+      EXPECT_NEAR(m.vertical.peak_accel_g, area * hl_max / kStandardGravity_mps2, 1e-3 * m.vertical.peak_accel_g);
+    }
+}
+
+// A pulse shorter than the meter's millisecond (0.2 ms, as a stiff contact
+// gives) reaches the meter through the velocity it changes: its area is
+// kept wherever it falls, and its metrics are an impulse's of that area
+// (within 1 %, the absorbed power within 2 %), where samples of the
+// acceleration would catch its peak or miss it.
+TEST(Ride, APulseShorterThanTheIntervalKeepsItsArea) {
+  const double area = 0.5, width = 2e-4, settle = 5.0, end = 30.0;
+  std::vector<double> t, zero;
+  for (long k = 0; k <= std::lround(end * 1000); ++k) t.push_back(k / 1000.0);
+  zero.assign(t.size(), 0.0);
+  const RideMetrics impulse = ride_metrics(t, zero, {}, settle, {{10.0, area, 0.0}});
+  for (const double start : {10.0, 10.0004, 10.00085}) {
+    RideMeter m(1000.0, settle);
+    // The velocity of a point given a half-sine pulse of acceleration.
+    auto v = [&](double s) {
+      if (s <= start) return 0.0;
+      if (s >= start + width) return area;
+      return area * 0.5 * (1.0 - std::cos(kPi * (s - start) / width));
+    };
+    for (double s : t) m.add_velocity(s, v(s), 0.0);
+    const RideMetrics r = m.finish();
+    // The signal at 1 kHz holds nothing above 500 Hz, where Pradko and Lee's
+    // filter, falling as 1/f, still passes 0.7 % of an impulse's energy.
+    EXPECT_NEAR(r.vertical.absorbed_power_W, impulse.vertical.absorbed_power_W, 2e-2 * impulse.vertical.absorbed_power_W)
+        << start;
+    EXPECT_NEAR(r.vertical.peak_accel_g, impulse.vertical.peak_accel_g, 1e-2 * impulse.vertical.peak_accel_g) << start;
+    EXPECT_NEAR(r.vertical.aw_rms_mps2, impulse.vertical.aw_rms_mps2, 1e-2 * impulse.vertical.aw_rms_mps2) << start;
+  }
 }
 
 }  // namespace

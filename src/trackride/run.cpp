@@ -224,6 +224,11 @@ PointAcceleration ride_point_acceleration(const RidePoint& p, const double* y, c
   return point_acceleration(p.x_m, p.y_m, y[2], y[5], dydt[3], dydt[4], dydt[5]);
 }
 
+// A ride point's ground-frame velocity in state y.
+PointVelocity ride_point_velocity(const RidePoint& p, const double* y) {
+  return point_velocity(p.x_m, p.y_m, y[2], y[3], y[4], y[5]);
+}
+
 // Turns output samples into time-series rows as they come, keeping the
 // summary's figures over them (so that no sample need be held).
 class RowBuilder {
@@ -302,6 +307,12 @@ double peak_memory_MB() {
   return kb / 1024.0;
 }
 
+std::vector<std::string> impact_columns(const std::vector<RidePoint>& ride_points) {
+  std::vector<std::string> columns = {"t_s", "chassis_dvx_mps", "chassis_dvy_mps", "chassis_dpitch_rate_radps"};
+  for (const RidePoint& p : ride_points) columns.insert(columns.end(), {p.name + "_dvz_mps", p.name + "_dvx_mps"});
+  return columns;
+}
+
 std::vector<std::string> timeseries_columns(int wheels, const std::vector<RidePoint>& ride_points) {
   std::vector<std::string> columns = {"t_s", "x_m", "y_m", "pitch_rad", "vx_mps", "vy_mps", "pitch_rate_radps"};
   for (int i = 1; i <= wheels; ++i) {
@@ -369,7 +380,11 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream, TrajectoryReuse*
   RunArtifacts run;
   run.road = s.road;
   run.columns = timeseries_columns(s.vehicle.wheel_count(), s.vehicle.ride_points);
-  if (stream) stream->begin(run.columns);
+  run.impact_columns = impact_columns(s.vehicle.ride_points);
+  if (stream) {
+    stream->begin(run.columns);
+    stream->begin_impacts(run.impact_columns);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   std::shared_ptr<Trajectory> trajectory;
   try {
@@ -390,19 +405,40 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream, TrajectoryReuse*
     RunHooks hooks;
     if (trajectory->is_windowed())
       hooks.advanced = follow_vehicle(*trajectory, s.vehicle.half_length_m() + reach_margin_m(s));
-    // Each ride point's metrics from its accelerations on the driver's 1 kHz
-    // grid (the stepper's dense output), whatever the output grid.
+    // Each ride point's metrics from its velocity on the driver's 1 kHz grid
+    // (the stepper's dense output) and the impacts' Diracs, whatever the
+    // output grid.
     std::vector<RideMeter> meters;
     for (std::size_t k = 0; k < s.vehicle.ride_points.size(); ++k)
       meters.emplace_back(1.0 / kExtremesInterval_s, s.amplitude_after_s);
-    if (!meters.empty())
-      hooks.grid = [&](double t, const double* y, const double* dydt) {
+    if (!meters.empty()) {
+      // Each ride point's velocity on the grid, from the start (the meters
+      // take the mean acceleration over each millisecond from it).
+      hooks.grid = [&](double t, const double* y) {
         for (std::size_t k = 0; k < meters.size(); ++k) {
-          const RidePoint& p = s.vehicle.ride_points[k];
-          const PointAcceleration a = ride_point_acceleration(p, y, dydt);
-          meters[k].add(t, a.az_mps2, a.ax_mps2);
+          const PointVelocity v = ride_point_velocity(s.vehicle.ride_points[k], y);
+          meters[k].add_velocity(t, v.vz_mps, v.vx_mps);
         }
       };
+    }
+    // Each impact's velocity jumps: the chassis's, and each ride point's,
+    // the area of the Dirac it puts into the point's acceleration.
+    std::vector<double> impact_row;
+    hooks.impact = [&](double t, const double* before, const double* after) {
+      impact_row.assign({t, after[3] - before[3], after[4] - before[4], after[5] - before[5]});
+      for (std::size_t k = 0; k < s.vehicle.ride_points.size(); ++k) {
+        const PointVelocity v0 = ride_point_velocity(s.vehicle.ride_points[k], before);
+        const PointVelocity v1 = ride_point_velocity(s.vehicle.ride_points[k], after);
+        meters[k].add_impulse(t, v1.vz_mps - v0.vz_mps, v1.vx_mps - v0.vx_mps);
+        impact_row.insert(impact_row.end(), {v1.vz_mps - v0.vz_mps, v1.vx_mps - v0.vx_mps});
+      }
+      if (stream)
+        stream->impact(impact_row, run.impact_columns);
+      else {
+        check_finite_row(impact_row, run.impact_columns);
+        run.impact_rows.push_back(impact_row);
+      }
+    };
     const bool keep_samples = !stream || stream->needs_samples();
     hooks.sample = [&](const Sample& smp) {
       const std::vector<double>& row = rows->add(smp);
@@ -415,6 +451,10 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream, TrajectoryReuse*
     };
     try {
       start = static_equilibrium(model, s.start_x_m, s.speed_mps(), s.solver.stop_signal);
+      for (std::size_t k = 0; k < meters.size(); ++k) {
+        const PointVelocity v = ride_point_velocity(s.vehicle.ride_points[k], start.y.data());
+        meters[k].add_velocity(0.0, v.vz_mps, v.vx_mps);
+      }
       RunResult result = simulate(model, start, s.duration_s, s.output_interval_s, s.solver,
                                   s.amplitude_after_s, hooks);
       result.samples = std::move(run.result.samples);
@@ -494,15 +534,21 @@ RunWriter::RunWriter(RunOutputPaths paths) : paths_(std::move(paths)), lock_(pat
   namespace fs = std::filesystem;
   // Every file is opened now, so that an unwritable path is found before the run.
   timeseries_ = files_.open((fs::path(paths_.dir) / "timeseries.csv").string());
+  impacts_ = files_.open((fs::path(paths_.dir) / "impacts.csv").string());
   summary_ = files_.open((fs::path(paths_.dir) / "summary.json").string());
   if (!paths_.scene_file.empty()) scene_ = files_.open(paths_.scene_file);
   if (!paths_.animation_file.empty()) animation_ = files_.open(paths_.animation_file);
 }
 
+namespace {
+void write_header(std::FILE* f, const std::vector<std::string>& columns) {
+  for (std::size_t c = 0; c < columns.size(); ++c) std::fprintf(f, "%s%s", c ? "," : "", columns[c].c_str());
+  std::fputc('\n', f);
+}
+}  // namespace
+
 void RunWriter::begin(const std::vector<std::string>& columns) {
-  for (std::size_t c = 0; c < columns.size(); ++c)
-    std::fprintf(timeseries_, "%s%s", c ? "," : "", columns[c].c_str());
-  std::fputc('\n', timeseries_);
+  write_header(timeseries_, columns);
   begun_ = true;
 }
 
@@ -519,10 +565,27 @@ void RunWriter::row(const std::vector<double>& row, const std::vector<std::strin
   std::fwrite(line_.data(), 1, line_.size(), timeseries_);
 }
 
+void RunWriter::begin_impacts(const std::vector<std::string>& columns) {
+  write_header(impacts_, columns);
+  impacts_begun_ = true;
+}
+
+// Every digit of an impact's instant and jumps (%.17g): ride-metrics
+// --impacts puts each Dirac where the run had it.
+void RunWriter::impact(const std::vector<double>& row, const std::vector<std::string>& columns) {
+  check_finite_row(row, columns);
+  for (std::size_t c = 0; c < row.size(); ++c) std::fprintf(impacts_, "%s%.17g", c ? "," : "", row[c]);
+  std::fputc('\n', impacts_);
+}
+
 void RunWriter::write(const RunArtifacts& run) {
   if (!begun_) {
     begin(run.columns);
     for (const auto& r : run.rows) row(r, run.columns);
+  }
+  if (!impacts_begun_) {
+    begin_impacts(run.impact_columns);
+    for (const auto& r : run.impact_rows) impact(r, run.impact_columns);
   }
   std::fputs(summary_json_text(run.summary).c_str(), summary_);
   if (scene_ || animation_) {

@@ -159,6 +159,12 @@ std::string summary_json_text(const RunSummary& summary);
 struct RunArtifacts {
   std::vector<std::string> columns;   ///< timeseries.csv header
   std::vector<std::vector<double>> rows;
+  /// impacts.csv: every impact (a landing, a corner: docs/MODEL.md s11a,
+  /// s11b) with the velocity jumps it gives the chassis and each ride point,
+  /// the Diracs in their accelerations that timeseries.csv's samples do not
+  /// hold (ride-metrics --impacts takes them, docs/RIDE.md).
+  std::vector<std::string> impact_columns;
+  std::vector<std::vector<double>> impact_rows;
   RunSummary summary;                 ///< summary.json
   RunResult result;
   std::shared_ptr<const Model> model;  ///< the model that ran (for scene_json); null if none was made
@@ -188,7 +194,7 @@ RunArtifacts run_scenario(const Scenario& scenario, RunWriter* stream = nullptr,
 
 /// Where a run's files go; empty scene and animation paths are not written.
 struct RunOutputPaths {
-  std::string dir;             ///< timeseries.csv and summary.json (created if missing)
+  std::string dir;             ///< timeseries.csv, impacts.csv and summary.json (created if missing)
   std::string scene_file;      ///< scene.json of scene_json()
   std::string animation_file;  ///< the HTML viewer of viewer_html()
   std::string title;           ///< the viewer's title
@@ -209,6 +215,9 @@ class RunWriter {
   void begin(const std::vector<std::string>& columns);
   /// One row; a non-finite value throws SolverError (the run stops there).
   void row(const std::vector<double>& row, const std::vector<std::string>& columns);
+  /// impacts.csv's header, and one impact's row (as row()).
+  void begin_impacts(const std::vector<std::string>& columns);
+  void impact(const std::vector<double>& row, const std::vector<std::string>& columns);
   /// Whether the scene or the animation, which need every sample, is written.
   bool needs_samples() const { return scene_ || animation_; }
   void write(const RunArtifacts& run);
@@ -217,12 +226,13 @@ class RunWriter {
   RunOutputPaths paths_;
   DirectoryLock lock_;
   OutputSet files_;
-  std::FILE *timeseries_ = nullptr, *summary_ = nullptr, *scene_ = nullptr, *animation_ = nullptr;
-  bool begun_ = false;
+  std::FILE *timeseries_ = nullptr, *summary_ = nullptr, *scene_ = nullptr, *animation_ = nullptr,
+            *impacts_ = nullptr;
+  bool begun_ = false, impacts_begun_ = false;
   std::string line_;  // a time-series row, formatted
 };
 
-/// RunWriter of DIR/timeseries.csv and DIR/summary.json alone.
+/// RunWriter of DIR/timeseries.csv, DIR/impacts.csv and DIR/summary.json alone.
 void write_run(const RunArtifacts& run, const std::string& dir);
 
 }  // namespace trackride

@@ -53,8 +53,6 @@ class Stepper {
   /// Model evaluations spent locating switches that rhs() did not count
   /// under the root function (dopri: they run through its right-hand side).
   virtual long root_location_evaluations() { return 0; }
-  /// dy/dt of the dense output at t, within the last step taken.
-  virtual void derivative(double t, double* dydt) = 0;
 };
 
 /// CVODE (adams, bdf) or ARKODE (erk) on the buffer y of n doubles. Throws

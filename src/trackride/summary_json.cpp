@@ -55,6 +55,7 @@ nlohmann::json summary_to_json(const RunSummary& r) {
   j["max_y_m"] = r.max_y_m;
   j["max_abs_pitch_rad"] = r.max_abs_pitch_rad;
   j["contact_switches"] = r.contact_switches;
+  j["corner_impacts"] = r.stats.corner_impacts;
   if (r.model == ModelKind::kFull) {
     j["road_stiffness_N_per_m"] = r.road_stiffness_N_per_m;
     j["road_damping_Ns_per_m"] = r.road_damping_Ns_per_m;

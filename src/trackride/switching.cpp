@@ -1,6 +1,7 @@
 #include "trackride/switching.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -60,21 +61,49 @@ WheelMode fired_mode(WheelMode mode, const int* r, const WheelState& w, const Mo
 
 }  // namespace
 
-long settle_contact_modes(const Model& model, RootFlags fired, std::vector<double>& y,
-                          std::vector<WheelMode>& modes, Evaluation& ev) {
+SettledModes settle_contact_modes(const Model& model, RootFlags fired, std::vector<double>& y,
+                                  std::vector<WheelMode>& modes, Evaluation& ev) {
   const int n = model.wheel_count();
   const bool trace = std::getenv("TRACKRIDE_TRACE_SWITCHES") != nullptr;
-  long changes = 0;
+  SettledModes settled;
   if (!model.evaluate(y.data(), modes, ev)) throw std::runtime_error("state at the switch is infeasible");
-  // Wheels landing in this pass: their impact is applied once the pass has
-  // set every mode, so that simultaneous landings share one impulse solve.
-  std::vector<bool> landing(n, false);
-  auto land = [&] {
-    if (std::find(landing.begin(), landing.end(), true) == landing.end()) return;
-    apply_landing_impulse(model, landing, modes, y, ev);
-    std::fill(landing.begin(), landing.end(), false);
+  // Wheels struck in this pass (landing, or reaching a corner): their impact
+  // is applied once the pass has set every mode, so that simultaneous
+  // impacts share one impulse solve.
+  std::vector<StruckWheel> struck;
+  auto strike = [&] {
+    if (struck.empty()) return;
+    apply_impact(model, struck, modes, y, ev);
+    struck.clear();
+  };
+  // A landing wheel is struck from its free rate, and placed on the curve
+  // (eq 18) from its free angle: its centre is just below the curve there,
+  // while the last solution it had on the road may lie far off, by another
+  // root (found on the M113 coming off a 16 in half-round at walking pace:
+  // from its last angle on the road an arm landing on the back of the
+  // obstacle was put nearly vertical on the flat beyond, reach 0.055, and
+  // the impulse that made it follow the chassis at 57 times its rate gave
+  // the hull 1.26 m/s, 11 g).
+  auto land = [&](int i, const WheelState& w) {
+    struck.push_back({i, free_arm_rate(model, y, i)});
+    ev.arm_guess[i] = ArmOnTrajectory::at_angle(w.theta_rad);
   };
   if (fired) {
+    for (int i = 0; i < n; ++i) {
+      const int* r = fired + kRootsPerWheel * i;
+      // A wheel on the road at a corner of the trajectory (s11b), staying on
+      // it: before the corner it turned at its rate on the branch it came
+      // along, after it on the next.
+      if (modes[i] != WheelMode::kContact || !r[2] || r[0] || r[1]) continue;
+      const double x = ev.wheels[i].p_W.x();
+      const TrajectoryCorner* c = model.trajectory().corner_nearest(x);
+      if (!c) continue;
+      const double rate = arm_rate_on_branch(model, ev, i, x >= c->x_m ? c->slope_left : c->slope_right);
+      if (!std::isfinite(rate)) continue;  // the arm was tangent to the branch it came along
+      if (trace) std::fprintf(stderr, "corner wheel %d at x = %.9f m\n", i + 1, c->x_m);
+      struck.push_back({i, rate});
+      ++settled.corner_impacts;
+    }
     for (int i = 0; i < n; ++i) {
       if (modes[i] == WheelMode::kAirborne && fired[kRootsPerWheel * i + 1])
         throw std::runtime_error(
@@ -88,11 +117,11 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
         std::fprintf(stderr, "root switch wheel %d: %s -> %s\n", i + 1, mode_name(modes[i]),
                      mode_name(next));
       if (next == WheelMode::kAirborne) set_free(y, i, ev.wheels[i]);
-      landing[i] = modes[i] == WheelMode::kAirborne && next == WheelMode::kContact;
+      if (modes[i] == WheelMode::kAirborne && next == WheelMode::kContact) land(i, ev.wheels[i]);
       modes[i] = next;
-      ++changes;
+      ++settled.switches;
     }
-    land();
+    strike();
   }
   // Each round moves a wheel one step along airborne -> contact -> held ->
   // airborne at most; a consistent set settles within a few rounds. A wheel
@@ -111,7 +140,7 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
       set_free(y, i, ev.wheels[i]);
       modes[i] = WheelMode::kAirborne;
       landing_refused[i] = true;
-      ++changes;
+      ++settled.switches;
       continue;
     }
     bool changed = false;
@@ -124,16 +153,17 @@ long settle_contact_modes(const Model& model, RootFlags fired, std::vector<doubl
                      "separation %.6g rad/s^2, gap %.3g m)\n", i + 1, mode_name(modes[i]),
                      mode_name(next), w.load_N, w.contact_load_N, w.separation(), w.gap_m);
       if (next == WheelMode::kAirborne) set_free(y, i, w);
-      landing[i] = modes[i] == WheelMode::kAirborne && next == WheelMode::kContact;
+      if (modes[i] == WheelMode::kAirborne && next == WheelMode::kContact) land(i, w);
       modes[i] = next;
       changed = true;
-      ++changes;
+      ++settled.switches;
     }
-    land();
+    strike();
     if (!changed) {
       for (int i = 0; i < n; ++i)  // arms on the road keep their kinematic angle in y
         if (modes[i] == WheelMode::kContact || modes[i] == WheelMode::kHeld) set_free(y, i, ev.wheels[i]);
-      return changes;
+      model.bracket_corners(modes, ev);
+      return settled;
     }
   }
   throw std::runtime_error("contact modes chatter: the switching rules did not settle");

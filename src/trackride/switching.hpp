@@ -29,10 +29,17 @@ using RootFlags = const int*;
 ///   contact or held, min(reach, cos theta) below kReachMargin -> airborne
 ///   (from the root), or the arm cannot be placed on the curve -> airborne
 /// with dead bands of 1 mN and 1e-9 rad/s^2, and the model's landing depth.
+/// A wheel in contact whose corner root fired stays in contact and takes the
+/// corner's plastic impact (docs/MODEL.md s11b) before the rules are applied.
 /// Arms leaving the road start free at their kinematic angle and rate. Updates
-/// y and modes; returns the number of mode changes. Throws std::runtime_error
-/// when the state is infeasible or the set does not settle.
-long settle_contact_modes(const Model& model, RootFlags fired, std::vector<double>& y,
-                          std::vector<WheelMode>& modes, Evaluation& ev);
+/// y and modes, and brackets the corners around the wheels on the road in
+/// `ev` (Model::bracket_corners). Throws std::runtime_error when the state is
+/// infeasible or the set does not settle.
+struct SettledModes {
+  long switches = 0;        ///< mode changes
+  long corner_impacts = 0;  ///< wheels that met a corner of the trajectory
+};
+SettledModes settle_contact_modes(const Model& model, RootFlags fired, std::vector<double>& y,
+                                  std::vector<WheelMode>& modes, Evaluation& ev);
 
 }  // namespace trackride

@@ -39,13 +39,13 @@ TEST(Switching, AChassisLiftedOffTheRoadLetsItsWheelsFly) {
   ASSERT_TRUE(s.m.model->evaluate(y.data(), modes, ev));
   for (const WheelState& w : ev.wheels) ASSERT_LT(w.load_N, 0.0);
   const std::vector<double> on_road_alpha = {ev.wheels[0].alpha_rad, ev.wheels[1].alpha_rad};
-  const long changes = settle_contact_modes(*s.m.model, nullptr, y, modes, ev);
+  const long changes = settle_contact_modes(*s.m.model, nullptr, y, modes, ev).switches;
   EXPECT_EQ(changes, 4);  // contact -> held -> airborne, each wheel
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(modes[i], WheelMode::kAirborne);
     EXPECT_DOUBLE_EQ(y[alpha(i)], on_road_alpha[i]);  // free from where it was
   }
-  EXPECT_EQ(settle_contact_modes(*s.m.model, nullptr, y, modes, ev), 0);  // a fixed point
+  EXPECT_EQ(settle_contact_modes(*s.m.model, nullptr, y, modes, ev).switches, 0);  // a fixed point
 }
 
 TEST(Switching, AWheelBelowTheCurveLandsPlasticallyOnIt) {
@@ -56,7 +56,7 @@ TEST(Switching, AWheelBelowTheCurveLandsPlasticallyOnIt) {
   for (int i = 0; i < 2; ++i) y[alpha(i) + 1] = pre_rate;
   y[1] -= 0.02;  // centres 2 cm below the curve with the arms at their rest angles
   Evaluation ev = s.m.model->make_evaluation();
-  EXPECT_GT(settle_contact_modes(*s.m.model, nullptr, y, modes, ev), 0);
+  EXPECT_GT(settle_contact_modes(*s.m.model, nullptr, y, modes, ev).switches, 0);
   ASSERT_TRUE(s.m.model->evaluate(y.data(), modes, ev));
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(modes[i], WheelMode::kContact);
@@ -90,7 +90,7 @@ TEST(Switching, NoWheelLandsOnACliffFace) {
   ASSERT_TRUE(m.model->evaluate(y.data(), modes, ev));
   ASSERT_LT(ev.wheels[1].gap_m, -0.1);          // below the curve
   ASSERT_LT(ev.wheels[1].wall_margin(), 0.0);   // where the curve is a wall
-  settle_contact_modes(*m.model, nullptr, y, modes, ev);
+  settle_contact_modes(*m.model, nullptr, y, modes, ev).switches;
   EXPECT_EQ(modes[1], WheelMode::kAirborne);
   // The same wheel 3 mm further on, over the lower level, lands.
   std::vector<double> past = y;
@@ -100,7 +100,7 @@ TEST(Switching, NoWheelLandsOnACliffFace) {
   ASSERT_TRUE(m.model->evaluate(past.data(), flying, ev));
   ASSERT_GT(ev.wheels[1].wall_margin(), 0.0);
   ASSERT_LT(ev.wheels[1].gap_m, 0.0);
-  settle_contact_modes(*m.model, nullptr, past, flying, ev);
+  settle_contact_modes(*m.model, nullptr, past, flying, ev).switches;
   EXPECT_NE(flying[1], WheelMode::kAirborne);
 }
 
@@ -111,7 +111,7 @@ TEST(Switching, AFiredReachRootFreesTheWheelWhateverItsSign) {
   std::vector<int> fired(kRootsPerWheel * 2, 0);
   fired[1] = 1;  // wheel 1, slot 1: reach margin
   Evaluation ev = s.m.model->make_evaluation();
-  const long changes = settle_contact_modes(*s.m.model, fired.data(), y, modes, ev);
+  const long changes = settle_contact_modes(*s.m.model, fired.data(), y, modes, ev).switches;
   EXPECT_GE(changes, 1);
   EXPECT_NE(modes[0], WheelMode::kContact);
   EXPECT_EQ(modes[1], WheelMode::kContact);
@@ -138,7 +138,7 @@ TEST(Switching, EverySettledSetIsConsistent) {
       y[alpha(i) + 1] = rate(rng);
     }
     try {
-      settle_contact_modes(*s.m.model, nullptr, y, modes, ev);
+      settle_contact_modes(*s.m.model, nullptr, y, modes, ev).switches;
     } catch (const std::runtime_error&) {
       continue;  // an infeasible state (an arm past its reach): refused, not settled
     }
@@ -159,7 +159,7 @@ TEST(Switching, EverySettledSetIsConsistent) {
       }
       landings += modes[i] == WheelMode::kContact;
     }
-    EXPECT_EQ(settle_contact_modes(*s.m.model, nullptr, y, modes, ev), 0) << trial;
+    EXPECT_EQ(settle_contact_modes(*s.m.model, nullptr, y, modes, ev).switches, 0) << trial;
   }
   EXPECT_GT(flights, 20);  // both outcomes were exercised
   EXPECT_GT(landings, 20);

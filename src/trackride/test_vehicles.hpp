@@ -40,16 +40,17 @@ inline VehicleParams symmetric_two_wheel_vehicle() {
 }
 
 /// A model of `vehicle` on `road` (trajectory over [x_from_m, x_to_m] at
-/// 1 mm), its band calibrated, the sprocket turning for `speed_mps`.
+/// 1 mm, in `fit`), its band calibrated, the sprocket turning for `speed_mps`.
 struct TestModel {
   std::shared_ptr<const Trajectory> trajectory;
   std::unique_ptr<Model> model;
 };
 inline TestModel model_on(const VehicleParams& vehicle, const Road& road, double speed_mps = 0.0,
-                          double x_from_m = -10.0, double x_to_m = 10.0) {
+                          double x_from_m = -10.0, double x_to_m = 10.0,
+                          TrajectoryFit fit = TrajectoryFit::kCubic) {
   TestModel m;
   m.trajectory = std::make_shared<Trajectory>(
-      Trajectory::build(road, vehicle.wheel_radius_m, x_from_m, x_to_m, 0.001));
+      Trajectory::build(road, vehicle.wheel_radius_m, x_from_m, x_to_m, 0.001, nullptr, fit));
   m.model = std::make_unique<Model>(vehicle, m.trajectory, speed_mps / vehicle.sprocket_radius_m,
                                     calibrate_vehicle(vehicle).unstretched_band_length_m);
   return m;

@@ -4,6 +4,9 @@
 #pragma once
 
 #include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <utility>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -25,6 +28,22 @@ struct TrajectorySample {
   double third_per_m2 = 0.0;    ///< d^3 f_wc / dx^3 of the node interval's polynomial, 1/m^2
   double fourth_per_m3 = 0.0;   ///< d^4, 1/m^3 (the quintic's; 0 for the cubic)
   double fifth_per_m4 = 0.0;    ///< d^5, 1/m^4 (constant over a node interval of the quintic)
+  /// From a node interval that holds a corner: its polynomial ends there, so
+  /// it is no Taylor series beyond the corner (geometry.cpp looks up again).
+  bool beside_corner = false;
+};
+
+/// A corner of the trajectory (docs/MODEL.md s4): where its slope jumps up,
+/// because the contact jumps from one road point to another (a rigid wheel
+/// bridging a dip, meeting a half-round's foot or a step's edge: a concave
+/// kink of the road). A wheel with mass meets it as an impact (s11b). Ground
+/// frame, m; the quintic fit's only.
+struct TrajectoryCorner {
+  std::size_t node = 0;     ///< it lies in node interval [node, node + 1] (global index)
+  double x_m = 0, y_m = 0;  ///< where the branches meet
+  double slope_left = 0, curvature_left_per_m = 0;    ///< the branch before x_m, at x_m
+  double slope_right = 0, curvature_right_per_m = 0;  ///< the branch after it (slope_right > slope_left)
+  double contact_left_m = 0, contact_right_m = 0;     ///< road abscissae the wheel touches on each
 };
 
 /// How a trajectory is held between its nodes (docs/MODEL.md s4).
@@ -121,9 +140,11 @@ class Trajectory {
                              TrajectoryCheck check = {},
                              const std::atomic<int>* stop = nullptr, TrajectoryFit fit = TrajectoryFit::kCubic);
   /// From tabulated nodes; slopes are d f_wc/dx at the nodes; with
-  /// curvatures (d^2 f_wc/dx^2 at the nodes, as many) a quintic, else a cubic.
+  /// curvatures (d^2 f_wc/dx^2 at the nodes, as many) a quintic, else a cubic;
+  /// a quintic's corners (one an interval at most, in order).
   Trajectory(double wheel_radius_m, double x_begin_m, double step_m, std::vector<double> y_m,
-             std::vector<double> slope, std::vector<double> curvature = {});
+             std::vector<double> slope, std::vector<double> curvature = {},
+             std::vector<TrajectoryCorner> corners = {});
 
   TrajectorySample at(double x_m) const {
     const double u = (x_m - x_begin_m_) * inv_step_;
@@ -133,7 +154,10 @@ class Trajectory {
     const std::size_t j = k - first_;  // wraps below the window
     if (j + 1 >= y_.size()) return miss(k < first_ ? 0 : y_.size() - 1);
     const double t = u - static_cast<double>(k);
-    if (!curvature_.empty() && quintic_fits(j)) return quintic_at(j, t);
+    if (!corner_bits_.empty() && (corner_bits_[j >> 6] >> (j & 63) & 1u)) return corner_at(j, x_m);
+    if (!curvature_.empty() && smooth_between(step_m_, slope_[j], slope_[j + 1], curvature_[j], curvature_[j + 1]))
+      return quintic(y_[j], slope_[j] * step_m_, curvature_[j] * step_m_ * step_m_, y_[j + 1], slope_[j + 1] * step_m_,
+                     curvature_[j + 1] * step_m_ * step_m_, inv_step_, t);
     const double y0 = y_[j], y1 = y_[j + 1];
     const double m0 = slope_[j] * step_m_, m1 = slope_[j + 1] * step_m_;
     const double t2 = t * t, t3 = t2 * t;
@@ -147,6 +171,16 @@ class Trajectory {
     s.third_per_m2 = (12 * (y0 - y1) + 6 * (m0 + m1)) * inv_step_ * inv_step_ * inv_step_;
     return s;
   }
+
+  /// The corners held (all of a whole trajectory's, a window's own), in x order.
+  const std::vector<TrajectoryCorner>& corners() const { return corners_; }
+  /// The abscissae of the last corner at or before x and the first after it
+  /// (-inf, +inf where none is held), m.
+  std::pair<double, double> corners_around(double x_m) const;
+  /// The held corner nearest x, or null.
+  const TrajectoryCorner* corner_nearest(double x_m) const;
+  /// The corner of node interval k (global index, held), or null.
+  const TrajectoryCorner* corner_of_interval(std::size_t k) const;
 
   /// Windowed: makes the nodes over [x_lo_m, x_hi_m] (clamped to the grid)
   /// present, building chunks ahead and dropping those behind. Throws as
@@ -185,27 +219,24 @@ class Trajectory {
     ++misses_;
     return {y_[j], 0.0, 0.0};
   }
-  // Whether node interval j's curvatures agree with its slopes, as a smooth
-  // function's do (the slope's change is the mean curvature times the step,
-  // to h^3 f^(4) / 12): not where the interval holds a kink of the
+  // Whether an interval of length h whose end slopes and curvatures are
+  // these holds one smooth function: the slope's change is the mean curvature
+  // times the step, to h^3 f^(4) / 12. Not where it holds a kink of the
   // trajectory or a jump of the road's curvature (a C1 profile's points),
   // where the nodes' one-sided curvatures would make the quintic swing
   // (0.05 m on the ISO road, beside a cusp's 3.5e6 1/m). There the cubic of
-  // the same heights and slopes serves.
-  bool quintic_fits(std::size_t j) const {
-    const double h = step_m_;
-    const double dm = (slope_[j + 1] - slope_[j]) * h;
-    const double mean_c = 0.5 * (curvature_[j] + curvature_[j + 1]) * h * h;
-    const double scale = std::abs(dm) + 0.5 * (std::abs(curvature_[j]) + std::abs(curvature_[j + 1])) * h * h;
+  // the same heights and slopes serves; an interval with a corner is two
+  // branches, each its own polynomial (corner_at).
+  static bool smooth_between(double h, double m0, double m1, double c0, double c1) {
+    const double dm = (m1 - m0) * h;
+    const double mean_c = 0.5 * (c0 + c1) * h * h;
+    const double scale = std::abs(dm) + 0.5 * (std::abs(c0) + std::abs(c1)) * h * h;
     return std::abs(dm - mean_c) <= 1e-2 * scale;
   }
-  // The quintic Hermite of node interval j (window index) at t in [0, 1):
-  // y = sum a_i t^i with a_0..a_2 from node j's height, slope and curvature
-  // and a_3..a_5 from node j + 1's.
-  TrajectorySample quintic_at(std::size_t j, double t) const {
-    const double h = step_m_;
-    const double p0 = y_[j], m0 = slope_[j] * h, c0 = curvature_[j] * h * h;
-    const double p1 = y_[j + 1], m1 = slope_[j + 1] * h, c1 = curvature_[j + 1] * h * h;
+  // The quintic Hermite y = sum a_i t^i, t in [0, 1), through heights p,
+  // scaled slopes m = h y' and scaled curvatures c = h^2 y'' at both ends.
+  static TrajectorySample quintic(double p0, double m0, double c0, double p1, double m1, double c1, double inv_step,
+                                  double t) {
     const double d0 = p1 - p0 - m0 - 0.5 * c0, d1 = m1 - m0 - c0, d2 = c1 - c0;
     const double a3 = 10.0 * d0 - 4.0 * d1 + 0.5 * d2;
     const double a4 = -15.0 * d0 + 7.0 * d1 - d2;
@@ -213,19 +244,31 @@ class Trajectory {
     const double a2 = 0.5 * c0;
     TrajectorySample s;
     s.y_m = p0 + t * (m0 + t * (a2 + t * (a3 + t * (a4 + t * a5))));
-    s.slope = (m0 + t * (2.0 * a2 + t * (3.0 * a3 + t * (4.0 * a4 + t * 5.0 * a5)))) * inv_step_;
-    s.curvature_per_m = (2.0 * a2 + t * (6.0 * a3 + t * (12.0 * a4 + t * 20.0 * a5))) * inv_step_ * inv_step_;
-    const double i3 = inv_step_ * inv_step_ * inv_step_;
+    s.slope = (m0 + t * (2.0 * a2 + t * (3.0 * a3 + t * (4.0 * a4 + t * 5.0 * a5)))) * inv_step;
+    s.curvature_per_m = (2.0 * a2 + t * (6.0 * a3 + t * (12.0 * a4 + t * 20.0 * a5))) * inv_step * inv_step;
+    const double i3 = inv_step * inv_step * inv_step;
     s.third_per_m2 = (6.0 * a3 + t * (24.0 * a4 + t * 60.0 * a5)) * i3;
-    s.fourth_per_m3 = (24.0 * a4 + t * 120.0 * a5) * i3 * inv_step_;
-    s.fifth_per_m4 = 120.0 * a5 * i3 * inv_step_ * inv_step_;
+    s.fourth_per_m3 = (24.0 * a4 + t * 120.0 * a5) * i3 * inv_step;
+    s.fifth_per_m4 = 120.0 * a5 * i3 * inv_step * inv_step;
     return s;
   }
+  struct NodeValue {
+    double y, slope, curvature;
+  };
+  // The Hermite of one branch from x0 over h (a quintic, or the cubic where
+  // its curvatures disagree with its slopes), at x.
+  static TrajectorySample hermite_at(double x0, double h, const NodeValue& a, const NodeValue& b, double x_m);
+  // Interval j (window index), which holds a corner.
+  TrajectorySample corner_at(std::size_t j, double x_m) const;
+  // corner_bits_ from corners_ and first_.
+  void index_corners();
 
   double wheel_radius_m_ = 0, x_begin_m_ = 0, step_m_ = 0, inv_step_ = 0, last_ = 0;
   std::size_t nodes_ = 0, first_ = 0;
   TrajectoryFit fit_ = TrajectoryFit::kCubic;
   NodeVector y_, slope_, curvature_;  // curvature_: the quintic's only
+  std::vector<TrajectoryCorner> corners_;   // held, by node
+  std::vector<std::uint64_t> corner_bits_;  // a bit per held interval with a corner; empty: none
   std::shared_ptr<const Source> source_;
   mutable std::size_t misses_ = 0;
 };
@@ -235,7 +278,10 @@ double normal_angle_rad(double slope);
 
 /// CSV `x_m,y_m,normal_angle_rad,slope` (and `,curvature_per_m` for a
 /// quintic) after comment lines `# wheel_radius_m=`, `# x_begin_m=`,
-/// `# step_m=` and `# fit=`, every number with 17 digits, so that reading it
+/// `# step_m=` and `# fit=`, every number with 17 digits, and after the row
+/// of each node that begins a corner's interval the line `# corner=x_m,y_m,
+/// slope_left,curvature_left_per_m,slope_right,curvature_right_per_m,
+/// contact_left_m,contact_right_m`, so that reading it
 /// back gives the same trajectory bit for bit. Writes to `path` via a
 /// temporary file, a window at a time for a windowed trajectory (which it
 /// moves); throws std::runtime_error on failure, and Interrupted (nothing
@@ -263,6 +309,7 @@ class SerialTrajectoryBuilds {
 struct TrajectoryNode {
   double x_m = 0, y_m = 0, slope = 0;
   double curvature_per_m = 0;  ///< a quintic's node curvature; 0 for a cubic
+  const TrajectoryCorner* corner = nullptr;  ///< the corner of the interval it begins, if any
 };
 
 /// Calls fn(node) for every node in order, moving a windowed trajectory

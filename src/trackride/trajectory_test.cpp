@@ -270,6 +270,24 @@ TEST(Trajectory, WindowedIsTheWholeBuildBitForBit) {
         ASSERT_EQ(a.curvature_per_m, b.curvature_per_m) << xq;
       }
     }
+    // The corners too: every corner the window held is the whole build's.
+    std::size_t corners_seen = 0;
+    for (double c = -0.5; c < 21.0; c += 1.7) {
+      window.cover(c - 0.9, c + 0.9);
+      for (const TrajectoryCorner& w : window.corners()) {
+        const TrajectoryCorner* h = whole.corner_of_interval(w.node);
+        ASSERT_NE(h, nullptr) << w.x_m;
+        ASSERT_EQ(w.x_m, h->x_m);
+        ASSERT_EQ(w.y_m, h->y_m);
+        ASSERT_EQ(w.slope_left, h->slope_left);
+        ASSERT_EQ(w.slope_right, h->slope_right);
+        ASSERT_EQ(w.curvature_right_per_m, h->curvature_right_per_m);
+        ++corners_seen;
+      }
+      for (std::size_t k = window.window_begin(); k + 1 < window.window_end(); ++k)
+        ASSERT_EQ(window.corner_of_interval(k) != nullptr, whole.corner_of_interval(k) != nullptr) << k;
+    }
+    if (fit == TrajectoryFit::kQuintic && road != roads[2]) EXPECT_GT(corners_seen, 20u);
     EXPECT_EQ(window.misses(), 0u);
     window.at(0.0);  // long dropped
     EXPECT_EQ(window.misses(), 1u);
@@ -382,7 +400,111 @@ TEST(Trajectory, SavesAndLoadsBitForBit) {
       ASSERT_EQ(a.slope, b.slope) << x;
       ASSERT_EQ(a.curvature_per_m, b.curvature_per_m) << x;
     }
+    // The pit's floor (curvature 5 1/m) is sharper than the wheel: the
+    // quintic's one corner, at its centre, read back exactly.
+    ASSERT_EQ(u.corners().size(), t.corners().size());
+    EXPECT_EQ(t.corners().size(), fit == TrajectoryFit::kQuintic ? 1u : 0u);
+    for (std::size_t c = 0; c < t.corners().size(); ++c) {
+      EXPECT_EQ(u.corners()[c].node, t.corners()[c].node);
+      EXPECT_EQ(u.corners()[c].x_m, t.corners()[c].x_m);
+      EXPECT_EQ(u.corners()[c].curvature_left_per_m, t.corners()[c].curvature_left_per_m);
+      EXPECT_EQ(u.corners()[c].contact_right_m, t.corners()[c].contact_right_m);
+      const double x = t.corners()[c].x_m;
+      EXPECT_EQ(u.at(x - 1e-7).slope, t.at(x - 1e-7).slope);
+      EXPECT_EQ(u.at(x + 1e-7).slope, t.at(x + 1e-7).slope);
+    }
     std::remove(path.c_str());
+  }
+}
+
+// A half-round of height h: the centre path is the flat at R, the circle of
+// radius h + R about the half-round's centre, and the flat again; it meets
+// each flat at a corner where R^2 + d^2 = (h + R)^2, with slopes 0 and
+// d / R on either side (a wheel with mass meets them as impacts).
+TEST(Trajectory, AHalfRoundsFeetAreCornersWhereTheCircleMeetsTheFlat) {
+  const double h = 0.1016, x0 = 2.0;
+  const HalfRoundRoad road(h, x0);
+  const Trajectory t = Trajectory::build(road, kRadius, 0.0, 4.0, 0.001, nullptr, TrajectoryFit::kQuintic);
+  ASSERT_EQ(t.corners().size(), 2u);
+  const double d = std::sqrt((h + kRadius) * (h + kRadius) - kRadius * kRadius);
+  for (int side = 0; side < 2; ++side) {
+    const TrajectoryCorner& c = t.corners()[side];
+    const double sign = side == 0 ? -1.0 : 1.0;
+    EXPECT_NEAR(c.x_m, x0 + sign * d, 1e-12);
+    EXPECT_NEAR(c.y_m, kRadius, 1e-12);
+    EXPECT_NEAR(side == 0 ? c.slope_left : c.slope_right, 0.0, 1e-12);
+    EXPECT_NEAR(side == 0 ? c.slope_right : c.slope_left, -sign * d / kRadius, 1e-9);
+    EXPECT_NEAR(side == 0 ? c.curvature_right_per_m : c.curvature_left_per_m,
+                -(h + kRadius) * (h + kRadius) / (kRadius * kRadius * kRadius), 1e-6);
+    // The road points touched: the foot of the flat, and the cylinder where
+    // its radius points at the centre.
+    EXPECT_NEAR(side == 0 ? c.contact_left_m : c.contact_right_m, x0 + sign * d, 1e-12);
+    EXPECT_NEAR(side == 0 ? c.contact_right_m : c.contact_left_m, x0 + sign * d * h / (h + kRadius), 1e-9);
+    // Either side of the corner the lookup is its own branch, to the corner.
+    const TrajectorySample before = t.at(c.x_m - 1e-9), after = t.at(c.x_m + 1e-9);
+    EXPECT_NEAR(before.slope, c.slope_left, 1e-7);
+    EXPECT_NEAR(after.slope, c.slope_right, 1e-7);
+    EXPECT_NEAR(before.y_m, after.y_m, 1e-9);
+  }
+}
+
+// A rough profile (the ISO road's spacing and roughness): every jump of the
+// brute-force contact between two points 0.1 mm apart, of any size, lies
+// beside one of the corners found, and there are no others; each corner is
+// on the envelope, with its one-sided slopes; and in a corner's interval the
+// trajectory follows the envelope to 1e-7 m, where the cubic of the nodes
+// used to cut the corner by up to h |jump| / 8 (5e-5 m); 3e-8 m is the
+// branch beside a fold's cusp, which curves at 100 1/m and changes that
+// over its 0.6 mm to the next node. (Elsewhere the
+// intervals that hold a knot of the profile, where the road's curvature
+// jumps, keep the cubic of the nodes, within 1e-6 m.)
+TEST(Trajectory, ARoughProfilesCornersAreAllFoundAndItsBranchesFollowTheEnvelope) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> dy(0.0, 0.008);
+  std::vector<double> x, y;
+  double level = 0.0;
+  for (int k = 0; k <= 80; ++k) {
+    x.push_back(0.05 * k);
+    level = 0.7 * level + dy(rng);
+    y.push_back(level);
+  }
+  const ProfileRoad road(x, y, ProfileRoad::Interpolation::kCubic);
+  const double from = 0.6, to = 3.4;
+  const Trajectory t = Trajectory::build(road, kRadius, 0.5, 3.5, 0.001, nullptr, TrajectoryFit::kQuintic);
+  double worst_beside = 0.0, worst = 0.0, worst_x = 0.0;
+  double previous_contact = brute_force(road, from, kRadius).second;
+  std::size_t jumps = 0;
+  for (double xq = from; xq < to; xq += 1e-4) {
+    const auto [height, contact] = brute_force(road, xq, kRadius);
+    const TrajectorySample s = t.at(xq);
+    const double error = std::abs(s.y_m - height);
+    if (s.beside_corner && error > worst_beside) worst_beside = error, worst_x = xq;
+    worst = std::max(worst, error);
+    // The contact moves continuously on a branch, by about 0.1 mm / (dx/ds);
+    // a jump of 3 mm or more is a change of branch.
+    if (contact - previous_contact > 3e-3) {
+      ++jumps;
+      const TrajectoryCorner* c = t.corner_nearest(xq);
+      ASSERT_NE(c, nullptr);
+      EXPECT_LT(std::abs(c->x_m - (xq - 0.5e-4)), 1e-4) << "a contact jump at x = " << xq << " has no corner";
+    }
+    previous_contact = contact;
+  }
+  const auto within = std::count_if(t.corners().begin(), t.corners().end(),
+                                     [&](const TrajectoryCorner& c) { return c.x_m > from && c.x_m < to; });
+  EXPECT_GT(jumps, 15u);
+  EXPECT_EQ(jumps, static_cast<std::size_t>(within));
+  EXPECT_LT(worst_beside, 1e-7) << "at x = " << worst_x;
+  EXPECT_LT(worst, 1e-6);
+  for (const TrajectoryCorner& c : t.corners()) {
+    EXPECT_GT(c.slope_right, c.slope_left);
+    EXPECT_NEAR(brute_force(road, c.x_m, kRadius).first, c.y_m, 1e-12);
+    // One-sided difference quotients, to their curvature's term.
+    const double e = 1e-6;
+    EXPECT_NEAR((c.y_m - brute_force(road, c.x_m - e, kRadius).first) / e,
+                c.slope_left - 0.5 * e * c.curvature_left_per_m, 1e-6);
+    EXPECT_NEAR((brute_force(road, c.x_m + e, kRadius).first - c.y_m) / e,
+                c.slope_right + 0.5 * e * c.curvature_right_per_m, 1e-6);
   }
 }
 
