@@ -75,6 +75,12 @@ std::vector<double> apply_impact(const Model& model, const std::vector<StruckWhe
   y[3] += jump.x();
   y[4] += jump.y();
   y[5] += jump.z();
+  // A free arm's hinge carries no moment: its own rate theta_dot = alpha_dot
+  // + sense psi_dot keeps through the chassis's jump (with the wheel inertia
+  // on the road, s11b; the paper's model keeps alpha_dot, as it did).
+  if (model.wheel_inertia_on_road())
+    for (int i = 0; i < n; ++i)
+      if (modes[i] == WheelMode::kAirborne) y[kChassisStates + 2 * i + 1] -= p.sense(i) * jump.z();
   return impulse_Ns;
 }
 

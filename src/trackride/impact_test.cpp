@@ -114,6 +114,23 @@ TEST(Impact, WithTheWheelInertiaEveryWheelOnTheRoadShares) {
   }
 }
 
+// A free arm's hinge carries no moment: with the wheel inertia kept, the
+// rear arm in the air keeps its own rate (alpha_dot + sense psi_dot) when the
+// front wheel's landing jumps the chassis's pitch rate (it used to keep
+// alpha_dot, so that the chassis's jump turned it with no moment at all).
+TEST(Impact, AnArmInTheAirKeepsItsOwnRateThroughTheChassissJump) {
+  Landing l = front_wheel_landing(true);
+  const Model& model = *l.m.model;
+  const std::vector<WheelMode> modes = {WheelMode::kAirborne, WheelMode::kContact};
+  l.y[alpha(0) + 1] = 0.7;
+  std::vector<double> y = l.y;
+  Evaluation ev = model.make_evaluation();
+  ASSERT_EQ(apply_impact(model, {{1, free_arm_rate(model, l.y, 1)}}, modes, y, ev).size(), 2u);
+  ASSERT_GT(std::abs(y[5] - l.y[5]), 1e-3);  // the pitch rate jumps
+  EXPECT_NEAR(free_arm_rate(model, y, 0), free_arm_rate(model, l.y, 0), 1e-12);
+  EXPECT_NE(y[alpha(0) + 1], l.y[alpha(0) + 1]);
+}
+
 // The front wheel rolls onto a half-round's foot: its centre, coming along the
 // flat branch at the ride height, meets the corner where the circle of
 // radius h + R about the half-round begins, with slope s_R. The rear wheel

@@ -71,22 +71,36 @@ SettledModes settle_contact_modes(const Model& model, RootFlags fired, std::vect
   // is applied once the pass has set every mode, so that simultaneous
   // impacts share one impulse solve.
   std::vector<StruckWheel> struck;
-  auto strike = [&] {
-    if (struck.empty()) return;
-    apply_impact(model, struck, modes, y, ev);
-    struck.clear();
-  };
-  // A landing wheel is struck from its free rate, and placed on the curve
-  // (eq 18) from its free angle: its centre is just below the curve there,
-  // while the last solution it had on the road may lie far off, by another
-  // root (found on the M113 coming off a 16 in half-round at walking pace:
-  // from its last angle on the road an arm landing on the back of the
-  // obstacle was put nearly vertical on the flat beyond, reach 0.055, and
-  // the impulse that made it follow the chassis at 57 times its rate gave
-  // the hull 1.26 m/s, 11 g).
+  // A landing wheel is struck from its free rate, and must be placed on the
+  // curve (eq 18) where it is, just below the curve at its free angle: the
+  // warm start eq 18 has, its last solution on the road, may lead to another
+  // root far off (found on the M113 coming off a 16 in half-round at walking
+  // pace: an arm landing on the back of the obstacle was put nearly vertical
+  // on the flat beyond, reach 0.055, and the impulse that made it follow the
+  // chassis at 57 times its rate gave the hull 1.26 m/s, 11 g). Where that
+  // root is more than kLandingAngle from the free angle, eq 18 is solved
+  // again from the free angle.
+  constexpr double kLandingAngle = 0.05;  // rad; a landing arm turns by 1e-5 rad onto the curve
+  std::vector<std::pair<int, double>> landed;  // wheel, free angle (ground frame)
   auto land = [&](int i, const WheelState& w) {
     struck.push_back({i, free_arm_rate(model, y, i)});
-    ev.arm_guess[i] = ArmOnTrajectory::at_angle(w.theta_rad);
+    landed.emplace_back(i, w.theta_rad);
+  };
+  auto strike = [&] {
+    if (struck.empty()) return;
+    if (!landed.empty()) {
+      // On a copy, so that the warm starts of the impact's own evaluation stay
+      // as they were (kept per thread: assigning reuses its storage).
+      thread_local Evaluation probe;
+      probe = ev;
+      if (model.evaluate(y.data(), modes, probe))
+        for (const auto& [i, theta] : landed)
+          if (std::abs(probe.wheels[i].theta_rad - theta) > kLandingAngle)
+            ev.arm_guess[i] = ArmOnTrajectory::at_angle(theta);
+    }
+    apply_impact(model, struck, modes, y, ev);
+    struck.clear();
+    landed.clear();
   };
   if (fired) {
     for (int i = 0; i < n; ++i) {
