@@ -178,8 +178,10 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
     stepper = make_sundials_stepper(yv, n_state, options, duration_s, model.active_root_count(), cb);
   std::vector<int> root_info(model.active_root_count());
   const bool trace = std::getenv("TRACKRIDE_TRACE_SWITCHES") != nullptr;
-  const bool windowed_corners =
-      model.trajectory().is_windowed() && model.trajectory().fit() == TrajectoryFit::kQuintic;
+  // Only a window that moves (not one that holds the whole grid) brings new corners.
+  const Trajectory& trajectory = model.trajectory();
+  const bool windowed_corners = trajectory.fit() == TrajectoryFit::kQuintic &&
+                                trajectory.window_end() - trajectory.window_begin() < trajectory.size();
 
   Counters before;  // over the integrator's earlier lives (each reinit resets them)
   long output_index = 1;

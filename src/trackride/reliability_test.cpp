@@ -241,17 +241,19 @@ TEST(Reliability, RunsAreBitIdenticalAloneTwiceAndInASweep) {
 // A run on a windowed trajectory (here chunks of the vehicle's span with its
 // margins, about 13 m, so that the window moves thrice) is the run on the
 // whole trajectory, bit for bit.
-TEST(Reliability, AWindowedTrajectoryGivesTheWholeRunBitForBit) {
-  const Scenario s = load_scenario(kSource + "/scenarios/paper/fig4_sine015_60kmh.json",
-                                   {"duration_s=3", "trajectory_step_m=0.001"});  // many nodes per window
+// A run on a moving window equals the run on the whole trajectory, bit for
+// bit: on Fig 4's sine (the cubic), and on the ISO road with the wheel
+// inertia (the quintic), whose corners are impacts: each window brings the
+// corners ahead, and every wheel's bracket of them moves on with it.
+void expect_windowed_run_is_whole_run(const Scenario& s, TrajectoryFit fit, double moved_m) {
   const XRange range = trajectory_range(s);
   auto whole = std::make_shared<Trajectory>(Trajectory::build(*s.road, s.vehicle.wheel_radius_m, range.begin_m,
-                                                              range.end_m, s.trajectory_step_m));
+                                                              range.end_m, s.trajectory_step_m, nullptr, fit));
   const double reach = s.vehicle.half_length_m() + 3.0;
   auto windowed = std::make_shared<Trajectory>(Trajectory::windowed(
       s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m,
       static_cast<std::size_t>(2 * reach / s.trajectory_step_m) + 2,
-      s.start_x_m - reach, s.start_x_m + reach));
+      s.start_x_m - reach, s.start_x_m + reach, {}, nullptr, fit));
   RunHooks hooks;
   hooks.advanced = follow_vehicle(*windowed, reach);
   const auto a = make_model(s, whole), b = make_model(s, windowed);
@@ -262,8 +264,27 @@ TEST(Reliability, AWindowedTrajectoryGivesTheWholeRunBitForBit) {
   ASSERT_EQ(ra.samples.size(), rb.samples.size());
   for (std::size_t k = 0; k < ra.samples.size(); ++k) ASSERT_EQ(ra.samples[k].y, rb.samples[k].y) << k;
   EXPECT_EQ(ra.stats.steps, rb.stats.steps);
+  EXPECT_EQ(ra.stats.corner_impacts, rb.stats.corner_impacts);
+  if (fit == TrajectoryFit::kQuintic) EXPECT_GE(ra.stats.corner_impacts, 2);
   EXPECT_EQ(windowed->misses(), 0u);
-  EXPECT_GT(windowed->window_begin(), 26000u);  // it moved: 50 m travelled
+  EXPECT_GT(static_cast<double>(windowed->window_begin()) * s.trajectory_step_m, moved_m);  // it moved
+}
+
+TEST(Reliability, AWindowedTrajectoryGivesTheWholeRunBitForBit) {
+  expect_windowed_run_is_whole_run(load_scenario(kSource + "/scenarios/paper/fig4_sine015_60kmh.json",
+                                                 {"duration_s=3", "trajectory_step_m=0.001"}),  // many nodes per window
+                                   TrajectoryFit::kCubic, 26.0);
+  expect_windowed_run_is_whole_run(load_scenario(kSource + "/scenarios/examples/iso8608_c_60kmh.json",
+                                                 {"duration_s=3", "amplitude_after_s=1"}),
+                                   TrajectoryFit::kQuintic, 20.0);
+  // A half-round 60 m ahead, beyond the first window (35 m): no wheel
+  // switches on the flat before it, so its corners reach the brackets only as
+  // the window moves on (without that the front wheel rolled through the foot
+  // unseen).
+  expect_windowed_run_is_whole_run(
+      scenario_from_json(scenario_json({{"type", "half_round"}, {"height_m", 0.1}, {"center_m", 60.0}}, 20, 11.5),
+                         "s.json", kSource, {}),
+      TrajectoryFit::kQuintic, 40.0);
 }
 
 // A run streamed to its writer holds no rows, writes the same files as one

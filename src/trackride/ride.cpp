@@ -202,7 +202,8 @@ struct WeightedStats {
 };
 
 // A chain of analog sections as the sum of its modes, H(s) = sum r / (s - p)
-// (every chain here is strictly proper, with simple poles), and its response
+// (every chain here is strictly proper, with simple poles, none of them a
+// repeated real one), and its response
 // to Dirac impulses in closed form: an impulse of area A at t_i adds
 // A sum r e^(p (t - t_i)) to the output at every t >= t_i. The state z_p =
 // sum over past impulses of A r e^(p (t - t_i)) steps by e^(p dt).
@@ -221,6 +222,10 @@ class ModalImpulses {
         roots = {(-a.d1 + disc) / (2.0 * a.d2), (-a.d1 - disc) / (2.0 * a.d2)};
       }
       for (const C p : roots) {
+        // A complex pair's second pole is the first's conjugate, and so are
+        // its residue and its state (the areas are real): it is carried as
+        // twice the first's real part.
+        if (p.imag() < 0.0) continue;
         // r = N(p) / D'(p), D' at p the owning section's derivative times
         // the other sections' denominators.
         C num = 1.0, den = (2.0 * a.d2 * p + a.d1);
@@ -229,8 +234,9 @@ class ModalImpulses {
           num *= poly(b.c2, b.c1, b.c0, p);
           if (i != k) den *= poly(b.d2, b.d1, b.d0, p);
         }
+        const double weight = p.imag() > 0.0 ? 2.0 : 1.0;
         poles_.push_back(p);
-        residues_.push_back(num / den);
+        residues_.push_back(weight * num / den);
         step_.push_back(std::exp(p * dt));
       }
     }

@@ -217,8 +217,14 @@ struct Trajectory::Source {
                         std::vector<TrajectoryCorner>& corners) const {
     constexpr std::size_t kHalo = 2;
     const std::size_t lo = k0 >= kHalo ? k0 - kHalo : 0, hi = std::min(nodes, k1 + kHalo), n = hi - lo;
-    std::vector<double> ys(n), slopes(n), curvatures(n, 0.0);
-    std::vector<envelope::NodeContact> contacts(n);
+    // The part's nodes with their halo, in storage each thread keeps (fresh
+    // pages for every part cost a tenth of a mobility run's build).
+    thread_local std::vector<double> ys, slopes, curvatures;
+    thread_local std::vector<envelope::NodeContact> contacts;
+    ys.resize(n);
+    slopes.resize(n);
+    curvatures.assign(n, 0.0);
+    contacts.resize(n);
     envelope::rasterise(*road, cuts, radius, x_begin, step, nodes, lo, n, ys.data(), slopes.data(), contacts.data());
     std::size_t hint = 0;
     for (std::size_t k = 0; k < n; ++k)
@@ -226,21 +232,35 @@ struct Trajectory::Source {
     // Where an interval is not one smooth quintic, each of its nodes may lie
     // on a branch lower than its neighbour's there: decided on the polished
     // nodes, applied after, so that no node's raise depends on another's.
-    auto rough = [&](std::size_t k) {  // interval [k, k + 1], local indices
-      return !Trajectory::smooth_between(step, slopes[k], slopes[k + 1], curvatures[k], curvatures[k + 1]);
+    thread_local std::vector<char> rough;  // interval [k, k + 1], local indices
+    rough.resize(n);
+    for (std::size_t k = 0; k + 1 < n; ++k)
+      rough[k] = !Trajectory::smooth_between(step, slopes[k], slopes[k + 1], curvatures[k], curvatures[k + 1]);
+    struct Raise {
+      std::size_t k;
+      double y, slope, curvature;
+      envelope::NodeContact contact;
     };
-    std::vector<double> raised_y = ys, raised_slope = slopes, raised_curvature = curvatures;
-    std::vector<envelope::NodeContact> raised_contacts = contacts;
-    for (std::size_t k = k0 - lo; k < n && lo + k <= k1; ++k)
-      for (const std::size_t j : {k - 1, k + 1})
-        if (j < n && rough(std::min(j, k)))
-          envelope::raise_node(*road, radius, node_x(lo + k), contacts[j], raised_contacts[k], raised_y[k],
-                               raised_slope[k], raised_curvature[k]);
-    for (std::size_t k = k0; k < k1; ++k) {
-      y[k - k0] = raised_y[k - lo];
-      slope[k - k0] = raised_slope[k - lo];
-      curvature[k - k0] = raised_curvature[k - lo];
+    std::vector<Raise> raises;
+    for (std::size_t k = k0 - lo; k < n && lo + k <= k1; ++k) {
+      const bool left = k > 0 && rough[k - 1], right = k + 1 < n && rough[k];
+      if (!left && !right) continue;
+      Raise r{k, ys[k], slopes[k], curvatures[k], contacts[k]};
+      if (left) envelope::raise_node(*road, radius, node_x(lo + k), contacts[k - 1], r.contact, r.y, r.slope, r.curvature);
+      if (right) envelope::raise_node(*road, radius, node_x(lo + k), contacts[k + 1], r.contact, r.y, r.slope, r.curvature);
+      if (r.y != ys[k]) raises.push_back(r);
     }
+    for (const Raise& r : raises) {
+      ys[r.k] = r.y;
+      slopes[r.k] = r.slope;
+      curvatures[r.k] = r.curvature;
+      contacts[r.k] = r.contact;
+    }
+    std::copy(ys.begin() + static_cast<std::ptrdiff_t>(k0 - lo), ys.begin() + static_cast<std::ptrdiff_t>(k1 - lo), y);
+    std::copy(slopes.begin() + static_cast<std::ptrdiff_t>(k0 - lo), slopes.begin() + static_cast<std::ptrdiff_t>(k1 - lo),
+              slope);
+    std::copy(curvatures.begin() + static_cast<std::ptrdiff_t>(k0 - lo),
+              curvatures.begin() + static_cast<std::ptrdiff_t>(k1 - lo), curvature);
     // An interval can hold a corner only where it is not one smooth quintic,
     // or its contacts are not on one forward stretch of the offset curve:
     // on one, x_b - x_a = integral of dx/ds from s_a to s_b, which their
@@ -248,10 +268,14 @@ struct Trajectory::Source {
     // chance at a corner: the slopes' change matched the mean curvature to
     // 0.06 % at one of the ISO road's 500, where a branch near its cusp
     // curved at 33 1/m).
+    thread_local std::vector<char> raised;
+    raised.assign(n, 0);
+    for (const Raise& r : raises) raised[r.k] = 1;
     auto may_hold_corner = [&](std::size_t a, std::size_t b) {
-      if (!Trajectory::smooth_between(step, raised_slope[a], raised_slope[b], raised_curvature[a], raised_curvature[b]))
+      if (raised[a] || raised[b] ? !Trajectory::smooth_between(step, slopes[a], slopes[b], curvatures[a], curvatures[b])
+                                 : rough[a])
         return true;
-      const envelope::NodeContact &ca = raised_contacts[a], &cb = raised_contacts[b];
+      const envelope::NodeContact &ca = contacts[a], &cb = contacts[b];
       if (ca.arc || cb.arc) return ca.arc != cb.arc || ca.s != cb.s;
       if (ca.lo != cb.lo) return true;
       return !(std::abs(0.5 * (ca.dx_ds + cb.dx_ds) * (cb.s - ca.s) - step) <= 1e-2 * step);
@@ -259,8 +283,7 @@ struct Trajectory::Source {
     for (std::size_t k = k0; k < k1 && k + 1 < hi; ++k) {
       const std::size_t a = k - lo, b = a + 1;
       if (!may_hold_corner(a, b)) continue;
-      if (auto c = envelope::find_corner(*road, radius, k, node_x(k), node_x(k + 1), raised_contacts[a],
-                                         raised_contacts[b]))
+      if (auto c = envelope::find_corner(*road, radius, k, node_x(k), node_x(k + 1), contacts[a], contacts[b]))
         corners.push_back(*c);
     }
   }
