@@ -15,6 +15,7 @@
 #include "trackride/scene.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/trajectory.hpp"
+#include "trackride/version.hpp"
 #include "mobility.hpp"
 #include "ride_metrics.hpp"
 #include "sweep.hpp"
@@ -105,6 +106,8 @@ int road_command(const std::string& scenario_path, const std::vector<std::string
 
 int main(int argc, char** argv) {
   CLI::App app{"trackride: tracked-vehicle ride dynamics, reduced and traditional models"};
+  // The version the studio shows and the fingerprints of sweeps and mobility rows hold.
+  app.set_version_flag("--version", std::string("trackride ") + trackride::version());
   app.require_subcommand(1);
 
   std::string scenario, out;

@@ -95,9 +95,9 @@ std::string table(const std::vector<trackride::MobilityRow>& rows, MobilityTable
 // the search's settings and the course. A resumed run keeps a row only if
 // this is unchanged.
 // (a measured course's: its profile as driven, so an edited file is run again).
-std::string fingerprint(const nlohmann::json& vehicle, const trackride::MobilitySettings& s,
+std::string fingerprint(const trackride::MobilityInputs& in, const trackride::MobilitySettings& s,
                         const trackride::MobilityCourse& c) {
-  nlohmann::json j = {{"version", trackride::version()}, {"vehicle", vehicle},
+  nlohmann::json j = {{"version", trackride::version()}, {"vehicle", nlohmann::json::parse(in.vehicle_json)},
                       {"low", s.low_speed_kmh}, {"top", s.top_speed_kmh}, {"step", s.bracket_step_kmh},
                       {"tolerance", s.tolerance_kmh}, {"power", s.power_limit_W}, {"peak", s.peak_limit_g},
                       {"point", s.ride_point}, {"table", static_cast<int>(c.table)}, {"level", c.level}};
@@ -109,11 +109,9 @@ std::string fingerprint(const nlohmann::json& vehicle, const trackride::Mobility
   // scan and bisection found is not resumed into a table of the new search's.
   if (c.table != MobilityTable::kObstacle) j["search"] = "power law";
   if (c.table == MobilityTable::kMeasured)
-    for (const auto& m : s.measured_courses)
-      if (trackride::measured_course_name(m.file) == c.name) {
-        const trackride::MeasuredProfile p = trackride::measured_course_profile(m.file);
-        j["course"] = {{"name", c.name}, {"x_m", p.x_m}, {"y_m", p.y_m}};
-      }
+    for (std::size_t k = 0; k < s.measured_courses.size(); ++k)
+      if (trackride::measured_course_name(s.measured_courses[k].file) == c.name)
+        j["course"] = {{"name", c.name}, {"x_m", in.measured[k].x_m}, {"y_m", in.measured[k].y_m}};
   return trackride::fingerprint_hex(j.dump());
 }
 
@@ -181,10 +179,28 @@ int mobility_command(const MobilityOptions& options) {
     o.settings.obstacle_height_in.clear();
   }
   const fs::path dir(o.out_dir);
-  // Every input is checked before the output directory is touched: a bad
-  // setting or vehicle file leaves an earlier run's results as they were.
-  trackride::check_mobility_inputs(o.vehicle_file, o.settings);
+  trackride::MobilitySettings s = o.settings;
+  if (s.jobs <= 0) s.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // Every input is read once and checked before the output directory is
+  // touched: a bad setting or file leaves an earlier run's results as they
+  // were, and what each row is fingerprinted from is what it drives.
+  const trackride::MobilityInputs inputs = trackride::read_mobility_inputs(o.vehicle_file, s);
   const trackride::DirectoryLock lock(dir.string());
+  const std::vector<trackride::MobilityCourse> courses = trackride::mobility_courses(s);
+  const std::size_t total = courses.size();
+  std::map<fs::path, std::string> prints;
+  for (const auto& c : courses) prints[row_file(dir, c)] = fingerprint(inputs, s, c);
+  auto finished = [&](const trackride::MobilityCourse& c, trackride::MobilityRow& r) {
+    return o.resume && load_row(row_file(dir, c), prints.at(row_file(dir, c)), r);
+  };
+  // The rows done before, counted and checked first (for the progress bar,
+  // and so that a resume refused for another vehicle, other settings or an
+  // edited course leaves the finished tables where they are).
+  std::size_t resumed = 0;
+  for (const auto& c : courses) {
+    trackride::MobilityRow r;
+    resumed += finished(c, r);
+  }
   // Each finished course is kept in DIR/rows/ as it ends, so that --resume
   // runs only the rest; a run without --resume starts afresh. The tables are
   // written when every course is done: until then none is left from before.
@@ -201,31 +217,12 @@ int mobility_command(const MobilityOptions& options) {
     throw trackride::InputError(e.path1().string(), "", std::string("cannot prepare the output directory (") +
                                                             e.code().message() + ")");
   }
-  trackride::MobilitySettings s = o.settings;
-  if (s.jobs <= 0) s.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const nlohmann::json vehicle = trackride::parse_json_file(o.vehicle_file);
-  const std::vector<trackride::MobilityCourse> courses = trackride::mobility_courses(s);
-  const std::size_t total = courses.size();
-  // Each course's fingerprint as the run starts (a course file edited during
-  // the run must not lend its new contents to a row of the old).
-  std::map<fs::path, std::string> prints;
-  for (const auto& c : courses) prints[row_file(dir, c)] = fingerprint(vehicle, s, c);
-  auto finished = [&](const trackride::MobilityCourse& c, trackride::MobilityRow& r) {
-    return o.resume && load_row(row_file(dir, c), prints.at(row_file(dir, c)), r);
-  };
-  // The rows done before, counted (and checked) first, for the progress bar;
-  // then every row kept.
-  std::size_t resumed = 0;
-  for (const auto& c : courses) {
-    trackride::MobilityRow r;
-    resumed += finished(c, r);
-  }
   std::fprintf(stderr, "mobility %s: %zu courses (%zu done before), %d threads\n", o.vehicle_file.c_str(), total,
                resumed, s.jobs);
   Progress progress(total, resumed, "courses");
   const auto t0 = std::chrono::steady_clock::now();
   const trackride::MobilityTables t = trackride::mobility_tables(
-      o.vehicle_file, s,
+      inputs, s,
       [&](const trackride::MobilityRow& r, const trackride::MobilityCourse& c) {
         if (!r.ok && s.stop && s.stop->load() != 0) return;  // cut short: not done
         save_row(row_file(dir, c), prints.at(row_file(dir, c)), r);

@@ -55,5 +55,14 @@ check far-trajectory "--step-m: 0.01 m is too fine" trajectory "$scen" --from-m 
 check far-run "trajectory_step_m: 0.01 m is too fine for x as far out as" run "$scen" --set start_x_m=1e16 --out "$tmp/run"
 check tiny-step "--step-m: gives 8.99e+301 points, more than 100000000" road "$scen" --step-m 1e-300 --out "$tmp/run/r.csv"
 check many-points "--step-m: gives 898533334 points, more than 100000000" road "$scen" --step-m 1e-7 --out "$tmp/run/r.csv"
+# A contact too soft for the weight is blamed on the contact's stiffness, the
+# key that was changed, not on the torsion bars (which stand it on rigid wheels).
+printf '{"vehicle": "%s", "road": {"type": "flat"}, "speed_kmh": 10, "duration_s": 1}' "$(realpath "$src")/vehicles/m113_fielded.json" >"$tmp/fielded.json"
+for k in 5e4 2e4; do
+  check soft-contact-$k "road_wheels.contact.stiffness_N_per_m: the vehicle cannot stand on flat ground: at rest wheel" \
+    run "$tmp/fielded.json" --set vehicle.road_wheels.contact.stiffness_N_per_m=$k --out "$tmp/run"
+done
+# --version answers, with the version the fingerprints hold.
+"$exe" --version >"$tmp/v" 2>&1 && grep -qx 'trackride [0-9][0-9.]*' "$tmp/v" || { echo "FAIL --version: $(cat "$tmp/v")"; fail=1; }
 [ $fail -eq 0 ] && echo "cli_bad_input: all checks passed"
 exit $fail

@@ -51,6 +51,13 @@ sed -i '500s/,.*/,0.01/' "$tmp/b/graded.csv"
 "$exe" mobility "$veh" "${courses[@]}" --resume --out "$tmp/m" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q 'course_graded.json: fingerprint: made for another vehicle file, other settings, another course profile' "$tmp/err" \
   || { echo "FAIL an edited course resumed: rc $rc $(cat "$tmp/err")"; fail=1; }
+# ... and the refusal leaves the finished table where it was (it used to be
+# deleted before the rows were checked).
+[ -s "$t" ] || { echo "FAIL a refused --resume deleted $t"; fail=1; }
+# The same for other settings.
+"$exe" mobility "$veh" --course "$tmp/lane.csv:1.5" --course "$tmp/b/graded.csv:1.5" --only-courses --top-speed-kmh 31 \
+  --resume --out "$tmp/m" >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && [ -s "$t" ] || { echo "FAIL a --resume for other settings: rc $rc, table there: $([ -s "$t" ] && echo yes || echo no)"; fail=1; }
 # The KRC-shaped generated courses: the row's scenario holds its shape and reruns to 6 W.
 "$exe" mobility "$veh" --spectrum krc --roughness-in 1.5 --obstacles-in 4 --window-m 50 --top-speed-kmh 30 --out "$tmp/k" >/dev/null 2>"$tmp/err" \
   || { echo "FAIL krc mobility: $(cat "$tmp/err")"; fail=1; }
@@ -78,4 +85,7 @@ cp "$tmp/lane.csv" "$tmp/b/lane.csv"
 bad 'command line: --course: lists two courses named lane' --course "$tmp/lane.csv:1" --course "$tmp/b/lane.csv:2"
 bad 'command line: --spectrum: must be minus2 or krc, got "pink"' --spectrum pink
 bad 'command line: --only-courses: needs at least one --course' --only-courses
+# Heights no road has (1e200 m gave a failed row whose own RMS read inf).
+awk 'BEGIN { print "x_m,y_m"; for (k = 0; k <= 2000; k++) printf "%g,%s\n", k * 0.1, k == 700 ? "1e200" : "0" }' >"$tmp/tall.csv"
+bad "$tmp/tall.csv: y_m: a height of 1e+200 m at x = 70 m (point 701): beyond +-1e5 m, not a road" --course "$tmp/tall.csv:1" --only-courses
 exit $fail

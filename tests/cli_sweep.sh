@@ -88,6 +88,40 @@ sed 's/"fingerprint": "[0-9a-f]*"/"fingerprint": 7/' "$tmp/a/sweep.manifest.json
 "$exe" sweep-merge "$tmp/g" --out "$tmp/h" >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "g/sweep.manifest.json: cases\[0\].fingerprint: must be a string" "$tmp/err" \
   && [ "$(wc -l <"$tmp/err")" -eq 1 ] || { echo "FAIL tampered manifest: rc $rc $(cat "$tmp/err")"; fail=1; }
+# Files replaced while a sweep runs (issue 37): every file is read once, as
+# the sweep plans its cases, and each case runs on the bytes its fingerprint
+# is of. A profile and a vehicle file swapped after the first row: every row
+# is still `trackride run` of its case on the files as they were, and with
+# the files put back --resume runs nothing and keeps them (6 of 8 rows used
+# the new contents under the old fingerprint).
+"$exe" road "$src/scenarios/paper/table2_sine02_30kmh.json" --from-m -20 --to-m 300 --step-m 0.05 --out "$tmp/w_road.csv" >/dev/null
+cp "$src/vehicles/paper.json" "$tmp/w_vehicle.json"
+cat >"$tmp/w.json" <<JSON
+{"vehicle": "$tmp/w_vehicle.json", "road": {"type": "profile", "file": "$tmp/w_road.csv"}, "speed_kmh": 30,
+ "duration_s": 30, "sweep": [{"key": "vehicle.damping.vertical_Ns_per_m", "values": [4000, 4500, 5000, 5500, 6000, 6500, 7000, 7500]}]}
+JSON
+cp "$tmp/w_road.csv" "$tmp/w_road.orig"; cp "$tmp/w_vehicle.json" "$tmp/w_vehicle.orig"
+"$exe" sweep "$tmp/w.json" --out "$tmp/w" --jobs 1 >/dev/null 2>&1 & pid=$!
+until_seen lines_over 1 "$tmp/w/sweep.partial.csv" || { echo "FAIL no row of the sweep over files in 60 s"; fail=1; }
+awk -F, 'NR == 1 { print; next } { printf "%s,%.9g\n", $1, 2 * $2 }' "$tmp/w_road.orig" >"$tmp/w_road.csv"
+sed -i 's/"mass_kg": 7800/"mass_kg": 9000/' "$tmp/w_vehicle.json"
+wait $pid; rc=$?
+[ $rc -eq 0 ] || { echo "FAIL the sweep over files: exit $rc"; fail=1; }
+cp "$tmp/w_road.orig" "$tmp/w_road.csv"; cp "$tmp/w_vehicle.orig" "$tmp/w_vehicle.json"
+"$exe" sweep "$tmp/w.json" --out "$tmp/w" --resume >"$tmp/out" 2>/dev/null
+grep -q '8 cases (0 run now' "$tmp/out" || { echo "FAIL the sweep over files resumed: $(cat "$tmp/out")"; fail=1; }
+for k in 0 1 2 3 4 5 6 7; do
+  value=$(awk -F, -v k=$k '$1 == k { print $2 }' "$tmp/w/sweep.csv")
+  "$exe" run "$tmp/w.json" --set vehicle.damping.vertical_Ns_per_m=$value --out "$tmp/w_run" >/dev/null 2>&1
+  /usr/bin/python3 - "$tmp/w/sweep.csv" "$k" "$tmp/w_run/summary.json" <<'PY' || fail=1
+import csv, json, sys
+row = [r for r in csv.DictReader(open(sys.argv[1])) if r["case"] == sys.argv[2]][0]
+run = json.load(open(sys.argv[3]))
+if abs(float(row["vertical_amplitude_m"]) - run["vertical_amplitude_m"]) > 1e-9 * run["vertical_amplitude_m"]:
+    print(f"FAIL case {sys.argv[2]} of the sweep over files: {row['vertical_amplitude_m']} against trackride run's "
+          f"{run['vertical_amplitude_m']}"); sys.exit(1)
+PY
+done
 # No sweep list: a clear error.
 "$exe" sweep "$src/scenarios/paper/pit_30kmh.json" --out "$tmp/c" 2>"$tmp/err" >/dev/null
 [ $? -eq 2 ] && grep -q 'pit_30kmh.json: sweep: missing: nothing to sweep' "$tmp/err" || { echo "FAIL no-sweep: $(cat "$tmp/err")"; fail=1; }

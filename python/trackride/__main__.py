@@ -45,6 +45,8 @@ def sweep_command(args):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python3 -m trackride", description=__doc__.split("\n\n")[0])
+    # The library's version: the studio's, and the one the sweeps' fingerprints hold.
+    parser.add_argument("--version", action="version", version=f"trackride {_trackride.version()}")
     commands = parser.add_subparsers(dest="command", required=True)
     sweep = commands.add_parser("sweep", help="run a scenario's sweep on a Dask cluster; writes DIR/sweep.csv")
     sweep.add_argument("scenario", help="scenario JSON file with a \"sweep\" list")

@@ -1,5 +1,6 @@
 #include "trackride/calibration.hpp"
 
+#include <cstdio>
 #include <numbers>
 
 #include "trackride/equilibrium.hpp"
@@ -46,6 +47,26 @@ VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle, bool complian
         out.problem_key = "road_wheels.torsion_stiffness_Nm_per_rad";
         out.problem = "at rest the arm of wheel " + std::to_string(i + 1) + " sits at " + std::to_string(theta) +
                       " rad, outside (0, pi/2): the torsion bars cannot carry the vehicle";
+        // With compliant wheels a contact too soft for the weight sinks the
+        // wheels into the road and so folds the arms: then the contact's
+        // stiffness is to blame, not the bars' (5e4 N/m under the M113's
+        // 1.5 t a wheel: 0.22 m; the bars stand it on rigid wheels).
+        if (compliant_wheels && vehicle.wheel_contact) {
+          int deepest = 0;
+          for (int j = 1; j < model.wheel_count(); ++j)
+            if (ev.wheels[j].penetration_m > ev.wheels[deepest].penetration_m) deepest = j;
+          if (ev.wheels[deepest].penetration_m > 0.25 * vehicle.wheel_radius_m) {
+            char what[320];
+            std::snprintf(what, sizeof what,
+                          "at rest wheel %d presses %.3g m into the road and the arm of wheel %d sits at %.3g rad, "
+                          "outside (0, pi/2): the contact is too soft for the weight (decided by "
+                          "road_wheels.contact.stiffness_N_per_m together with chassis.mass_kg, gravity_mps2 and "
+                          "road_wheels.torsion_stiffness_Nm_per_rad)",
+                          deepest + 1, ev.wheels[deepest].penetration_m, i + 1, theta);
+            out.problem_key = "road_wheels.contact.stiffness_N_per_m";
+            out.problem = what;
+          }
+        }
         return out;
       }
     }

@@ -224,6 +224,15 @@ std::string measured_course_name(const std::string& file) {
 MeasuredProfile measured_course_profile(const std::string& file) {
   MeasuredProfile p;
   read_profile_csv(file, p.x_m, p.y_m);
+  // Heights no road has (1e200 m gave a row whose own RMS read inf): refused
+  // before the sums of squares overflow.
+  for (std::size_t k = 0; k < p.y_m.size(); ++k)
+    if (!(std::abs(p.y_m[k]) <= 1e5)) {
+      char what[160];
+      std::snprintf(what, sizeof what, "a height of %.3g m at x = %.6g m (point %zu): beyond +-1e5 m, not a road",
+                    p.y_m[k], p.x_m[k], k + 1);
+      throw InputError(file, "y_m", what);
+    }
   const double x0 = p.x_m.front(), length_m = p.x_m.back() - x0;
   if (!(length_m >= 2.0 * kCourseFade_m + 1.0))
     throw InputError(file, "", "is " + std::to_string(length_m) + " m long: a course needs its two 5 m fades and more");
@@ -281,10 +290,9 @@ std::string obstacle_course_scenario(const std::string& vehicle_json, double hal
 
 namespace {
 
-// The vehicle file, read and checked with the settings, and the measured
-// courses' profiles as driven (into `measured`, if given).
-VehicleParams checked_inputs(const std::string& vehicle_file, const MobilitySettings& s, nlohmann::json& vehicle,
-                             std::vector<MeasuredProfile>* measured = nullptr) {
+// The settings checked, and the vehicle file and the measured courses read
+// (each once) and checked with them.
+MobilityInputs checked_inputs(const std::string& vehicle_file, const MobilitySettings& s) {
   if (!(s.low_speed_kmh > 0.0) || !(s.top_speed_kmh > s.low_speed_kmh) || !(s.top_speed_kmh <= 1000.0))
     throw InputError("command line", "--top-speed-kmh", "must exceed the low speed and be at most 1000 km/h");
   if (!(s.roughness_window_m >= kShortestWindow_m && s.roughness_window_m <= 1e4))
@@ -300,12 +308,14 @@ VehicleParams checked_inputs(const std::string& vehicle_file, const MobilitySett
           levels->begin() + static_cast<std::ptrdiff_t>(k))
         throw InputError("command line", option, "lists " + mobility_level_text((*levels)[k]) + " in twice");
     }
-  vehicle = parse_json_file(vehicle_file);
-  VehicleParams params = read_vehicle(vehicle, vehicle_file, "");
-  if (std::none_of(params.ride_points.begin(), params.ride_points.end(),
+  MobilityInputs in;
+  in.vehicle_file = vehicle_file;
+  const nlohmann::json vehicle = parse_json_file(vehicle_file);
+  in.vehicle_json = vehicle.dump();
+  in.vehicle = read_vehicle(vehicle, vehicle_file, "");
+  if (std::none_of(in.vehicle.ride_points.begin(), in.vehicle.ride_points.end(),
                    [&](const RidePoint& p) { return p.name == s.ride_point; }))
     throw InputError(vehicle_file, "ride_points", "has no point named \"" + s.ride_point + "\"");
-  if (measured) measured->clear();
   for (std::size_t k = 0; k < s.measured_courses.size(); ++k) {
     const MeasuredCourse& c = s.measured_courses[k];
     if (!(c.rating_in > 0.0 && c.rating_in <= 39.0))
@@ -315,13 +325,13 @@ VehicleParams checked_inputs(const std::string& vehicle_file, const MobilitySett
       if (measured_course_name(s.measured_courses[i].file) == name)
         throw InputError("command line", "--course", "lists two courses named " + name + " (their files' stems)");
     MeasuredProfile p = measured_course_profile(c.file);
-    const double half = params.half_length_m(), window_m = measured_window_close_m(p, half) - window_open_m(half);
+    const double half = in.vehicle.half_length_m(), window_m = measured_window_close_m(p, half) - window_open_m(half);
     if (!(window_m >= kShortestWindow_m))
       throw InputError(c.file, "", "is too short for this vehicle: it gives a measured stretch of " +
                                        std::to_string(window_m) + " m, under 50 m");
-    if (measured) measured->push_back(std::move(p));
+    in.measured.push_back(std::move(p));
   }
-  return params;
+  return in;
 }
 
 }  // namespace
@@ -335,9 +345,8 @@ std::string mobility_level_text(double level) {
   return text;
 }
 
-void check_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& s) {
-  nlohmann::json vehicle;
-  checked_inputs(vehicle_file, s, vehicle);
+MobilityInputs read_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& s) {
+  return checked_inputs(vehicle_file, s);
 }
 
 std::vector<MobilityCourse> mobility_courses(const MobilitySettings& s) {
@@ -349,14 +358,18 @@ std::vector<MobilityCourse> mobility_courses(const MobilitySettings& s) {
   return courses;
 }
 
-MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& s,
+MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& s) {
+  return mobility_tables(read_mobility_inputs(vehicle_file, s), s);
+}
+
+MobilityTables mobility_tables(const MobilityInputs& in, const MobilitySettings& s,
                                const std::function<void(const MobilityRow&, const MobilityCourse&)>& on_row,
                                const std::function<bool(const MobilityCourse&, MobilityRow&)>& finished) {
-  nlohmann::json vehicle;
-  std::vector<MeasuredProfile> measured;
-  const VehicleParams params = checked_inputs(vehicle_file, s, vehicle, &measured);
-  const std::string vehicle_json = vehicle.dump();
-  const double half = params.half_length_m();
+  if (in.measured.size() != s.measured_courses.size())
+    throw std::invalid_argument("mobility_tables: the inputs were read for other measured courses");
+  const std::vector<MeasuredProfile>& measured = in.measured;
+  const std::string& vehicle_json = in.vehicle_json;
+  const double half = in.vehicle.half_length_m();
   struct Task {
     MobilityCourse course;
     std::size_t index;  // in its table

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "trackride/vehicle.hpp"
+
 namespace trackride {
 
 /// A measured course: a profile file (header x_m,y_m, like a profile road's)
@@ -89,7 +91,7 @@ struct MeasuredProfile {
   double rms_in = 0;
 };
 /// Throws InputError naming the file (unreadable, not a profile, shorter
-/// than its two fades and a metre).
+/// than its two fades and a metre, heights beyond +-1e5 m).
 MeasuredProfile measured_course_profile(const std::string& file);
 
 /// A level (inches) as the shortest text that reads back as the same number
@@ -159,21 +161,33 @@ bool misses_its_limit(const MobilityRow& row, double limit);
 /// `unit`), or "" for one that does not.
 std::string jump_note(const MobilityRow& row, double limit, const char* unit);
 
-/// Checks the settings and the vehicle file, as mobility_tables does before
-/// it runs anything: throws InputError naming the option (a level out of
-/// range or listed twice, the speeds, the window) or the file and key (the
-/// vehicle, its ride point), so that a caller can refuse bad input before it
-/// touches its outputs.
-void check_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& settings);
+/// A study's inputs, each file read once (docs/RELIABILITY.md, fourth pass):
+/// what a row is fingerprinted from is what it drives.
+struct MobilityInputs {
+  std::string vehicle_file;   ///< as given, for messages
+  std::string vehicle_json;   ///< the file's vehicle as read, compact JSON text
+  VehicleParams vehicle;
+  /// settings.measured_courses' profiles as driven (measured_course_profile), in order.
+  std::vector<MeasuredProfile> measured;
+};
 
-/// Runs the searches for the vehicle in `vehicle_file`. `on_row` is called
-/// once per row the call computes (one call at a time), not for the rows
-/// `finished` supplies (it returns true and fills the row for a course done
-/// before: a resumed run). A stop signal leaves the rest undone (ok false,
-/// runs 0). Throws InputError for a bad vehicle or settings.
+/// Reads and checks the vehicle file and the measured courses, and the
+/// settings, before anything runs: throws InputError naming the option (a
+/// level out of range or listed twice, the speeds, the window) or the file
+/// and key (the vehicle, its ride point, a course), so that a caller can
+/// refuse bad input before it touches its outputs.
+MobilityInputs read_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& settings);
+
+/// Runs the searches for the vehicle of `inputs` (from read_mobility_inputs
+/// with these settings). `on_row` is called once per row the call computes
+/// (one call at a time), not for the rows `finished` supplies (it returns
+/// true and fills the row for a course done before: a resumed run). A stop
+/// signal leaves the rest undone (ok false, runs 0).
 MobilityTables mobility_tables(
-    const std::string& vehicle_file, const MobilitySettings& settings,
+    const MobilityInputs& inputs, const MobilitySettings& settings,
     const std::function<void(const MobilityRow&, const MobilityCourse&)>& on_row = {},
     const std::function<bool(const MobilityCourse&, MobilityRow& row)>& finished = {});
+/// The same for the vehicle file (read_mobility_inputs first).
+MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& settings);
 
 }  // namespace trackride

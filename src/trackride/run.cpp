@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <limits>
 #include <optional>
+#include <sstream>
 
 #include "trackride/equilibrium.hpp"
 #include "trackride/errors.hpp"
@@ -165,7 +166,8 @@ std::shared_ptr<Trajectory> make_trajectory(const Scenario& s) {
   }
   auto t = [&] {
     try {
-      return std::make_shared<Trajectory>(read_trajectory_csv(s.trajectory_file));
+      std::istringstream bytes(s.trajectory_file_bytes ? *s.trajectory_file_bytes : std::string());
+      return std::make_shared<Trajectory>(read_trajectory_csv(bytes, s.trajectory_file));
     } catch (const std::runtime_error& e) {
       throw InputError(s.file, "trajectory_file", e.what());
     }

@@ -60,6 +60,20 @@ bool overrides_under(const std::vector<std::string>& overrides, const std::strin
 
 const char* model_name(ModelKind model) { return model == ModelKind::kFull ? "full" : "reduced"; }
 
+std::shared_ptr<const std::string> InputFiles::read(const std::string& path, const std::string& kind) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (const auto held = files_.find(path); held != files_.end()) return held->second;
+  const std::string suffix = kind.empty() ? "" : " (cannot open " + kind + ")";
+  // A device or a pipe (/dev/zero, /dev/stdin) could be read forever.
+  std::error_code ec;
+  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec)) throw InputError(path, "", "not a regular file" + suffix);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", kind.empty() ? "cannot open file" : "cannot open " + kind);
+  auto bytes = std::make_shared<const std::string>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  files_.emplace(path, bytes);
+  return bytes;
+}
+
 void read_profile_csv(const std::string& path, std::vector<double>& x_m, std::vector<double>& y_m) {
   // A device or a pipe (/dev/zero, /dev/stdin) could be read forever.
   if (!fs::is_regular_file(path)) throw InputError(path, "", "not a regular file (cannot open profile file)");
@@ -128,7 +142,8 @@ double read_random_road_start(JsonObjectReader& r) {
 }  // namespace
 
 std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::string& file,
-                                      const std::string& base_dir, const std::atomic<int>* stop) {
+                                      const std::string& base_dir, const std::atomic<int>* stop,
+                                      const InputFiles* files) {
   JsonObjectReader r(object, file, "road");
   const std::string type = r.string("type");
   std::shared_ptr<const Road> road;
@@ -149,7 +164,12 @@ std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::s
     if (r.has("file")) {
       std::string f = r.string("file");
       if (fs::path(f).is_relative()) f = (fs::path(base_dir) / f).string();
-      read_profile_csv(f, x, y);
+      if (files) {
+        std::istringstream bytes(*files->read(f, "profile file"));
+        read_profile_csv(bytes, f, x, y);
+      } else {
+        read_profile_csv(f, x, y);
+      }
     } else {
       x = r.numbers("x_m");
       y = r.numbers("y_m");
@@ -236,8 +256,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 
 Scenario scenario_from_text(const std::string& json_text, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides,
-                            const std::atomic<int>* stop, ScenarioReuse* reuse) {
-  return scenario_from_json(parse_json_text(json_text, path), path, base_dir, overrides, stop, reuse);
+                            const std::atomic<int>* stop, ScenarioReuse* reuse, const InputFiles* files) {
+  return scenario_from_json(parse_json_text(json_text, path), path, base_dir, overrides, stop, reuse, files);
 }
 
 namespace {
@@ -245,7 +265,7 @@ namespace {
 // The vehicle file inlined and the overrides applied; `vehicle_file` and
 // `vehicle_prefix` say where the vehicle's keys are, for messages.
 nlohmann::json expand(nlohmann::json root, const std::string& path, const std::string& base_dir,
-                      const std::vector<std::string>& overrides, std::string& vehicle_file,
+                      const std::vector<std::string>& overrides, const InputFiles* files, std::string& vehicle_file,
                       std::string& vehicle_prefix) {
   if (!root.is_object()) throw InputError(path, "", "must be a JSON object");
   // A vehicle given as a file is inlined before overrides reach into it.
@@ -256,7 +276,7 @@ nlohmann::json expand(nlohmann::json root, const std::string& path, const std::s
   if (root.contains("vehicle") && root["vehicle"].is_string()) {
     std::string f = root["vehicle"].get<std::string>();
     if (fs::path(f).is_relative()) f = (fs::path(base_dir) / f).string();
-    root["vehicle"] = parse_json_file(f);
+    root["vehicle"] = files ? parse_json_text(*files->read(f), f) : parse_json_file(f);
     vehicle_file = f;
     vehicle_prefix = "";
   }
@@ -267,7 +287,16 @@ nlohmann::json expand(nlohmann::json root, const std::string& path, const std::s
   return root;
 }
 
-std::string content_hash(const std::string& file) {
+// A file's fingerprint, through `files` where given; a file that cannot be
+// read is a case that fails, and fingerprints as such.
+std::string content_hash(const std::string& file, const InputFiles* files) {
+  if (files) {
+    try {
+      return fingerprint_hex(*files->read(file));
+    } catch (const InputError& e) {
+      return std::string("unreadable: ") + e.what();
+    }
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) return "unreadable";
   return fingerprint_hex(std::string((std::istreambuf_iterator<char>(in)), {}));
@@ -287,28 +316,28 @@ std::string fingerprint_hex(const std::string& bytes) {
 }
 
 nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& path, const std::string& base_dir,
-                                 const std::vector<std::string>& overrides) {
+                                 const std::vector<std::string>& overrides, const InputFiles* files) {
   std::string vehicle_file, vehicle_prefix;
-  nlohmann::json out = expand(root, path, base_dir, overrides, vehicle_file, vehicle_prefix);
+  nlohmann::json out = expand(root, path, base_dir, overrides, files, vehicle_file, vehicle_prefix);
   // What the files the scenario names hold, so that a changed file is a changed case.
-  nlohmann::json files = nlohmann::json::object();
+  nlohmann::json contents = nlohmann::json::object();
   auto add = [&](const nlohmann::json& name) {
     if (!name.is_string()) return;
     std::string f = name.get<std::string>();
     if (fs::path(f).is_relative()) f = (fs::path(base_dir) / f).string();
-    files[f] = content_hash(f);
+    contents[f] = content_hash(f, files);
   };
   if (out.contains("road") && out["road"].is_object() && out["road"].contains("file")) add(out["road"]["file"]);
   if (out.contains("trajectory_file")) add(out["trajectory_file"]);
-  out["_file_contents"] = files;
+  out["_file_contents"] = contents;
   return out;
 }
 
 Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides,
-                            const std::atomic<int>* stop, ScenarioReuse* reuse) {
+                            const std::atomic<int>* stop, ScenarioReuse* reuse, const InputFiles* files) {
   std::string vehicle_file, vehicle_prefix;
-  nlohmann::json root = expand(std::move(root_in), path, base_dir, overrides, vehicle_file, vehicle_prefix);
+  nlohmann::json root = expand(std::move(root_in), path, base_dir, overrides, files, vehicle_file, vehicle_prefix);
 
   Scenario s;
   s.file = path;
@@ -350,7 +379,7 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
   if (reusable_road && reuse->road && reuse->road_key == road_key) {
     s.road = reuse->road;
   } else {
-    s.road = read_road(road, path, base_dir, stop);
+    s.road = read_road(road, path, base_dir, stop, files);
     if (reusable_road) {
       reuse->road_key = road_key;
       reuse->road = s.road;
@@ -391,6 +420,12 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
     s.trajectory_file = r.string("trajectory_file");
     if (fs::path(s.trajectory_file).is_relative())
       s.trajectory_file = (fs::path(base_dir) / s.trajectory_file).string();
+    // Read now, once: the run parses these bytes.
+    try {
+      s.trajectory_file_bytes = files ? files->read(s.trajectory_file) : InputFiles().read(s.trajectory_file);
+    } catch (const InputError& e) {
+      r.fail("trajectory_file", e.what());
+    }
   }
   if (r.has("reduced")) {
     auto reduced = r.object("reduced");

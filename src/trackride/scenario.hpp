@@ -3,6 +3,8 @@
 #pragma once
 
 #include <atomic>
+#include <map>
+#include <mutex>
 #include <istream>
 #include <memory>
 #include <optional>
@@ -49,6 +51,9 @@ struct Scenario {
   /// below about 2.2e-11 of the road's height (docs/MODEL.md s4).
   double trajectory_step_m = 0.001;
   std::string trajectory_file;   ///< optional precomputed trajectory (trackride trajectory)
+  /// Its bytes, read when the scenario is (through the reader's InputFiles,
+  /// where it has them): the run parses these, not the file again.
+  std::shared_ptr<const std::string> trajectory_file_bytes;
   ModelKind model = ModelKind::kReduced;
   /// reduced.wheel_inertia: the reduced model keeps J_w of the wheels on the
   /// road (Model::set_wheel_inertia_on_road; docs/MODEL.md s7b). On by
@@ -81,6 +86,23 @@ struct Scenario {
   double speed_mps() const { return speed_kmh / 3.6; }
 };
 
+/// The files scenarios name (a vehicle file, a road's profile, a trajectory
+/// file), each read once: a later read of the same path gets the bytes of
+/// the first, so that what a sweep fingerprints is what its cases run,
+/// whatever happens to the file meanwhile (docs/RELIABILITY.md, fourth
+/// pass). Thread-safe; a file that cannot be read is refused each time.
+class InputFiles {
+ public:
+  /// The bytes of the file at `path`. Throws InputError naming it: "not a
+  /// regular file" (a device or a pipe could be read forever) or "cannot
+  /// open file"; `kind` ("profile file") joins the message as it names it.
+  std::shared_ptr<const std::string> read(const std::string& path, const std::string& kind = "") const;
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::map<std::string, std::shared_ptr<const std::string>> files_;
+};
+
 /// Reads `path`, applies `overrides` ("dotted.key=value", value parsed as
 /// JSON, else taken as a string) and validates everything. Throws InputError,
 /// or Interrupted once *stop is set (a long random road is generated as the
@@ -109,7 +131,8 @@ struct ScenarioReuse {
 /// are taken from it where it holds them for this input, and left in it.
 Scenario scenario_from_text(const std::string& json_text, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides,
-                            const std::atomic<int>* stop = nullptr, ScenarioReuse* reuse = nullptr);
+                            const std::atomic<int>* stop = nullptr, ScenarioReuse* reuse = nullptr,
+                            const InputFiles* files = nullptr);
 
 /// Reads a profile CSV with header `x_m,y_m`. Throws InputError naming the line.
 void read_profile_csv(const std::string& path, std::vector<double>& x_m, std::vector<double>& y_m);

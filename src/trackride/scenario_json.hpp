@@ -16,17 +16,22 @@ namespace trackride {
 
 /// load_scenario() from a parsed object; `path` names it in messages and
 /// relative paths (vehicle, profile, trajectory files) are resolved against
-/// `base_dir`; `reuse` as for scenario_from_text.
+/// `base_dir`; `reuse` as for scenario_from_text. With `files`, every file it
+/// names is read through it (InputFiles: once, whoever asks).
 Scenario scenario_from_json(nlohmann::json root, const std::string& path,
                             const std::string& base_dir, const std::vector<std::string>& overrides,
-                            const std::atomic<int>* stop = nullptr, ScenarioReuse* reuse = nullptr);
+                            const std::atomic<int>* stop = nullptr, ScenarioReuse* reuse = nullptr,
+                            const InputFiles* files = nullptr);
 
 /// The scenario object a run of it sees: the vehicle file inlined, every
 /// override applied, and under "_file_contents" a fingerprint (FNV-1a) of
-/// each file it names (a road profile, a trajectory). Two runs whose expanded
-/// scenarios are equal compute the same thing. Throws InputError.
+/// each file it names (a road profile, a trajectory; "unreadable: ..." for
+/// one it cannot read). Two runs whose expanded scenarios are equal compute
+/// the same thing. With `files` the files are read through it, so that the
+/// bytes fingerprinted are those scenario_from_json with it runs on. Throws
+/// InputError.
 nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& path, const std::string& base_dir,
-                                 const std::vector<std::string>& overrides);
+                                 const std::vector<std::string>& overrides, const InputFiles* files = nullptr);
 
 /// FNV-1a (64 bit) of `bytes` as 16 hex digits: a fingerprint for telling
 /// inputs apart, not a security hash.
@@ -36,6 +41,7 @@ std::string fingerprint_hex(const std::string& bytes);
 /// against `base_dir`. Throws InputError, or Interrupted once *stop is set
 /// while a random road is generated.
 std::shared_ptr<const Road> read_road(const nlohmann::json& object, const std::string& file,
-                                      const std::string& base_dir, const std::atomic<int>* stop = nullptr);
+                                      const std::string& base_dir, const std::atomic<int>* stop = nullptr,
+                                      const InputFiles* files = nullptr);
 
 }  // namespace trackride

@@ -102,19 +102,29 @@ const std::vector<std::string>& sweep_summary_fields() {
 struct SweepScenario::Impl {
   nlohmann::json root;
   std::string name, base_dir;
+  // Every file the cases name, read once: the bytes the manifest's
+  // fingerprints are of are the bytes every case runs on.
+  InputFiles files;
 };
 
 SweepScenario SweepScenario::from_file(const std::string& path) {
   SweepScenario s;
-  s.impl_ = std::make_shared<const Impl>(
-      Impl{parse_json_file(path), path, std::filesystem::path(path).parent_path().string()});
+  auto impl = std::make_shared<Impl>();
+  impl->root = parse_json_file(path);
+  impl->name = path;
+  impl->base_dir = std::filesystem::path(path).parent_path().string();
+  s.impl_ = std::move(impl);
   return s;
 }
 
 SweepScenario SweepScenario::from_text(const std::string& json_text, const std::string& name,
                                        const std::string& base_dir) {
   SweepScenario s;
-  s.impl_ = std::make_shared<const Impl>(Impl{parse_json_text(json_text, name), name, base_dir});
+  auto impl = std::make_shared<Impl>();
+  impl->root = parse_json_text(json_text, name);
+  impl->name = name;
+  impl->base_dir = base_dir;
+  s.impl_ = std::move(impl);
   return s;
 }
 
@@ -133,12 +143,14 @@ std::vector<std::string> joined(const std::vector<std::string>& a, const std::ve
 
 Scenario SweepScenario::load(const std::vector<std::string>& sets, const std::vector<std::string>& overrides,
                              const std::atomic<int>* stop, ScenarioReuse* reuse) const {
-  return scenario_from_json(impl_->root, impl_->name, impl_->base_dir, joined(sets, overrides), stop, reuse);
+  return scenario_from_json(impl_->root, impl_->name, impl_->base_dir, joined(sets, overrides), stop, reuse,
+                            &impl_->files);
 }
 
 std::string SweepScenario::expanded_text(const std::vector<std::string>& sets,
                                          const std::vector<std::string>& overrides) const {
-  nlohmann::json expanded = expanded_scenario(impl_->root, impl_->name, impl_->base_dir, joined(sets, overrides));
+  nlohmann::json expanded =
+      expanded_scenario(impl_->root, impl_->name, impl_->base_dir, joined(sets, overrides), &impl_->files);
   expanded.erase("sweep");
   return expanded.dump();
 }

@@ -9,6 +9,7 @@
 #include <utility>
 #include <cstddef>
 #include <functional>
+#include <istream>
 #include <memory>
 #include <new>
 #include <stdexcept>
@@ -321,5 +322,7 @@ void for_each_trajectory_node(Trajectory& trajectory, const std::function<void(c
 /// angles); throws std::runtime_error naming the file and line on malformed
 /// input.
 Trajectory read_trajectory_csv(const std::string& path);
+/// The same from a stream (a file's bytes read before), `path` naming it.
+Trajectory read_trajectory_csv(std::istream& in, const std::string& path);
 
 }  // namespace trackride

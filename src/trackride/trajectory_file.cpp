@@ -57,6 +57,10 @@ Trajectory read_trajectory_csv(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": not a regular file");
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open trajectory file");
+  return read_trajectory_csv(in, path);
+}
+
+Trajectory read_trajectory_csv(std::istream& in, const std::string& path) {
   std::string line;
   std::optional<double> radius, x_begin, step;
   std::vector<double> x, y, slope, curvature;
