@@ -269,6 +269,9 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_mobility_courses.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_signals_and_limits
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_signals.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  if(TRACKRIDE_SANITIZE)
+    set_tests_properties(cli_signals_and_limits PROPERTIES ENVIRONMENT "TRACKRIDE_SANITIZED=1")
+  endif()
   add_test(NAME viewer_in_chromium
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/viewer_test.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME figures_and_results_page

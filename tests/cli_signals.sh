@@ -33,14 +33,31 @@ grep -q '"complete": false' "$tmp/wall/summary.json" || { echo "FAIL --max-wall-
 # started: a run with one output interval over 1e6 s of flat road (rows at
 # its start and end only, so the stop comes from inside the integration),
 # the trajectory command over 20 km (its build and its writing; 10 s on this
-# project's machines), and validate. Nothing is left half-written.
+# project's machines), and validate. Nothing is left half-written. The half
+# second is the work the process does after the signal, its own CPU time
+# (all its threads), which other load on the machine does not stretch as it
+# stretches the wall clock; the wall clock only has to show that it stops.
+cpu_ticks() { awk '{ print $14 + $15 }' "/proc/$1/stat"; }  # utime + stime, all threads
+children_ms() {  # CPU time of this shell's reaped children, ms (bash's times, second line), into $children
+  times >"$tmp/times"  # here, not in a $( ) subshell, which has children of its own
+  children=$(tail -n 1 "$tmp/times" | awk '{ t = 0; for (i = 1; i <= 2; ++i) { split($i, p, "m"); t += 60 * p[1] + p[2] } print int(1000 * t) }')
+}
 stops_quickly() {  # name, then the command
   local name=$1; shift
+  children_ms; local before=$children
   "$@" >/dev/null 2>"$tmp/err" & local pid=$!
-  sleep 0.7; local t0; t0=$(date +%s%N); kill -INT $pid; wait $pid; local rc=$?
-  local ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+  sleep 0.7
+  local at_signal; at_signal=$(cpu_ticks $pid) || at_signal=-1
+  local t0; t0=$(date +%s%N); kill -INT $pid; wait $pid; local rc=$?
+  local wall_ms=$(( ($(date +%s%N) - t0) / 1000000 )); children_ms; local after=$children
+  local tick_ms=$(( 1000 / $(getconf CLK_TCK) ))
+  local cpu_ms=$(( after - before - at_signal * tick_ms ))
   [ $rc -eq 130 ] || { echo "FAIL $name: SIGINT exit $rc $(cat "$tmp/err")"; fail=1; }
-  [ $ms -lt 500 ] || { echo "FAIL $name: took $ms ms to stop"; fail=1; }
+  [ "$at_signal" -ge 0 ] || { echo "FAIL $name: had ended before the signal"; fail=1; }
+  # The CPU clocks count in ticks: one tick's rounding either side.
+  [ $cpu_ms -lt $(( 500 + 2 * tick_ms )) ] || { echo "FAIL $name: worked $cpu_ms ms of CPU time after SIGINT"; fail=1; }
+  [ $wall_ms -lt 30000 ] || { echo "FAIL $name: took $wall_ms ms to stop"; fail=1; }
+  echo "figure: $name stopped $wall_ms ms after SIGINT, $cpu_ms ms of CPU time"
 }
 cat >"$tmp/flat.json" <<JSON
 {"vehicle": "$src/vehicles/paper.json", "road": {"type": "flat"}, "speed_kmh": 60, "duration_s": 1e6,
@@ -66,20 +83,24 @@ cat >"$tmp/iso.json" <<JSON
 JSON
 stops_quickly "random road" "$exe" road "$tmp/iso.json" --from-m 0 --to-m 100000 --step-m 0.002 --out "$tmp/iso.csv"
 [ -e "$tmp/iso.csv" ] && { echo "FAIL an interrupted road was written"; fail=1; }
-# One hour-long run's worth of memory: a 600 s run at 60 km/h (10 km, a
-# windowed trajectory, the time series streamed) peaks within 40 MB of a 60 s
-# run's (held whole, its trajectory would add 160 MB). The sanitizers'
-# quarantine of freed memory is kept small so that it does not count.
+# Memory does not grow with simulated time: Fig 4 (sine road, its 1 cm grid)
+# run for 60 s, 600 s and an hour (1 km, 10 km, 60 km; time series streamed,
+# a row every 50 ms) peaks within 8 MB of the 60 s run. Held whole, the 10 km
+# trajectory would add 24 MB; held in memory, the hour's rows 20 MB. The
+# sanitizers' quarantine of freed memory is kept small so that it does not
+# count, and their build leaves the hour out (CI's time; TRACKRIDE_SANITIZED).
 export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=4"
 peak() { grep -o '"peak_memory_MB": [0-9.e+]*' "$1/summary.json" | awk '{print $2}'; }
-"$exe" run "$tmp/flat.json" --set duration_s=60 --set output_interval_s=1 --set trajectory_step_m=0.001 \
-  --out "$tmp/short" >/dev/null 2>"$tmp/err" || { echo "FAIL 60 s run: $(cat "$tmp/err")"; fail=1; }
-"$exe" run "$tmp/flat.json" --set duration_s=600 --set output_interval_s=1 --set trajectory_step_m=0.001 \
-  --out "$tmp/long" >/dev/null 2>"$tmp/err" || { echo "FAIL 600 s run: $(cat "$tmp/err")"; fail=1; }
-[ "$(tail -n +2 "$tmp/long/timeseries.csv" | wc -l)" -eq 601 ] || { echo "FAIL 600 s run rows"; fail=1; }
-grep -q '"complete": true' "$tmp/long/summary.json" || { echo "FAIL 600 s run incomplete"; fail=1; }
-awk -v a="$(peak "$tmp/short")" -v b="$(peak "$tmp/long")" 'BEGIN { exit !(a > 0 && b < a + 40) }' \
-  || { echo "FAIL memory grows with simulated time: $(peak "$tmp/short") MB for 60 s, $(peak "$tmp/long") MB for 600 s"; fail=1; }
+durations="60 600"; [ -n "${TRACKRIDE_SANITIZED:-}" ] || durations="$durations 3600"
+for d in $durations; do
+  "$exe" run "$src/scenarios/paper/fig4_sine015_60kmh.json" --set duration_s=$d --set output_interval_s=0.05 \
+    --out "$tmp/mem$d" >/dev/null 2>"$tmp/err" || { echo "FAIL $d s run: $(cat "$tmp/err")"; fail=1; }
+  [ "$(tail -n +2 "$tmp/mem$d/timeseries.csv" | wc -l)" -eq $((d * 20 + 1)) ] || { echo "FAIL $d s run rows"; fail=1; }
+  grep -q '"complete": true' "$tmp/mem$d/summary.json" || { echo "FAIL $d s run incomplete"; fail=1; }
+  echo "figure: Fig 4 for $d s peaks at $(peak "$tmp/mem$d") MB"
+  awk -v a="$(peak "$tmp/mem60")" -v b="$(peak "$tmp/mem$d")" 'BEGIN { exit !(a > 0 && b < a + 8) }' \
+    || { echo "FAIL memory grows with simulated time: $(peak "$tmp/mem60") MB for 60 s, $(peak "$tmp/mem$d") MB for $d s"; fail=1; }
+done
 # A SUNDIALS failure names its flag (under the sanitizer build this also
 # checks that the flag's name, which SUNDIALS mallocs, is freed).
 "$exe" run "$slow" --set solver.method=adams --set solver.max_steps=10 --out "$tmp/steps" >/dev/null 2>"$tmp/err"; rc=$?

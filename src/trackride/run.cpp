@@ -116,11 +116,15 @@ TrajectoryCheck wall_check(const Scenario& s, double x_begin_m, double step) {
   };
 }
 
-// A run's trajectory is held whole up to this many nodes (64 MB: 4 km at the
-// 1 mm step), so that its road is checked before the run; a longer one is
-// held three chunks at a time, built ahead of the vehicle as it goes.
-constexpr std::size_t kWholeTrajectoryNodes = std::size_t{1} << 22;
+// A run's trajectory is held whole up to 2^20 nodes and 2 km (25 MB at most:
+// a mobility course at the 1 mm step, which the course's runs share through
+// TrajectoryReuse), so that its road is checked before the run; a longer one
+// is held three chunks of 256 m (at most 2^18 nodes) at a time, built ahead of
+// the vehicle as it goes, so that memory does not grow with the distance.
+constexpr std::size_t kWholeTrajectoryNodes = std::size_t{1} << 20;
+constexpr double kWholeTrajectory_m = 2000.0;
 constexpr std::size_t kTrajectoryChunkNodes = std::size_t{1} << 18;
+constexpr double kTrajectoryChunk_m = 256.0;
 
 // How far beyond the vehicle's ends the trajectory must reach at a check
 // point: what one longest step covers, twice, with the slip's 10 %, and 2 m.
@@ -131,7 +135,9 @@ double reach_margin_m(const Scenario& s) {
 // The nodes of a run's grid over `range` (as the trajectory counts them), and
 // whether make_trajectory holds it whole.
 double grid_nodes(const XRange& range, double step_m) { return std::ceil((range.end_m - range.begin_m) / step_m) + 1.0; }
-bool held_whole(double nodes) { return nodes <= static_cast<double>(kWholeTrajectoryNodes); }
+bool held_whole(const XRange& range, double nodes) {
+  return nodes <= static_cast<double>(kWholeTrajectoryNodes) && range.end_m - range.begin_m <= kWholeTrajectory_m;
+}
 
 }  // namespace
 
@@ -150,10 +156,11 @@ std::shared_ptr<Trajectory> make_trajectory(const Scenario& s) {
         throw InputError(s.file, "solver.max_step_s",
                          "the trajectory must reach " + std::to_string(reach) + " m around the vehicle, more than " +
                              "a window of the trajectory can hold at trajectory_step_m; give a shorter step");
-      const std::size_t chunk =
-          !(nodes <= kMaxWindowedTrajectoryNodes) || held_whole(nodes)
-              ? kWholeTrajectoryNodes
-              : static_cast<std::size_t>(std::max<double>(kTrajectoryChunkNodes, span_nodes));
+      const double chunk_nodes =
+          std::min<double>(kTrajectoryChunkNodes, std::ceil(kTrajectoryChunk_m / s.trajectory_step_m));
+      const std::size_t chunk = !(nodes <= kMaxWindowedTrajectoryNodes) || held_whole(range, nodes)
+                                    ? kWholeTrajectoryNodes
+                                    : static_cast<std::size_t>(std::max(chunk_nodes, span_nodes));
       return std::make_shared<Trajectory>(Trajectory::windowed(
           s.road, s.vehicle.wheel_radius_m, range.begin_m, range.end_m, s.trajectory_step_m, chunk,
           s.start_x_m - reach, s.start_x_m + reach, wall_check(s, range.begin_m, s.trajectory_step_m),
@@ -358,7 +365,7 @@ std::shared_ptr<Trajectory> TrajectoryReuse::get(const Scenario& s) {
   const XRange range = trajectory_range(s);
   const double nodes = grid_nodes(range, s.trajectory_step_m);
   // Only a trajectory make_trajectory holds whole is kept, and only a built one.
-  if (!s.trajectory_file.empty() || !held_whole(nodes)) return make_trajectory(s);
+  if (!s.trajectory_file.empty() || !held_whole(range, nodes)) return make_trajectory(s);
   Key key{s.road, s.vehicle.wheel_radius_m, range.begin_m, s.trajectory_step_m, static_cast<std::size_t>(nodes),
           s.trajectory_fit(), s.model == ModelKind::kReduced, s.speed_kmh >= 0, s.file};
   auto same = std::find_if(held_.begin(), held_.end(), [&](const Held& h) { return h.key == key; });
