@@ -2,10 +2,16 @@
 // opened from disk as a user would (file://). Two tests:
 //  1. scripted: ?scenario=<Fig 4 with Table 1's vehicle inlined> runs on load
 //     and writes summary.json's keys into #summary, with the CLI's amplitudes
-//     to 1e-6 relative; a bad scenario writes the CLI's one-line error there.
+//     to 1e-6 relative; every scenario in a table of ones the CLI refuses
+//     (no road, a road that is not an object, text that is not JSON...)
+//     writes the CLI's one-line error there, and the page still animates the
+//     next run; a long run stops on "stop", or on a new request, within a
+//     second or so, and shows what it has, marked incomplete.
 //  2. interface: a control changed (speed, then a slider), each gives a new
 //     result equal to the CLI's for the scenario the page then holds; undo
-//     brings the first back. It saves a screenshot for the README.
+//     brings the first back; a dropped profile is inlined in the link, which
+//     reproduces the run; the mobility tables take the track on the ground
+//     when it is ticked. It saves a screenshot for the README.
 // Prints the browser's and the CLI's integration times (a figure, not a test).
 // Usage: node studio_test.mjs PAGE CLI SOURCE_DIR SCREENSHOT
 import {execFileSync, spawnSync} from "node:child_process";
@@ -28,13 +34,14 @@ const rel = (a, b) => Math.abs(a - b) / Math.max(Math.abs(b), 1e-300);
 
 // The CLI's summary of a scenario object (written as DIR/scenario, which is
 // also the name the studio gives it in messages).
+// A string is written as it is.
 function cliRun(scenario, name) {
   const dir = path.join(tmp, name);
   fs.mkdirSync(dir, {recursive: true});
-  fs.writeFileSync(path.join(dir, "scenario"), JSON.stringify(scenario));
+  fs.writeFileSync(path.join(dir, "scenario"), typeof scenario === "string" ? scenario : JSON.stringify(scenario));
   const r = spawnSync(cli, ["run", "scenario", "--out", "out"], {cwd: dir, encoding: "utf8"});
   if (r.error) throw r.error;
-  if (r.status !== 0) return {error: r.stderr.trim()};
+  if (r.status !== 0) return {error: r.stderr.trim(), status: r.status};
   return JSON.parse(fs.readFileSync(path.join(dir, "out", "summary.json"), "utf8"));
 }
 
@@ -98,13 +105,67 @@ try {
     await page.close();
   }
   {
-    const bad = {...fig4, road: {...fig4.road, amplitude_m: -0.05}};
-    const cliBad = cliRun(bad, "bad");
-    const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify(bad)));
-    const text = await settled(page, 1);
-    check(cliBad.error && text === cliBad.error, `a bad scenario: the CLI's line in #summary: "${text}" (CLI: "${cliBad.error}")`);
-    const shown = await page.$eval("#error", e => e.textContent);
-    check(shown === text, "... and it is shown on the page");
+    // Every scenario the CLI refuses, the page refuses in the CLI's words.
+    const without = key => { const o = {...fig4}; delete o[key]; return JSON.stringify(o); };
+    const refused = [
+      ["no road", without("road")],
+      ["a road that is a string", JSON.stringify({...fig4, road: "sine"})],
+      ["a null road", JSON.stringify({...fig4, road: null})],
+      ["a road that is a list", JSON.stringify({...fig4, road: [1]})],
+      ["an unknown road type", JSON.stringify({...fig4, road: {type: "bumpy"}})],
+      ["a negative amplitude", JSON.stringify({...fig4, road: {...fig4.road, amplitude_m: -0.05}})],
+      ["no vehicle", without("vehicle")],
+      ["a vehicle that is a number", JSON.stringify({...fig4, vehicle: 3})],
+      ["a list", "[1, 2]"],
+      ["text that is not JSON", "{not json"],
+    ];
+    for (const [what, text] of refused) {
+      const cliBad = cliRun(text, "refused");
+      const {page} = await open("?scenario=" + encodeURIComponent(text));
+      const shown = await settled(page, 1);
+      const onPage = await page.$eval("#error", e => e.textContent);
+      check(cliBad.status === 2 && shown === cliBad.error && onPage === shown,
+            `${what}: the page's "${shown}", the CLI's (exit ${cliBad.status}) "${cliBad.error}"`);
+      await page.close();
+    }
+  }
+  {
+    // After a link that is not JSON the page goes on: a run it then makes animates.
+    const {page} = await open("?scenario=" + encodeURIComponent("{not json"));
+    await settled(page, 1);
+    await page.$eval("#speed", e => { e.value = "30"; e.dispatchEvent(new Event("change")); });
+    await page.waitForFunction(() => Number(document.body.dataset.runs || 0) >= 1, {timeout: 120000});
+    const moved = await page.waitForFunction(() => Number(document.getElementById("frame").value) > 0, {timeout: 30000})
+      .then(() => true, () => false);
+    check(moved, "after a link that is not JSON, the next run's animation plays");
+    await page.close();
+  }
+  {
+    // A long run stops on "stop" and shows what it has; a new request stops a
+    // long run and runs in its place. The bound is generous, for a busy
+    // machine: the stop is asked for every 0.2 s (the figure printed).
+    const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify({...fig4, duration_s: 100000})));
+    await page.waitForFunction(() => document.body.dataset.state === "running", {timeout: 60000});
+    await new Promise(r => setTimeout(r, 1000));
+    let t0 = Date.now();
+    await page.click("#stop");
+    const s = JSON.parse(await settled(page, 1));
+    const stop_ms = Date.now() - t0;
+    check(s.complete === false && /interrupted by a stop request/.test(s.failure) && s.failure_t_s > 0,
+          `"stop" ends a 100 000 s run, marked incomplete: ${s.failure}`);
+    const rows = await page.evaluate(() => series.t_s.length);
+    check(rows > 1 && stop_ms < 20000, `... ${stop_ms} ms after the click, showing its ${rows} rows to ${s.failure_t_s} s`);
+    await page.$eval("#duration", e => { e.value = "100000"; e.dispatchEvent(new Event("change")); });
+    await page.waitForFunction(() => document.body.dataset.state === "running", {timeout: 60000});
+    await new Promise(r => setTimeout(r, 1000));
+    t0 = Date.now();
+    await page.$eval("#duration", e => { e.value = "4"; e.dispatchEvent(new Event("change")); });
+    const next = JSON.parse(await settled(page, 2));
+    const next_ms = Date.now() - t0;
+    check(next.complete === true && next.duration_s === 4 && next_ms < 20000,
+          `a new request (4 s) stops the 100 000 s run and gives its own result ${next_ms} ms later`);
+    console.log(`figure: the studio stopped a run ${stop_ms} ms after "stop"; a new 4 s request's result came ` +
+                `${next_ms} ms after it was made, during a 100 000 s run`);
     await page.close();
   }
   {
@@ -128,13 +189,6 @@ try {
                    'does not have: use "dopri"', `adams is refused in the browser: "${text}"`);
     await page.close();
   }
-  {
-    const {page} = await open("?scenario=" + encodeURIComponent("{not json"));
-    const text = await settled(page, 1);
-    check(/^trackride: scenario \(the page's URL\): not a JSON object/.test(text), `a URL that is not JSON: "${text}"`);
-    await page.close();
-  }
-
   // ---- 2. the interface ----
   {
     const {page} = await open("");
@@ -199,6 +253,64 @@ try {
     console.log(`figure: the quick mobility tables (3 courses) in the browser in ${mobility_s.toFixed(1)} s`);
     if (screenshot) await page.screenshot({path: screenshot});
     await page.close();
+  }
+  {
+    // A dropped profile goes into the scenario, so that the link holds it: the
+    // link opened anew gives the same run, which is the CLI's on the file. The
+    // profile is smooth (Fig 4's sine at 5 cm, a spline), so that the browser's
+    // libm cannot make the runs part as a rough road's switches can.
+    const {page} = await open("");
+    await settled(page, 1);
+    await page.select("#road-type", "profile");
+    await settled(page, 2);
+    const csv = path.join(tmp, "sine profile.csv");
+    const lines = ["x_m,y_m"];
+    for (let k = 0; k <= 4000; ++k) lines.push(`${(0.05 * k).toFixed(2)},${(0.05 * Math.sin(0.15 * 0.05 * k)).toPrecision(9)}`);
+    fs.writeFileSync(csv, lines.join("\n") + "\n");
+    await (await page.$("#profile-file")).uploadFile(csv);
+    await settled(page, 3);
+    await page.$eval("#road-params input", e => { e.value = "spline"; e.dispatchEvent(new Event("change")); });
+    const dropped = JSON.parse(await settled(page, 4));
+    const linked = await page.evaluate(() => JSON.parse(new URLSearchParams(location.search).get("scenario")));
+    check(!("file" in linked.road) && linked.road.x_m.length === 4001 && linked.road.y_m[4000] === Number(lines[4001].split(",")[1]),
+          `a dropped profile is in the link: ${linked.road.x_m.length} of the file's 4001 points, no file name`);
+    const url = await page.evaluate(() => location.search);
+    await page.close();
+    const again = await open(url);
+    const reopened = JSON.parse(await settled(again.page, 1));
+    check(reopened.vertical_amplitude_m === dropped.vertical_amplitude_m && reopened.complete,
+          `... and the link opened anew reproduces the run: ${reopened.vertical_amplitude_m} m`);
+    await again.page.close();
+    const onFile = cliRun({...linked, road: {type: "profile", file: csv, interpolation: "spline"}}, "profile");
+    check(rel(dropped.vertical_amplitude_m, onFile.vertical_amplitude_m) <= 1e-6,
+          `... the CLI's on the file: ${onFile.vertical_amplitude_m} m ${onFile.error || ""}`);
+  }
+  {
+    // "track on ground" reaches the mobility tables: the 2 in course's power at
+    // 5 km/h (one run) is the CLI's for the vehicle with track.ground_contact.
+    const {page} = await open("");
+    await settled(page, 1);
+    await page.click("#track-on-ground");
+    const ground = JSON.parse(await settled(page, 2));
+    check(ground.track_on_ground === true, "the box puts the track on the ground in the run");
+    await page.select("#mobility-set", "quick");
+    await page.click("#mobility");
+    await page.waitForFunction(() => Array.from(document.querySelectorAll("#mobility-table tr"))
+      .some(tr => /roughness 2 in/.test(tr.textContent)) || document.body.dataset.mobility === "error", {timeout: 300000});
+    const row = await page.$$eval("#mobility-table tr", trs => trs.map(tr => Array.from(tr.children, td => td.textContent))
+      .find(cells => cells[0] === "roughness 2 in") || []);
+    await page.click("#mobility-cancel");
+    await page.close();
+    const vehicle = JSON.parse(fs.readFileSync(path.join(source, "vehicles/paper.json"), "utf8"));
+    vehicle.track = {...vehicle.track, ground_contact: true};
+    fs.writeFileSync(path.join(tmp, "ground.json"), JSON.stringify(vehicle));
+    const cliDir = path.join(tmp, "mobility-ground");
+    execFileSync(cli, ["mobility", path.join(tmp, "ground.json"), "--roughness-in", "2", "--obstacles-in", "16",
+                       "--window-m", "200", "--jobs", "2", "--out", cliDir], {stdio: "ignore"});
+    const cliRow = fs.readFileSync(path.join(cliDir, "ride_limited_speed.csv"), "utf8").trim().split("\n")[1].split(",");
+    const power = Number((String(row[2]).match(/^([0-9.]+) W/) || [])[1]);
+    check(row[1] === "at most 5" && cliRow[1] === "at most 5" && Math.abs(power - Number(cliRow[2])) <= 0.01,
+          `with the track on the ground the 2 in course gives ${power} W at 5 km/h in the page, the CLI ${cliRow[2]} W`);
   }
 } catch (e) {
   check(false, "the test ran to its end: " + e.message);

@@ -7,9 +7,18 @@
 // relative paths resolve; a run's outputs are written by the library's own
 // writer to /studio/run, where the worker reads them, so that the downloads
 // are the CLI's files byte for byte.
+//
+// Stopping: a run cannot receive the page's messages while it computes (the
+// worker has one thread, and file:// pages get no shared memory), so the run
+// asks the page (SolverOptions::stop_requested, every 0.2 s of wall clock):
+// the page hands each run two blob URLs and revokes the first to stop the
+// run (the worker's synchronous request for it then fails), and the second
+// too where a newer run takes its place, whose outputs are then not written.
 #include <emscripten/bind.h>
+#include <emscripten/emscripten.h>
 
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -34,6 +43,22 @@ constexpr const char* kRunDir = "/studio/run";
 constexpr double kSceneFrame_s = 0.02;
 constexpr std::size_t kMaxSceneFrames = 20000;
 
+// Whether the page has revoked this run's token `which` (0: stop, 1: discard
+// the outputs; worker.js sets globalThis.trackrideTokens), 0 where there is
+// none (Node).
+EM_JS(int, page_revoked, (int which), {
+  const token = (globalThis.trackrideTokens || [])[which];
+  if (!token || typeof XMLHttpRequest === "undefined") return 0;
+  try {
+    const request = new XMLHttpRequest();
+    request.open("GET", token, false);
+    request.send();
+    return request.status === 200 ? 0 : 1;
+  } catch (e) {
+    return 1;
+  }
+});
+
 std::string error_json(const std::string& message) {
   return nlohmann::json{{"ok", false}, {"error", "trackride: " + message}}.dump();
 }
@@ -52,11 +77,16 @@ trackride::RunResult scene_frames(const trackride::RunResult& result) {
 // --scene` does, into /studio/run: timeseries.csv and summary.json (the
 // library's own writer), and scene.json unless it would hold too many frames.
 // Returns {"ok": true, "failure": text, "scene": whether written} or {"ok":
-// false, "error": the CLI's line}; the worker reads the files.
+// false, "error": the CLI's line}; the worker reads the files. A run the page
+// stops ends as a signal ends the CLI's: "interrupted by a stop request", its
+// results so far written, "complete": false; one a newer run replaces
+// returns {"ok": true, "discarded": true} and writes nothing.
 std::string run(const std::string& scenario_text) {
   try {
-    const trackride::Scenario s = trackride::scenario_from_text(scenario_text, "scenario", kDir, {});
+    trackride::Scenario s = trackride::scenario_from_text(scenario_text, "scenario", kDir, {});
+    s.solver.stop_requested = [] { return page_revoked(0) != 0; };
     const trackride::RunArtifacts out = trackride::run_scenario(s);
+    if (!out.failure.empty() && page_revoked(1) != 0) return nlohmann::json{{"ok", true}, {"discarded", true}}.dump();
     trackride::write_run(out, kRunDir);
     const std::string scene_file = std::string(kRunDir) + "/scene.json";
     std::remove(scene_file.c_str());
@@ -67,6 +97,21 @@ std::string run(const std::string& scenario_text) {
   } catch (const std::bad_alloc&) {
     return error_json("out of memory: the run or its trajectory is larger than the browser can hold; shorten it or "
                       "coarsen output_interval_s");
+  } catch (const std::exception& e) {
+    return error_json(e.what());
+  }
+}
+
+// A dropped profile CSV (under /studio) read as a scenario's `road.file` is
+// read, so that the page can inline it in the scenario (and in its link):
+// {"ok": true, "x_m": [...], "y_m": [...]} (every digit: nlohmann writes the
+// shortest text that reads back to the same double), or the CLI's line.
+std::string profile(const std::string& file) {
+  try {
+    std::vector<double> x, y;
+    std::ifstream in(std::string(kDir) + "/" + file);
+    trackride::read_profile_csv(in, file, x, y);  // errors name the file as dropped
+    return nlohmann::json{{"ok", true}, {"x_m", x}, {"y_m", y}}.dump();
   } catch (const std::exception& e) {
     return error_json(e.what());
   }
@@ -117,6 +162,7 @@ std::string mobility_defaults() {
 
 EMSCRIPTEN_BINDINGS(trackride_studio) {
   emscripten::function("run", &run);
+  emscripten::function("profile", &profile);
   emscripten::function("mobility", &mobility);
   emscripten::function("mobilityDefaults", &mobility_defaults);
 }

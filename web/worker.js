@@ -2,8 +2,11 @@
 // just before this script by web/pack.cmake) answering the page's messages,
 // one at a time, so that the page never blocks on a run.
 //   {id, kind: "file", name, text}      writes /studio/<name> (a dropped vehicle or profile)
-//   {id, kind: "run", scenario}         runs it: {id, kind, out: {ok, error | failure, summary_json,
-//                                       timeseries_csv, scene_json (or null)}, ms}
+//   {id, kind: "profile", name, text}   writes it and reads it as a profile: {id, kind, out: {ok, x_m, y_m | error}}
+//   {id, kind: "run", scenario, tokens} runs it: {id, kind, out: {ok, error | failure, summary_json,
+//                                       timeseries_csv, scene_json (or null) | discarded}, ms}; the
+//                                       page revokes the blob URLs `tokens` to stop the run, and
+//                                       to discard its outputs (studio.cpp)
 //   {id, kind: "mobility", vehicle, options}  the tables: {id, kind, text (studio.cpp's JSON), ms}
 //   {id, kind: "defaults"}              the mobility tables' default courses
 "use strict";
@@ -24,9 +27,14 @@ onmessage = async event => {
   if (m.kind === "file") {
     lib.FS.writeFile("/studio/" + safeName(m.name), m.text);
     postMessage({id: m.id, kind: m.kind, name: safeName(m.name)});
+  } else if (m.kind === "profile") {
+    lib.FS.writeFile("/studio/" + safeName(m.name), m.text);
+    postMessage({id: m.id, kind: m.kind, out: JSON.parse(lib.profile(safeName(m.name)))});
   } else if (m.kind === "run") {
+    self.trackrideTokens = m.tokens;
     const out = JSON.parse(lib.run(m.scenario));
-    if (out.ok) {  // the files the library wrote, as text
+    self.trackrideTokens = null;
+    if (out.ok && !out.discarded) {  // the files the library wrote, as text
       const read = name => lib.FS.readFile("/studio/run/" + name, {encoding: "utf8"});
       out.summary_json = read("summary.json");
       out.timeseries_csv = read("timeseries.csv");

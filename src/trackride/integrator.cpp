@@ -188,6 +188,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   double t = 0.0;
   long repeated_roots = 0;
   double last_root_t = -1.0;
+  double next_poll_s = kStopPollInterval_s;  // wall clock of the next stop_requested()
   auto finish_stats = [&] {
     Counters total = before;
     try {
@@ -211,10 +212,15 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
     while (t < duration_s) {
       if (options.stop_signal && options.stop_signal->load() != 0)
         throw SolverError(t, std::string("interrupted by ") + signal_name(options.stop_signal->load()));
-      if (options.max_wall_s > 0.0 &&
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() >
-              options.max_wall_s)
-        throw SolverError(t, "wall-clock limit of " + format_seconds(options.max_wall_s) + " s reached");
+      if (options.max_wall_s > 0.0 || options.stop_requested) {
+        const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+        if (options.max_wall_s > 0.0 && wall_s > options.max_wall_s)
+          throw SolverError(t, "wall-clock limit of " + format_seconds(options.max_wall_s) + " s reached");
+        if (options.stop_requested && wall_s >= next_poll_s) {
+          next_poll_s = wall_s + kStopPollInterval_s;
+          if (options.stop_requested()) throw SolverError(t, "interrupted by a stop request");
+        }
+      }
       const double t_out = std::min(static_cast<double>(output_index) * output_interval_s, duration_s);
       // The limits above are checked, and the extremes tracked, on a grid of
       // kExtremesInterval_s of simulated time (k dt, the same in every run),

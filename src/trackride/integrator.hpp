@@ -64,7 +64,15 @@ struct SolverOptions {
   /// Set (to the signal number) by a signal handler: the run stops at the
   /// next output instant, as a failure "interrupted by ...".
   const std::atomic<int>* stop_signal = nullptr;
+  /// Where no signal handler can set stop_signal (the studio's Web Worker,
+  /// which asks its page): asked at the driver's check points, at most every
+  /// kStopPollInterval_s of wall clock; true stops the run as a signal does,
+  /// as a failure "interrupted by a stop request".
+  std::function<bool()> stop_requested;
 };
+
+/// How often SolverOptions::stop_requested is asked, s of wall clock.
+constexpr double kStopPollInterval_s = 0.2;
 
 /// The state at one output instant.
 struct Sample {

@@ -310,5 +310,34 @@ TEST(Reliability, AStreamedRunWritesWhatARunInMemoryWrites) {
   EXPECT_EQ(held.rows.size(), 201u);
 }
 
+// A stop asked for by polling (the studio's worker, where no signal handler
+// can set the flag): a run asked "stop?" and answering no is the run never
+// asked, bit for bit; one answering yes stops there, keeps its rows so far and
+// says why, as a signal's stop does.
+TEST(Reliability, APolledStopEndsARunAsASignalDoesAndANoChangesNothing) {
+  Scenario s = load_scenario(kSource + "/scenarios/paper/pit_30kmh.json", {"duration_s=1.5"});
+  const RunArtifacts alone = run_scenario(s);
+  ASSERT_TRUE(alone.failure.empty()) << alone.failure;
+  int asked = 0;
+  s.solver.stop_requested = [&asked] { return ++asked < 0; };
+  const RunArtifacts asked_no = run_scenario(s);
+  EXPECT_EQ(asked_no.rows, alone.rows);
+  // 1.5 s of this run is far quicker than the poll's interval, so it may
+  // have been asked at most once or twice; a run of 1e6 s is asked until yes.
+  s = load_scenario(kSource + "/scenarios/paper/pit_30kmh.json", {"duration_s=1e6", "output_interval_s=0.5"});
+  asked = 0;
+  s.solver.stop_requested = [&asked] { return ++asked == 3; };
+  const RunArtifacts stopped = run_scenario(s);
+  EXPECT_EQ(asked, 3);
+  EXPECT_NE(stopped.failure.find("interrupted by a stop request"), std::string::npos) << stopped.failure;
+  ASSERT_GE(stopped.rows.size(), 1u);  // t = 0 at least (how far it went depends on the machine)
+  // Its rows are those of the same run stopped later, as far as it went.
+  asked = 0;
+  s.solver.stop_requested = [&asked] { return ++asked == 5; };
+  const RunArtifacts later = run_scenario(s);
+  ASSERT_GE(later.rows.size(), stopped.rows.size());
+  for (std::size_t k = 0; k < stopped.rows.size(); ++k) EXPECT_EQ(later.rows[k], stopped.rows[k]) << k;
+}
+
 }  // namespace
 }  // namespace trackride
