@@ -268,5 +268,45 @@ TEST(Mobility, ARowMissesItsLimitOnlyWhereItsOwnRunIsMoreThanTwoPerCentOff) {
   EXPECT_FALSE(misses_its_limit(row, 2.5));
 }
 
+// A study reads its files once (issue 37): what it drives is what it read,
+// whatever happens to the files after. A measured course and the vehicle
+// file are replaced once read_mobility_inputs has read them; the rows are
+// those of the files as they were, and differ from those of the new files.
+double gentle(double x) { return 0.02 * std::sin(2.0 * std::numbers::pi * x / 5.3); }
+double rougher(double x) { return 2.0 * gentle(x); }
+
+TEST(Mobility, AStudyDrivesItsFilesAsItReadThemWhateverHappensToThemAfter) {
+  const std::string course = profile_file("trackride_course_once.csv", 0.0, 0.25, 321, gentle);  // 80 m
+  const fs::path vehicle = fs::temp_directory_path() / "trackride_vehicle_once.json";
+  fs::copy_file(TRACKRIDE_SOURCE_DIR "/vehicles/paper.json", vehicle, fs::copy_options::overwrite_existing);
+  MobilitySettings settings;
+  settings.roughness_rms_in = {};
+  settings.obstacle_height_in = {};
+  settings.measured_courses = {{course, 1.0}};
+  settings.top_speed_kmh = 30.0;
+  auto row_of = [&](const MobilityInputs& in) {
+    const MobilityTables t = mobility_tables(in, settings);
+    EXPECT_EQ(t.measured.size(), 1u);
+    EXPECT_TRUE(t.measured.at(0).ok) << t.measured.at(0).error;
+    return t.measured.at(0);
+  };
+  const MobilityInputs read = read_mobility_inputs(vehicle.string(), settings);
+  const MobilityRow before = row_of(read_mobility_inputs(vehicle.string(), settings));
+  profile_file("trackride_course_once.csv", 0.0, 0.25, 321, rougher);
+  {
+    nlohmann::json v = nlohmann::json::parse(std::ifstream(vehicle));
+    v["chassis"]["mass_kg"] = 9000.0;
+    std::ofstream(vehicle) << v.dump();
+  }
+  const MobilityRow as_read = row_of(read);
+  EXPECT_EQ(as_read.speed_kmh, before.speed_kmh);
+  EXPECT_EQ(as_read.metric, before.metric);
+  EXPECT_EQ(as_read.scenario_json, before.scenario_json);
+  const MobilityRow now = row_of(read_mobility_inputs(vehicle.string(), settings));
+  EXPECT_NE(now.metric, before.metric);  // the new files are another study
+  fs::remove(course);
+  fs::remove(vehicle);
+}
+
 }  // namespace
 }  // namespace trackride
