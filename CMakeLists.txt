@@ -274,8 +274,17 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
   endif()
   add_test(NAME viewer_in_chromium
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/viewer_test.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
-  add_test(NAME figures_and_results_page
-    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/figures_test.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  # The demo's pipeline end to end (Python's plots, the page). Under the
+  # sanitizers it was CI's slowest test (217 s, 140 s of it mobility runs that
+  # cli_mobility* make there already, the plots in uninstrumented Python), so
+  # the sanitizer build runs only the command no other test there runs whole.
+  if(NOT TRACKRIDE_SANITIZE)
+    add_test(NAME figures_and_results_page
+      COMMAND bash ${CMAKE_SOURCE_DIR}/tests/figures_test.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  else()
+    add_test(NAME cli_validate
+      COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_validate.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  endif()
   # The installed package: headers free of nlohmann, find_package(trackride)
   # and a program built against trackride::trackride that runs a scenario
   # (packaging, so not repeated in the sanitizer build, whose library needs
