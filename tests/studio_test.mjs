@@ -105,6 +105,17 @@ try {
     await page.close();
   }
   {
+    // A shipped scenario file's text as it is: its "../../vehicles/paper.json" is the page's own.
+    const text = fs.readFileSync(path.join(source, "scenarios/paper/fig4_sine015_60kmh.json"), "utf8");
+    const {page} = await open("?scenario=" + encodeURIComponent(text));
+    const shown = await settled(page, 1);
+    let s = {};
+    try { s = JSON.parse(shown); } catch (e) { /* checked below */ }
+    check(rel(s.vertical_amplitude_m, cliFig4.vertical_amplitude_m) <= 1e-6,
+          `a shipped scenario file's text runs with its vehicle path: ${s.vertical_amplitude_m || shown}`);
+    await page.close();
+  }
+  {
     // Every scenario the CLI refuses, the page refuses in the CLI's words.
     const without = key => { const o = {...fig4}; delete o[key]; return JSON.stringify(o); };
     const refused = [

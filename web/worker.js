@@ -2,6 +2,9 @@
 // just before this script by web/pack.cmake) answering the page's messages,
 // one at a time, so that the page never blocks on a run.
 //   {id, kind: "file", name, text}      writes /studio/<name> (a dropped vehicle or profile)
+//   {id, kind: "vehicles", files}       writes the shipped vehicles ({name: text}) where a shipped
+//                                       scenario's path finds them: vehicles/<name> and
+//                                       ../../vehicles/<name> from /studio
 //   {id, kind: "profile", name, text}   writes it and reads it as a profile: {id, kind, out: {ok, x_m, y_m | error}}
 //   {id, kind: "run", scenario, tokens} runs it: {id, kind, out: {ok, error | failure, summary_json,
 //                                       timeseries_csv, scene_json (or null) | discarded}, ms}; the
@@ -24,7 +27,13 @@ onmessage = async event => {
   const lib = await library;
   const m = event.data;
   const t0 = performance.now();
-  if (m.kind === "file") {
+  if (m.kind === "vehicles") {
+    for (const dir of ["/vehicles", "/studio/vehicles"]) {
+      if (!lib.FS.analyzePath(dir).exists) lib.FS.mkdir(dir);
+      for (const [name, text] of Object.entries(m.files)) lib.FS.writeFile(dir + "/" + safeName(name), text);
+    }
+    postMessage({id: m.id, kind: m.kind});
+  } else if (m.kind === "file") {
     lib.FS.writeFile("/studio/" + safeName(m.name), m.text);
     postMessage({id: m.id, kind: m.kind, name: safeName(m.name)});
   } else if (m.kind === "profile") {
