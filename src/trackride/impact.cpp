@@ -29,8 +29,10 @@ std::vector<double> apply_impact(const Model& model, const std::vector<StruckWhe
   // The wheels the impact acts on: the struck ones, and with the inertia
   // kept the others on the road too (their arms' momenta must follow the
   // chassis's jump), each with its rate before.
+  // e_k: the rate a wheel on the road turns at per chassis velocity.
   std::vector<int> hit;
   std::vector<double> rate_before;
+  std::vector<ChassisAcc> e;
   const ChassisAcc u{y[3], y[4], y[5]};  // chassis velocities before
   const Vec2 r_c{y[0], y[1]};
   for (int i = 0; i < n; ++i) {
@@ -38,8 +40,8 @@ std::vector<double> apply_impact(const Model& model, const std::vector<StruckWhe
     const bool on_road = modes[i] == WheelMode::kContact || modes[i] == WheelMode::kHeld;
     if (s == struck.end() && !(on_road && model.wheel_inertia_on_road())) continue;
     hit.push_back(i);
-    rate_before.push_back(s != struck.end() ? s->rate_before_radps
-                                            : arm_chassis_gain(ev.wheels[i], r_c, p.arm_length_m).dot(u));
+    e.push_back(arm_chassis_gain(ev.wheels[i], r_c, p.arm_length_m));
+    rate_before.push_back(s != struck.end() ? s->rate_before_radps : e.back().dot(u));
   }
   std::vector<double> impulse_Ns(n, 0.0);
   if (hit.empty()) return impulse_Ns;
@@ -51,11 +53,10 @@ std::vector<double> apply_impact(const Model& model, const std::vector<StruckWhe
   // turns at the trajectory's rate, theta_dot = e_k . u (eq 18 once
   // differentiated, s5), so
   //   J_w (e_k . (u + sum_j P_j du_j) - theta_dot_k^-) = sense (r_BG x n) P_k.
-  std::vector<ChassisAcc> du(k_count), e(k_count);
+  std::vector<ChassisAcc> du(k_count);
   Eigen::VectorXd rhs(k_count);
   for (int k = 0; k < k_count; ++k) {
     const WheelState& w = ev.wheels[hit[k]];
-    e[k] = arm_chassis_gain(w, r_c, p.arm_length_m);
     du[k] = chassis_response(p, r_c, w.p_G, w.normal);
     rhs(k) = j_w * (rate_before[k] - e[k].dot(u));
   }

@@ -31,14 +31,12 @@ double arm_rate_on_branch(const Model& model, const Evaluation& ev, int i, doubl
 
 /// Applies the impulse that takes every struck wheel, and with the wheel
 /// inertia kept every other wheel on the road, to its trajectory rate, to the
-/// chassis velocities in `y` (vx, vy, psi_dot; ground frame). With the wheel
-/// inertia kept (docs/MODEL.md s11b) the road's friction impulse at each wheel
-/// hit follows Coulomb's law (the band sticks or slides), the band passes it
-/// on as tension impulses, and the free arms' rates in `y` take those and
-/// keep their own momentum; the paper's model (s11a) neglects the friction
-/// impulse. Returns the road's normal impulse on each wheel, N s (0 for a
-/// wheel that takes none), or an empty vector when the state cannot be
-/// evaluated or the impulses not solved (y unchanged).
+/// chassis velocities in `y` (vx, vy, psi_dot; ground frame): normal impulses
+/// only, the friction impulse neglected (docs/MODEL.md s11a, s11b). With the
+/// wheel inertia kept the free arms keep their own rate theta_dot through the
+/// chassis's jump (their alpha_dot in `y` takes it). Returns the road's normal
+/// impulse on each wheel, N s (0 for a wheel that takes none), or an empty
+/// vector when the state cannot be evaluated (y unchanged).
 std::vector<double> apply_impact(const Model& model, const std::vector<StruckWheel>& struck,
                                  const std::vector<WheelMode>& modes, std::vector<double>& y, Evaluation& ev);
 

@@ -27,8 +27,6 @@ std::string format_seconds(double s) {
   return buf;
 }
 
-
-
 // trackride's own Dormand-Prince stepper (dopri.hpp) behind the same driver
 // loop: the switching functions come from each step's last stage, roots are
 // located on the continuous extension, and a restart keeps the step size.
@@ -140,13 +138,11 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
                .evaluated_y = {}, .last_error = {}, .last_slack = {}};
   std::vector<double> y = start.y;
   RunResult result;
-  // A wheel the start-up equilibrium left touching at zero load may already be
-  // separating: the switching rules decide before the first step.
   // Settles at t with the roots that fired (or none), taking the stats and
   // handing any impact's velocity jump on.
+  std::vector<double> pre_settle;  // the state before a settle, for hooks.impact
   auto settle = [&](double t_s, RootFlags fired) {
-    std::vector<double> before;
-    if (hooks.impact) before = y;
+    if (hooks.impact) pre_settle.assign(y.begin(), y.end());
     try {
       const SettledModes s = settle_contact_modes(model, fired, y, cb.modes, cb.ev);
       result.stats.contact_switches += s.switches;
@@ -154,9 +150,11 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
     } catch (const std::runtime_error& e) {
       throw SolverError(t_s, e.what());
     }
-    if (hooks.impact && (y[3] != before[3] || y[4] != before[4] || y[5] != before[5]))
-      hooks.impact(t_s, before.data(), y.data());
+    if (hooks.impact && (y[3] != pre_settle[3] || y[4] != pre_settle[4] || y[5] != pre_settle[5]))
+      hooks.impact(t_s, pre_settle.data(), y.data());
   };
+  // A wheel the start-up equilibrium left touching at zero load may already be
+  // separating: the switching rules decide before the first step.
   settle(0.0, nullptr);
   auto emit = [&](Sample&& sample) {
     if (hooks.sample)

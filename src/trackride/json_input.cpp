@@ -151,13 +151,17 @@ nlohmann::json parse_or_throw(Source&& source, const std::string& name) {
 
 }  // namespace
 
-nlohmann::json parse_json_file(const std::string& path) {
-  // A device or a pipe (/dev/zero, /dev/stdin) could be read forever.
+std::ifstream open_input_file(const std::string& path, const std::string& kind) {
   std::error_code ec;
   if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
-    throw InputError(path, "", "not a regular file");
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open file");
+    throw InputError(path, "", kind.empty() ? "not a regular file" : "not a regular file (cannot open " + kind + ")");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open " + (kind.empty() ? std::string("file") : kind));
+  return in;
+}
+
+nlohmann::json parse_json_file(const std::string& path) {
+  std::ifstream in = open_input_file(path);
   return parse_or_throw(in, path);
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <fstream>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -48,6 +49,11 @@ class JsonObjectReader {
   std::set<std::string> used_;
 };
 
+/// Opens an input file, refusing one that is not a regular file (a device or
+/// a pipe, /dev/zero or /dev/stdin, could be read forever): InputError naming
+/// the path, "not a regular file" or "cannot open file" (with `kind`, "not a
+/// regular file (cannot open <kind>)" or "cannot open <kind>").
+std::ifstream open_input_file(const std::string& path, const std::string& kind = "");
 /// Parses a JSON file; throws InputError for a missing file or bad syntax.
 nlohmann::json parse_json_file(const std::string& path);
 /// Parses JSON text; `name` names it in messages. Both refuse nesting

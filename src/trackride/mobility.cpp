@@ -288,11 +288,7 @@ std::string obstacle_course_scenario(const std::string& vehicle_json, double hal
   return scenario_text(vehicle_json, road, speed_kmh, duration_s, after_s);
 }
 
-namespace {
-
-// The settings checked, and the vehicle file and the measured courses read
-// (each once) and checked with them.
-MobilityInputs checked_inputs(const std::string& vehicle_file, const MobilitySettings& s) {
+MobilityInputs read_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& s) {
   if (!(s.low_speed_kmh > 0.0) || !(s.top_speed_kmh > s.low_speed_kmh) || !(s.top_speed_kmh <= 1000.0))
     throw InputError("command line", "--top-speed-kmh", "must exceed the low speed and be at most 1000 km/h");
   if (!(s.roughness_window_m >= kShortestWindow_m && s.roughness_window_m <= 1e4))
@@ -309,7 +305,6 @@ MobilityInputs checked_inputs(const std::string& vehicle_file, const MobilitySet
         throw InputError("command line", option, "lists " + mobility_level_text((*levels)[k]) + " in twice");
     }
   MobilityInputs in;
-  in.vehicle_file = vehicle_file;
   const nlohmann::json vehicle = parse_json_file(vehicle_file);
   in.vehicle_json = vehicle.dump();
   in.vehicle = read_vehicle(vehicle, vehicle_file, "");
@@ -334,8 +329,6 @@ MobilityInputs checked_inputs(const std::string& vehicle_file, const MobilitySet
   return in;
 }
 
-}  // namespace
-
 std::string mobility_level_text(double level) {
   char text[32];
   for (int digits = 6; digits <= 17; ++digits) {  // the shortest text that reads back as `level`
@@ -345,9 +338,6 @@ std::string mobility_level_text(double level) {
   return text;
 }
 
-MobilityInputs read_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& s) {
-  return checked_inputs(vehicle_file, s);
-}
 
 std::vector<MobilityCourse> mobility_courses(const MobilitySettings& s) {
   std::vector<MobilityCourse> courses;

@@ -164,7 +164,6 @@ std::string jump_note(const MobilityRow& row, double limit, const char* unit);
 /// A study's inputs, each file read once (docs/RELIABILITY.md, fourth pass):
 /// what a row is fingerprinted from is what it drives.
 struct MobilityInputs {
-  std::string vehicle_file;   ///< as given, for messages
   std::string vehicle_json;   ///< the file's vehicle as read, compact JSON text
   VehicleParams vehicle;
   /// settings.measured_courses' profiles as driven (measured_course_profile), in order.

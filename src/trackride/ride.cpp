@@ -9,11 +9,21 @@
 
 namespace trackride {
 
+namespace {
+// A chassis point's arm r from C in the ground frame: R(psi) (x, y), psi
+// counter-clockwise (nose-up with x forward, y up).
+struct GroundArm {
+  double rx, ry;
+};
+GroundArm ground_arm(double x_m, double y_m, double pitch_rad) {
+  const double c = std::cos(pitch_rad), s = std::sin(pitch_rad);
+  return {c * x_m - s * y_m, s * x_m + c * y_m};
+}
+}  // namespace
+
 PointAcceleration point_acceleration(double x_m, double y_m, double pitch_rad, double pitch_rate_radps,
                                      double chassis_ax_mps2, double chassis_ay_mps2, double pitch_acc_radps2) {
-  // r in the ground frame: R(psi) (x, y), psi counter-clockwise (nose-up with x forward, y up).
-  const double c = std::cos(pitch_rad), s = std::sin(pitch_rad);
-  const double rx = c * x_m - s * y_m, ry = s * x_m + c * y_m;
+  const auto [rx, ry] = ground_arm(x_m, y_m, pitch_rad);
   const double w2 = pitch_rate_radps * pitch_rate_radps;
   // a_P = a_C + psi'' k x r - psi'^2 r, with k x (rx, ry) = (-ry, rx).
   return {chassis_ax_mps2 - pitch_acc_radps2 * ry - w2 * rx, chassis_ay_mps2 + pitch_acc_radps2 * rx - w2 * ry};
@@ -21,8 +31,8 @@ PointAcceleration point_acceleration(double x_m, double y_m, double pitch_rad, d
 
 PointVelocity point_velocity(double x_m, double y_m, double pitch_rad, double chassis_vx_mps, double chassis_vy_mps,
                              double pitch_rate_radps) {
-  const double c = std::cos(pitch_rad), s = std::sin(pitch_rad);
-  const double rx = c * x_m - s * y_m, ry = s * x_m + c * y_m;
+  // v_P = v_C + psi' k x r.
+  const auto [rx, ry] = ground_arm(x_m, y_m, pitch_rad);
   return {chassis_vx_mps - pitch_rate_radps * ry, chassis_vy_mps + pitch_rate_radps * rx};
 }
 
@@ -345,13 +355,10 @@ struct RideMeter::Impl {
       for (ModalImpulses* m : {&wk_impulses, &wd_impulses, &power_impulses, &legacy_impulses}) m->step();
       // Every impulse up to this instant, at its own instant.
       const double p_smooth = p;
-      double before = 0.0;  // the impulses' share at t of those already in the state
-      bool first = true;
+      double before = power_impulses.output();  // the impulses' share at t of those already in the state
       while (!pending.empty() && pending.front()[0] <= t) {
         const auto [t_i, dvz, dvx] = pending.front();
         pending.pop_front();
-        if (first) before = power_impulses.output();
-        first = false;
         wk_impulses.add(dvz, t - t_i);
         wd_impulses.add(dvx, t - t_i);
         power_impulses.add(dvz / 0.3048, t - t_i);
@@ -385,7 +392,6 @@ struct RideMeter::Impl {
     ++power_count;
     legacy_peak.add(l);
   }
-
 
   // The input sample `lobes` behind the newest is now interpolable: it and
   // the `fractions` - 1 internal samples after it.

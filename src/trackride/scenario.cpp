@@ -63,12 +63,7 @@ const char* model_name(ModelKind model) { return model == ModelKind::kFull ? "fu
 std::shared_ptr<const std::string> InputFiles::read(const std::string& path, const std::string& kind) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   if (const auto held = files_.find(path); held != files_.end()) return held->second;
-  const std::string suffix = kind.empty() ? "" : " (cannot open " + kind + ")";
-  // A device or a pipe (/dev/zero, /dev/stdin) could be read forever.
-  std::error_code ec;
-  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec)) throw InputError(path, "", "not a regular file" + suffix);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", kind.empty() ? "cannot open file" : "cannot open " + kind);
+  std::ifstream in = open_input_file(path, kind);
   auto bytes = std::make_shared<const std::string>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   files_.emplace(path, bytes);
   return bytes;
@@ -287,19 +282,14 @@ nlohmann::json expand(nlohmann::json root, const std::string& path, const std::s
   return root;
 }
 
-// A file's fingerprint, through `files` where given; a file that cannot be
-// read is a case that fails, and fingerprints as such.
-std::string content_hash(const std::string& file, const InputFiles* files) {
-  if (files) {
-    try {
-      return fingerprint_hex(*files->read(file));
-    } catch (const InputError& e) {
-      return std::string("unreadable: ") + e.what();
-    }
+// A file's fingerprint, read through `files`; a file that cannot be read is
+// a case that fails, and fingerprints as such.
+std::string content_hash(const std::string& file, const InputFiles& files) {
+  try {
+    return fingerprint_hex(*files.read(file));
+  } catch (const InputError& e) {
+    return std::string("unreadable: ") + e.what();
   }
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return "unreadable";
-  return fingerprint_hex(std::string((std::istreambuf_iterator<char>(in)), {}));
 }
 
 }  // namespace
@@ -316,9 +306,9 @@ std::string fingerprint_hex(const std::string& bytes) {
 }
 
 nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& path, const std::string& base_dir,
-                                 const std::vector<std::string>& overrides, const InputFiles* files) {
+                                 const std::vector<std::string>& overrides, const InputFiles& files) {
   std::string vehicle_file, vehicle_prefix;
-  nlohmann::json out = expand(root, path, base_dir, overrides, files, vehicle_file, vehicle_prefix);
+  nlohmann::json out = expand(root, path, base_dir, overrides, &files, vehicle_file, vehicle_prefix);
   // What the files the scenario names hold, so that a changed file is a changed case.
   nlohmann::json contents = nlohmann::json::object();
   auto add = [&](const nlohmann::json& name) {

@@ -27,11 +27,11 @@ Scenario scenario_from_json(nlohmann::json root, const std::string& path,
 /// override applied, and under "_file_contents" a fingerprint (FNV-1a) of
 /// each file it names (a road profile, a trajectory; "unreadable: ..." for
 /// one it cannot read). Two runs whose expanded scenarios are equal compute
-/// the same thing. With `files` the files are read through it, so that the
-/// bytes fingerprinted are those scenario_from_json with it runs on. Throws
+/// the same thing. The files are read through `files`, so that the bytes
+/// fingerprinted are those scenario_from_json with it runs on. Throws
 /// InputError.
 nlohmann::json expanded_scenario(const nlohmann::json& root, const std::string& path, const std::string& base_dir,
-                                 const std::vector<std::string>& overrides, const InputFiles* files = nullptr);
+                                 const std::vector<std::string>& overrides, const InputFiles& files);
 
 /// FNV-1a (64 bit) of `bytes` as 16 hex digits: a fingerprint for telling
 /// inputs apart, not a security hash.

@@ -150,7 +150,7 @@ Scenario SweepScenario::load(const std::vector<std::string>& sets, const std::ve
 std::string SweepScenario::expanded_text(const std::vector<std::string>& sets,
                                          const std::vector<std::string>& overrides) const {
   nlohmann::json expanded =
-      expanded_scenario(impl_->root, impl_->name, impl_->base_dir, joined(sets, overrides), &impl_->files);
+      expanded_scenario(impl_->root, impl_->name, impl_->base_dir, joined(sets, overrides), impl_->files);
   expanded.erase("sweep");
   return expanded.dump();
 }
