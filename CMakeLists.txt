@@ -99,6 +99,7 @@ add_library(trackride_lib
   src/trackride/validation.cpp
   src/trackride/ride.cpp
   src/trackride/mobility.cpp
+  src/trackride/mobility_store.cpp
   src/trackride/sweep.cpp
   src/trackride/sweep_table.cpp
   src/trackride/sweep_store.cpp
@@ -174,7 +175,7 @@ if(TRACKRIDE_PYTHON)
   set_target_properties(trackride_python PROPERTIES OUTPUT_NAME _trackride
                         LIBRARY_OUTPUT_DIRECTORY ${TRACKRIDE_PYTHON_DIR})
   trackride_warnings(trackride_python)
-  set(TRACKRIDE_PYTHON_SOURCES __init__.py __main__.py _cluster.py)
+  set(TRACKRIDE_PYTHON_SOURCES __init__.py __main__.py _cluster.py _mobility.py)
   foreach(f ${TRACKRIDE_PYTHON_SOURCES})
     configure_file(python/trackride/${f} ${TRACKRIDE_PYTHON_DIR}/${f} COPYONLY)
   endforeach()
@@ -267,6 +268,8 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_mobility.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_mobility_courses
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_mobility_courses.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
+  add_test(NAME cli_mobility_fleet
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_mobility_fleet.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   add_test(NAME cli_signals_and_limits
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_signals.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})
   if(TRACKRIDE_SANITIZE)
@@ -295,12 +298,16 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
   endif()
   if(TRACKRIDE_PYTHON)
     # pytest from Debian's /usr/bin/python3 on the module just built.
-    foreach(suite module cluster)
+    foreach(suite module cluster mobility)
       add_test(NAME python_${suite}
         COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests/test_${suite}.py)
       set_tests_properties(python_${suite} PROPERTIES ENVIRONMENT
         "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TRACKRIDE_CLI=$<TARGET_FILE:trackride>;TRACKRIDE_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
     endforeach()
+    # The longest test (the README's mobility example, two vehicles' default
+    # courses, and the CLI's M113 beside it: about 75 s): started first, so
+    # that a fresh build's ctest -j2 does not end on it alone.
+    set_tests_properties(python_mobility PROPERTIES COST 1000)
   endif()
   add_test(NAME cli_paper_scenarios
     COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_scenarios.sh $<TARGET_FILE:trackride> ${CMAKE_SOURCE_DIR})

@@ -180,8 +180,10 @@ int main(int argc, char** argv) {
   MobilityOptions mo;
   mo.settings.jobs = 0;  // every core
   auto* mobility = app.add_subcommand("mobility", "NRMM-style ride limits: the speed at 6 W absorbed power on RMS "
-                                      "roughness courses and at 2.5 g over half-round obstacles");
-  mobility->add_option("vehicle", mo.vehicle_file, "vehicle JSON file (with a ride point)")->required();
+                                      "roughness courses and at 2.5 g over half-round obstacles, of one vehicle or "
+                                      "several (each in DIR/<name>/, all in DIR/mobility.csv)");
+  mobility->add_option("vehicles", mo.vehicle_files, "vehicle JSON files (with a ride point), named by their stems")
+      ->required();
   mobility->add_option("--out", mo.out_dir, "output directory")->required();
   mobility->add_option("--jobs", mo.settings.jobs, "threads (default: every core)")->check(CLI::Range(0, 64));
   mobility->add_option("--roughness-in", mo.settings.roughness_rms_in, "RMS roughness of the courses, in")
@@ -201,6 +203,13 @@ int main(int argc, char** argv) {
   mobility->add_flag("--only-courses", mo.only_courses, "run only the --course courses: no generated roughness "
                      "courses, no obstacles");
   mobility->add_flag("--resume", mo.resume, "keep the courses DIR/rows/ already has (same vehicle and settings)");
+  mobility->add_option("--shard", mo.shard, "run only the K-th of N disjoint shares of the study's courses (K/N, "
+                       "e.g. 3/8); join the shards with mobility-merge");
+  std::vector<std::string> mobility_shard_dirs;
+  auto* mobility_merge = app.add_subcommand("mobility-merge", "join the directories of `mobility --shard K/N` into "
+                                            "the tables an unsharded study writes");
+  mobility_merge->add_option("shards", mobility_shard_dirs, "the shards' output directories")->required();
+  mobility_merge->add_option("--out", out, "output directory")->required();
 
   double max_wall_s = 0;
   for (auto* command : {run, sweep})
@@ -228,6 +237,7 @@ int main(int argc, char** argv) {
     ro.stop = &g_stop_signal;
     mo.settings.stop = &g_stop_signal;
     if (*mobility) return mobility_command(mo);
+    if (*mobility_merge) return mobility_merge_command(mobility_shard_dirs, out);
     if (*ride) return ride_metrics_command(ro);
     if (*road)
       return road_command(scenario, sets, out, road_step_m, *road_from ? &from_m : nullptr, *road_to ? &to_m : nullptr);

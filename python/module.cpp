@@ -19,6 +19,8 @@
 #include "progress.hpp"
 #include "trackride/errors.hpp"
 #include "trackride/integrator.hpp"
+#include "trackride/json_input.hpp"
+#include "trackride/mobility_store.hpp"
 #include "trackride/ride.hpp"
 #include "trackride/run.hpp"
 #include "trackride/summary_json.hpp"
@@ -286,6 +288,186 @@ struct Store {
   std::unique_ptr<trackride::SweepDirectory> dir;
 };
 
+// A mobility study planned from Python: each vehicle (name, path or JSON
+// text, is_path) and the settings as trackride.mobility's keywords give them.
+trackride::MobilityStudy mobility_study(const std::vector<std::tuple<std::string, std::string, bool>>& vehicles,
+                                        const std::vector<double>& roughness_in, const std::vector<double>& obstacles_in,
+                                        const std::vector<std::pair<std::string, double>>& courses,
+                                        const std::string& spectrum, double window_m, double top_speed_kmh,
+                                        const std::string& point, const std::string& shard) {
+  trackride::MobilitySettings s;
+  s.roughness_rms_in = roughness_in;
+  s.obstacle_height_in = obstacles_in;
+  for (const auto& [file, rating] : courses) s.measured_courses.push_back({file, rating});
+  s.roughness_spectrum = spectrum;
+  s.roughness_window_m = window_m;
+  s.top_speed_kmh = top_speed_kmh;
+  s.ride_point = point;
+  std::vector<trackride::MobilityVehicleSource> sources;
+  for (const auto& [name, source, is_path] : vehicles)
+    sources.push_back({name, is_path ? source : "<vehicle dict>",
+                       is_path ? trackride::parse_json_file(source) : trackride::parse_json_text(source, "<vehicle dict>")});
+  return trackride::plan_mobility(sources, s, shard.empty() ? trackride::SweepShard{} : trackride::parse_sweep_shard(shard));
+}
+
+const char* table_word(trackride::MobilityTable t) {
+  return t == trackride::MobilityTable::kObstacle ? "obstacle"
+         : t == trackride::MobilityTable::kMeasured ? "measured"
+                                                    : "roughness";
+}
+
+py::dict mobility_row_dict(const std::string& vehicle, const trackride::MobilityCourse& c, const trackride::MobilityRow& r) {
+  py::dict d;
+  d["vehicle"] = vehicle;
+  d["table"] = table_word(c.table);
+  d["course"] = trackride::mobility_course_stem(c);
+  d["level_in"] = r.level;
+  d["ok"] = r.ok;
+  d["limited"] = r.limited;
+  d["at_lowest"] = r.at_lowest;
+  d["speed_kmh"] = r.speed_kmh;
+  d["metric"] = r.metric;
+  d["unit"] = c.table == trackride::MobilityTable::kObstacle ? "g" : "W";
+  d["runs"] = r.runs;
+  d["error"] = r.error;
+  d["profile_rms_in"] = r.profile_rms_in;
+  d["scenario"] = r.scenario_json;
+  return d;
+}
+
+// Every row of a study on this machine's threads, vehicle after vehicle.
+py::list mobility_run(const trackride::MobilityStudy& study, int jobs, bool progress) {
+  std::atomic<int> stop{0};
+  std::vector<std::tuple<std::size_t, trackride::MobilityCourse, trackride::MobilityRow>> rows;
+  without_gil(stop, [&] {
+    trackride::MobilitySettings s = study.settings;
+    s.jobs = jobs;
+    s.stop = &stop;
+    std::optional<Progress> bar;
+    if (progress) bar.emplace(study.names.size() * study.courses.size(), 0, "courses");
+    const std::vector<trackride::MobilityTables> t = trackride::fleet_mobility_tables(
+        study.vehicles, s, [&](const trackride::MobilityRow& r, const trackride::FleetTask& task) {
+          if (bar) {
+            const auto [what, how] = trackride::mobility_progress_text(study, task, r);
+            bar->update(r.ok, what, how);
+          }
+        });
+    for (std::size_t v = 0; v < t.size(); ++v)
+      for (const trackride::MobilityCourse& c : study.courses) rows.emplace_back(v, c, t[v].of(c.table).at(c.index));
+    return true;
+  });
+  py::list out;
+  for (const auto& [v, c, r] : rows) out.append(mobility_row_dict(study.names[v], c, r));
+  return out;
+}
+
+// One row's work as a cluster task: everything it drives (the vehicle, the
+// settings, the course and a measured course's profile as read), so that a
+// worker reads no file and computes what a thread of mobility_run would.
+std::string mobility_task_text(const trackride::MobilityStudy& study, std::size_t vehicle, std::size_t slot) {
+  const trackride::MobilitySettings& s = study.settings;
+  const trackride::MobilityCourse& c = study.courses.at(slot);
+  const trackride::MobilityInputs& in = study.vehicles.at(vehicle);
+  nlohmann::json j = {{"trackride_version", trackride::version()}, {"name", study.names[vehicle]},
+                      {"where", study.wheres[vehicle]}, {"vehicle", nlohmann::json::parse(in.vehicle_json)},
+                      {"low", s.low_speed_kmh}, {"top", s.top_speed_kmh}, {"step", s.bracket_step_kmh},
+                      {"tolerance", s.tolerance_kmh}, {"power", s.power_limit_W}, {"peak", s.peak_limit_g},
+                      {"window", s.roughness_window_m}, {"spectrum", s.roughness_spectrum}, {"point", s.ride_point},
+                      {"table", static_cast<int>(c.table)}, {"level", c.level}, {"course", c.name}};
+  if (c.table == trackride::MobilityTable::kMeasured) {
+    const trackride::MeasuredProfile& p = in.measured.at(c.index);
+    j["profile"] = {{"x_m", p.x_m}, {"y_m", p.y_m}, {"rms_in", p.rms_in}, {"file", s.measured_courses[c.index].file}};
+  }
+  return j.dump();
+}
+
+py::dict mobility_task_row(const std::string& text) {
+  const nlohmann::json j = nlohmann::json::parse(text);
+  if (j.at("trackride_version").get<std::string>() != trackride::version())
+    throw std::runtime_error("this worker runs trackride " + std::string(trackride::version()) + ", the study was planned "
+                             "with " + j.at("trackride_version").get<std::string>());
+  trackride::MobilitySettings s;
+  s.low_speed_kmh = j.at("low");
+  s.top_speed_kmh = j.at("top");
+  s.bracket_step_kmh = j.at("step");
+  s.tolerance_kmh = j.at("tolerance");
+  s.power_limit_W = j.at("power");
+  s.peak_limit_g = j.at("peak");
+  s.roughness_window_m = j.at("window");
+  s.roughness_spectrum = j.at("spectrum");
+  s.ride_point = j.at("point");
+  // The study of this one course: its row is the same whatever else the
+  // study drives.
+  trackride::MobilityCourse c{static_cast<trackride::MobilityTable>(j.at("table").get<int>()), j.at("level"),
+                              j.at("course"), 0};
+  std::vector<trackride::MeasuredProfile> measured;
+  if (c.table == trackride::MobilityTable::kRoughness) s.roughness_rms_in = {c.level};
+  if (c.table == trackride::MobilityTable::kObstacle) s.obstacle_height_in = {c.level};
+  if (c.table == trackride::MobilityTable::kMeasured) {
+    const nlohmann::json& p = j.at("profile");
+    s.measured_courses = {{p.at("file"), c.level}};
+    measured.push_back({p.at("x_m"), p.at("y_m"), p.at("rms_in")});
+  }
+  std::atomic<int> stop{0};
+  const std::string name = j.at("name");
+  trackride::MobilityRow row = without_gil(stop, [&] {
+    s.stop = &stop;
+    const trackride::MobilityInputs in = trackride::mobility_inputs(j.at("vehicle"), j.at("where"), s, measured);
+    return trackride::mobility_row(in, s, c);
+  });
+  return mobility_row_dict(name, c, row);
+}
+
+// A study's directory as python3 -m trackride mobility writes it (the CLI's,
+// trackride/mobility_store.hpp): the rows kept from before, each row the
+// cluster returns, and the tables at the end.
+struct MobilityStore {
+  const trackride::MobilityStudy& study;
+  trackride::MobilityDirectory dir;
+  std::vector<trackride::MobilityTables> tables;
+
+  MobilityStore(const trackride::MobilityStudy& s, const std::string& out_dir, bool resume)
+      : study(s), dir(s, out_dir, resume), tables(s.names.size(), trackride::MobilityTables::sized(s.settings)) {}
+  trackride::FleetTask task(std::size_t vehicle, std::size_t slot) const {
+    return {vehicle, study.courses.at(slot), slot};
+  }
+  // (vehicle, slot) of the shard's tasks without a row, each kept row taken.
+  std::vector<std::pair<std::size_t, std::size_t>> todo() {
+    std::vector<std::pair<std::size_t, std::size_t>> out;
+    for (std::size_t v = 0; v < study.names.size(); ++v)
+      for (std::size_t c = 0; c < study.courses.size(); ++c) {
+        const trackride::FleetTask t = task(v, c);
+        if (study.in_shard(t) && !dir.finished(t, tables[v].row(t.course))) out.emplace_back(v, c);
+      }
+    return out;
+  }
+  // A row as mobility_task_row gave it (its scenario still JSON text).
+  void record(std::size_t vehicle, std::size_t slot, const py::dict& d) {
+    const trackride::FleetTask t = task(vehicle, slot);
+    trackride::MobilityRow& r = tables[vehicle].row(t.course);
+    r.level = d["level_in"].cast<double>();
+    r.ok = d["ok"].cast<bool>();
+    r.limited = d["limited"].cast<bool>();
+    r.at_lowest = d["at_lowest"].cast<bool>();
+    r.speed_kmh = d["speed_kmh"].cast<double>();
+    r.metric = d["metric"].cast<double>();
+    r.runs = d["runs"].cast<int>();
+    r.error = d["error"].cast<std::string>();
+    r.scenario_json = d["scenario"].cast<std::string>();
+    r.profile_rms_in = d["profile_rms_in"].cast<double>();
+    r.course = t.course.name;
+    dir.record(t, r);
+  }
+  // The files written, and how many of the shard's rows failed.
+  std::pair<std::vector<std::string>, std::size_t> finish() {
+    std::size_t failed = 0;
+    for (std::size_t v = 0; v < study.names.size(); ++v)
+      for (std::size_t c = 0; c < study.courses.size(); ++c)
+        failed += study.in_shard(task(v, c)) && !tables[v].row(study.courses[c]).ok;
+    return {dir.finish(tables), failed};
+  }
+};
+
 }  // namespace
 
 PYBIND11_MODULE(_trackride, m) {
@@ -302,6 +484,21 @@ PYBIND11_MODULE(_trackride, m) {
   m.def("plan", &plan);
   m.def("sweep_case_row", &sweep_case_row);
   m.def("sweep_table_fields", &trackride::sweep_table_fields);
+  py::class_<trackride::MobilityStudy>(m, "MobilityStudy")
+      .def(py::init(&mobility_study))
+      .def_property_readonly("names", [](const trackride::MobilityStudy& s) { return s.names; })
+      .def_property_readonly("courses", [](const trackride::MobilityStudy& s) { return s.courses.size(); })
+      .def("run", &mobility_run)
+      .def("task_text", &mobility_task_text);
+  py::class_<MobilityStore>(m, "MobilityStore")
+      .def(py::init<const trackride::MobilityStudy&, const std::string&, bool>(), py::keep_alive<1, 2>())
+      .def_property_readonly("done", [](const MobilityStore& s) { return s.dir.done(); })
+      .def_property_readonly("total", [](const MobilityStore& s) { return s.dir.total(); })
+      .def("todo", &MobilityStore::todo)
+      .def("record", &MobilityStore::record)
+      .def("finish", &MobilityStore::finish);
+  m.def("mobility_task_row", &mobility_task_row);
+  m.def("mobility_name", &trackride::measured_course_name);
   py::class_<Store>(m, "SweepStore")
       .def(py::init([](const std::string& source, bool is_path, const std::string& name, const std::string& base_dir,
                        const std::vector<std::string>& sets, const std::string& out_dir, bool resume,

@@ -4,7 +4,8 @@
 Usage: plot_paper.py RESULTS_DIR
 Reads RESULTS_DIR/<scenario>/{timeseries.csv,summary.json,scene.json} (reduced model),
 RESULTS_DIR/full/<scenario>/... (traditional model), RESULTS_DIR/validation/*.csv,
-RESULTS_DIR/fig5/sweep.csv, RESULTS_DIR/mobility/<vehicle>/*.csv and RESULTS_DIR/timings.csv.
+RESULTS_DIR/fig5/sweep.csv, RESULTS_DIR/mobility/mobility.csv (every vehicle of the study) and
+RESULTS_DIR/timings.csv.
 Writes fig4, table2, fig5, fig6_7_pit_snapshots, fig8, pit_contacts and mobility as PNG and SVG,
 summary.md and index.html.
 """
@@ -229,32 +230,38 @@ def pit_contacts(r):
     r.save(fig, "pit_contacts", "Road-wheel loads and contact states crossing the pit at 30 km/h.")
 
 
-MOBILITY_VEHICLES = [("paper", "Table 1's vehicle"), ("m113", "M113"), ("m113_fielded", "M113, compliant wheels")]
+# The demo's vehicles' labels; any other vehicle of the study is labelled by its name.
+MOBILITY_LABELS = {"paper": "Table 1's vehicle", "m113": "M113", "m113_fielded": "M113, compliant wheels"}
+
+
+def mobility_vehicles(r):
+    """(name, label) of every vehicle of the mobility study's long table, in its order."""
+    names = list(dict.fromkeys(row["vehicle"] for row in read_csv(r.out / "mobility" / "mobility.csv")))
+    return [(v, MOBILITY_LABELS.get(v, v)) for v in names]
 
 
 def mobility_rows(r, vehicle, table):
-    """(level, kind, speed, text) of each row of a mobility table: kind "limit" (speed is where
-    the limit is reached), "above" or "at most" (speed is the bound: the top speed, or the
-    slowest tried) or "failed" (speed None; text gives the reason)."""
+    """(level, kind, speed, text) of each of a vehicle's rows of a table ("roughness" or "obstacle") of
+    the long table mobility.csv: kind "limit" (speed is where the limit is reached), "above" or
+    "at most" (speed is the bound: the top speed, or the slowest tried) or "failed" (speed None;
+    text gives the reason)."""
     rows = []
-    for row in read_csv(r.out / "mobility" / vehicle / table):
-        level = float(row[next(iter(row))])
-        text = row["speed_6W_kmh" if "speed_6W_kmh" in row else "speed_2p5g_kmh"]
+    for row in read_csv(r.out / "mobility" / "mobility.csv"):
+        if row["vehicle"] != vehicle or row["table"] != table:
+            continue
+        level, text, unit = float(row["level_in"]), row["speed_kmh"], row["unit"]
         if text == "failed":
             rows.append((level, "failed", None, "failed: " + row["scenario"]))
             continue
+        metric = float(row["metric"])
         for kind in ("above", "at most"):
             if text.startswith(kind + " "):
-                metric = row["absorbed_power_W" if "absorbed_power_W" in row else "peak_accel_g"]
-                unit = "W" if "absorbed_power_W" in row else "g"
-                rows.append((level, kind, float(text[len(kind) + 1:]), f"{text} ({float(metric):.3g} {unit})"))
+                rows.append((level, kind, float(text[len(kind) + 1:]), f"{text} ({metric:.3g} {unit})"))
                 break
         else:
             # A row whose own run misses its limit by more than 2 % is a jump of
             # the metric across it (a rigid wheel's impact sampled, docs/RIDE.md §4).
-            power = "absorbed_power_W" in row
-            metric = float(row["absorbed_power_W" if power else "peak_accel_g"])
-            limit, unit = (6.0, "W") if power else (2.5, "g")
+            limit = 6.0 if unit == "W" else 2.5
             note = f" ({metric:.3g} {unit}: a jump, not a crossing)" if abs(metric / limit - 1) > 0.02 else ""
             rows.append((level, "limit", float(text), text + note))
     return rows
@@ -271,9 +278,9 @@ def mobility(r):
     """Speed at 6 W against RMS roughness, and at 2.5 g against half-round height, every row drawn."""
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.6))
     for k, (table, xlabel, title) in enumerate([
-            ("ride_limited_speed.csv", "RMS roughness (in)", "Ride-limited speed (6 W at the driver)"),
-            ("obstacle_speed.csv", "half-round height (in)", "Obstacle speed (2.5 g at the driver)")]):
-        for n, (vehicle, label) in enumerate(MOBILITY_VEHICLES):
+            ("roughness", "RMS roughness (in)", "Ride-limited speed (6 W at the driver)"),
+            ("obstacle", "half-round height (in)", "Obstacle speed (2.5 g at the driver)")]):
+        for n, (vehicle, label) in enumerate(mobility_vehicles(r)):
             colour = f"C{n}"
             rows = sorted(mobility_rows(r, vehicle, table))
             # A line joins neighbouring levels whose limit was found, never across a bounded or failed row.
@@ -338,12 +345,13 @@ def result_tables(r, t_start):
                           f"{math.degrees(sm['reduced']['pitch_amplitude_rad']):.2f}",
                           f"{math.degrees(sm['full']['pitch_amplitude_rad']):.2f}"])
     mobility_tables = []
-    for table, head in [("ride_limited_speed.csv", "6 W speed (km/h)"), ("obstacle_speed.csv", "2.5 g speed (km/h)")]:
-        levels = sorted({row[0] for v, _ in MOBILITY_VEHICLES for row in mobility_rows(r, v, table)})
-        by_vehicle = {v: {x: t for x, _, _, t in mobility_rows(r, v, table)} for v, _ in MOBILITY_VEHICLES}
-        mobility_tables.append(([("RMS roughness (in)" if "ride" in table else "half-round (in)")] +
-                                [f"{label}: {head}" for _, label in MOBILITY_VEHICLES],
-                                [[f"{x:g}"] + [by_vehicle[v].get(x, "") for v, _ in MOBILITY_VEHICLES] for x in levels]))
+    vehicles = mobility_vehicles(r)
+    for table, head in [("roughness", "6 W speed (km/h)"), ("obstacle", "2.5 g speed (km/h)")]:
+        levels = sorted({row[0] for v, _ in vehicles for row in mobility_rows(r, v, table)})
+        by_vehicle = {v: {x: t for x, _, _, t in mobility_rows(r, v, table)} for v, _ in vehicles}
+        mobility_tables.append(([("RMS roughness (in)" if table == "roughness" else "half-round (in)")] +
+                                [f"{label}: {head}" for _, label in vehicles],
+                                [[f"{x:g}"] + [by_vehicle[v].get(x, "") for v, _ in vehicles] for x in levels]))
     timings = [[row["study"], f"{float(row['seconds']):.1f}"] for row in read_csv(r.out / "timings.csv")]
     timings.append(["figures and this page", f"{time.monotonic() - t_start:.1f}"])
     return [("Table 2 (sine roads, A = 0.05 m, 30 km/h)", table2_head, table2_rows),

@@ -11,6 +11,7 @@ values, as the CLI's ``--set`` (``{"speed_kmh": 40, "road.amplitude_m":
     sweep(scenario, overrides=None, jobs=None, client=None) -> list of rows
     road(scenario, ...), trajectory(scenario, ...)          -> dict of arrays
     ride_metrics(t_s, az_mps2, ax_mps2=None, settle_s=5.0)  -> dict
+    mobility(vehicles, ..., jobs=None, client=None)         -> Mobility (rows)
 
 Errors: InputError (a ValueError) for bad input, SolverError (a
 RuntimeError) for a run that could not finish, with the CLI's one-line
@@ -23,13 +24,15 @@ import os
 
 import numpy as np
 
-from . import _trackride
+from . import _mobility, _trackride
+from ._mobility import Mobility
 
 InputError = _trackride.InputError
 SolverError = _trackride.SolverError
 InputError.__module__ = SolverError.__module__ = "trackride"
 __version__ = _trackride.version()
-__all__ = ["run", "sweep", "road", "trajectory", "ride_metrics", "Result", "InputError", "SolverError"]
+__all__ = ["run", "sweep", "road", "trajectory", "ride_metrics", "mobility", "Mobility", "Result", "InputError",
+           "SolverError"]
 
 
 class Result:
@@ -202,3 +205,41 @@ def ride_metrics(t_s, az_mps2, ax_mps2=None, settle_s=5.0):
     return json.loads(_trackride.ride_metrics(np.asarray(t_s, dtype=np.float64), np.asarray(az_mps2, dtype=np.float64),
                                               None if ax_mps2 is None else np.asarray(ax_mps2, dtype=np.float64),
                                               float(settle_s)))
+
+
+def mobility(vehicles, *, roughness_in=None, obstacles_in=None, courses=None, only_courses=False, spectrum="minus2",
+             window_m=800.0, top_speed_kmh=70.0, point="driver", names=None, jobs=None, client=None, progress=True,
+             as_frame=None):
+    """NRMM-style ride limits (docs/RIDE.md s4), as ``trackride mobility``:
+    the speed at 6 W absorbed power on RMS-roughness courses and measured
+    courses, and at 2.5 g over half-round obstacles.
+
+    vehicles: a vehicle file's path or a vehicle dict, or a list of them (a
+        fleet: every vehicle drives every course, all in one pool). Files are
+        named by their stems as the CLI names them ("vehicles/m113.json" is
+        "m113"), dicts by `names` (a list, one per vehicle) or "vehicle" /
+        "vehicle<k>".
+    roughness_in, obstacles_in: the levels, in (default the CLI's: 0.5 to 4
+        and 4 to 16); courses: measured courses, "FILE:RATING_IN" strings or
+        (file, rating_in) pairs; only_courses: no generated roughness
+        courses or obstacles.
+    spectrum ("minus2" or "krc"), window_m, top_speed_kmh, point: the CLI's
+        --spectrum, --window-m, --top-speed-kmh, --point.
+    jobs: threads on this machine (default: every core).
+    client: a dask.distributed.Client: each course is a task on its cluster
+        (a course's runs stay together, sharing its road and trajectory); a
+        task carries what it drives, so the workers need no shared files, but
+        they must import this same trackride version.
+    progress: a line per finished course on stderr (the CLI's lines).
+    as_frame: rows as a pandas DataFrame (True), a numpy structured array
+        (False), or a DataFrame where pandas is installed (None).
+
+    Returns a Mobility (its rows, one per vehicle and course, are the CLI's
+    bit for bit: the doubles of its rows/*.json). Every input is read and
+    checked before any course runs: bad input raises InputError naming the
+    file and key (or the option, as the CLI names it); a course whose run
+    fails is a row with ok False and its reason in "error".
+    """
+    s = _mobility.study(vehicles, roughness_in, obstacles_in, courses, only_courses, spectrum, window_m,
+                        top_speed_kmh, point, names)
+    return _mobility.run(s, jobs, client, progress, as_frame, top_speed_kmh)

@@ -14,6 +14,7 @@
 
 #include "trackride/errors.hpp"
 #include "trackride/json_input.hpp"
+#include "trackride/mobility_store.hpp"  // mobility_inputs
 #include "trackride/run.hpp"
 #include "trackride/scenario.hpp"
 #include "trackride/scenario_json.hpp"
@@ -288,7 +289,7 @@ std::string obstacle_course_scenario(const std::string& vehicle_json, double hal
   return scenario_text(vehicle_json, road, speed_kmh, duration_s, after_s);
 }
 
-MobilityInputs read_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& s) {
+void check_mobility_settings(const MobilitySettings& s) {
   if (!(s.low_speed_kmh > 0.0) || !(s.top_speed_kmh > s.low_speed_kmh) || !(s.top_speed_kmh <= 1000.0))
     throw InputError("command line", "--top-speed-kmh", "must exceed the low speed and be at most 1000 km/h");
   if (!(s.roughness_window_m >= kShortestWindow_m && s.roughness_window_m <= 1e4))
@@ -304,13 +305,6 @@ MobilityInputs read_mobility_inputs(const std::string& vehicle_file, const Mobil
           levels->begin() + static_cast<std::ptrdiff_t>(k))
         throw InputError("command line", option, "lists " + mobility_level_text((*levels)[k]) + " in twice");
     }
-  MobilityInputs in;
-  const nlohmann::json vehicle = parse_json_file(vehicle_file);
-  in.vehicle_json = vehicle.dump();
-  in.vehicle = read_vehicle(vehicle, vehicle_file, "");
-  if (std::none_of(in.vehicle.ride_points.begin(), in.vehicle.ride_points.end(),
-                   [&](const RidePoint& p) { return p.name == s.ride_point; }))
-    throw InputError(vehicle_file, "ride_points", "has no point named \"" + s.ride_point + "\"");
   for (std::size_t k = 0; k < s.measured_courses.size(); ++k) {
     const MeasuredCourse& c = s.measured_courses[k];
     if (!(c.rating_in > 0.0 && c.rating_in <= 39.0))
@@ -319,14 +313,40 @@ MobilityInputs read_mobility_inputs(const std::string& vehicle_file, const Mobil
     for (std::size_t i = 0; i < k; ++i)
       if (measured_course_name(s.measured_courses[i].file) == name)
         throw InputError("command line", "--course", "lists two courses named " + name + " (their files' stems)");
-    MeasuredProfile p = measured_course_profile(c.file);
-    const double half = in.vehicle.half_length_m(), window_m = measured_window_close_m(p, half) - window_open_m(half);
-    if (!(window_m >= kShortestWindow_m))
-      throw InputError(c.file, "", "is too short for this vehicle: it gives a measured stretch of " +
-                                       std::to_string(window_m) + " m, under 50 m");
-    in.measured.push_back(std::move(p));
   }
+}
+
+std::vector<MeasuredProfile> read_measured_courses(const MobilitySettings& s) {
+  std::vector<MeasuredProfile> out;
+  for (const MeasuredCourse& c : s.measured_courses) out.push_back(measured_course_profile(c.file));
+  return out;
+}
+
+MobilityInputs mobility_inputs(const nlohmann::json& vehicle, const std::string& where, const MobilitySettings& s,
+                               std::vector<MeasuredProfile> measured) {
+  if (measured.size() != s.measured_courses.size())
+    throw std::invalid_argument("mobility_inputs: the profiles were read for other measured courses");
+  MobilityInputs in;
+  in.vehicle_json = vehicle.dump();
+  in.vehicle = read_vehicle(vehicle, where, "");
+  if (std::none_of(in.vehicle.ride_points.begin(), in.vehicle.ride_points.end(),
+                   [&](const RidePoint& p) { return p.name == s.ride_point; }))
+    throw InputError(where, "ride_points", "has no point named \"" + s.ride_point + "\"");
+  const double half = in.vehicle.half_length_m();
+  for (std::size_t k = 0; k < measured.size(); ++k) {
+    const double window_m = measured_window_close_m(measured[k], half) - window_open_m(half);
+    if (!(window_m >= kShortestWindow_m))
+      throw InputError(s.measured_courses[k].file, "", "is too short for this vehicle: it gives a measured stretch of " +
+                                                           std::to_string(window_m) + " m, under 50 m");
+  }
+  in.measured = std::move(measured);
   return in;
+}
+
+MobilityInputs read_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& s) {
+  check_mobility_settings(s);
+  const nlohmann::json vehicle = parse_json_file(vehicle_file);
+  return mobility_inputs(vehicle, vehicle_file, s, read_measured_courses(s));
 }
 
 std::string mobility_level_text(double level) {
@@ -341,11 +361,78 @@ std::string mobility_level_text(double level) {
 
 std::vector<MobilityCourse> mobility_courses(const MobilitySettings& s) {
   std::vector<MobilityCourse> courses;
-  for (double level : s.roughness_rms_in) courses.push_back({MobilityTable::kRoughness, level, ""});
-  for (double level : s.obstacle_height_in) courses.push_back({MobilityTable::kObstacle, level, ""});
-  for (const MeasuredCourse& c : s.measured_courses)
-    courses.push_back({MobilityTable::kMeasured, c.rating_in, measured_course_name(c.file)});
+  for (std::size_t k = 0; k < s.roughness_rms_in.size(); ++k)
+    courses.push_back({MobilityTable::kRoughness, s.roughness_rms_in[k], "", k});
+  for (std::size_t k = 0; k < s.obstacle_height_in.size(); ++k)
+    courses.push_back({MobilityTable::kObstacle, s.obstacle_height_in[k], "", k});
+  for (std::size_t k = 0; k < s.measured_courses.size(); ++k)
+    courses.push_back(
+        {MobilityTable::kMeasured, s.measured_courses[k].rating_in, measured_course_name(s.measured_courses[k].file), k});
   return courses;
+}
+
+MobilityTables MobilityTables::sized(const MobilitySettings& s) {
+  MobilityTables t;
+  t.ride.resize(s.roughness_rms_in.size());
+  t.obstacle.resize(s.obstacle_height_in.size());
+  t.measured.resize(s.measured_courses.size());
+  return t;
+}
+
+MobilityRow mobility_row(const MobilityInputs& in, const MobilitySettings& s, const MobilityCourse& course) {
+  if (in.measured.size() != s.measured_courses.size())
+    throw std::invalid_argument("mobility_row: the inputs were read for other measured courses");
+  const std::string& vehicle_json = in.vehicle_json;
+  const double half = in.vehicle.half_length_m(), level = course.level;
+  if (course.table == MobilityTable::kObstacle)
+    return search(level, [&](double v) { return obstacle_course_scenario(vehicle_json, half, level, v); },
+                  s.peak_limit_g, s, true);
+  if (course.table == MobilityTable::kRoughness)
+    return search(level, [&](double v) {
+      return roughness_course_scenario(vehicle_json, half, level, v, s.roughness_window_m, s.top_speed_kmh,
+                                       s.roughness_spectrum);
+    }, s.power_limit_W, s, false);
+  const MeasuredProfile& profile = in.measured.at(course.index);
+  MobilityRow row = search(level, [&](double v) { return measured_course_scenario(vehicle_json, half, profile, v); },
+                           s.power_limit_W, s, false);
+  row.course = course.name;
+  row.profile_rms_in = profile.rms_in;
+  return row;
+}
+
+std::vector<MobilityTables> fleet_mobility_tables(
+    const std::vector<MobilityInputs>& vehicles, const MobilitySettings& s,
+    const std::function<void(const MobilityRow&, const FleetTask&)>& on_row,
+    const std::function<bool(const FleetTask&, MobilityRow&)>& finished) {
+  std::vector<MobilityTables> out(vehicles.size(), MobilityTables::sized(s));
+  const std::vector<MobilityCourse> courses = mobility_courses(s);
+  auto row_of = [&](const FleetTask& t) -> MobilityRow& { return out[t.vehicle].row(t.course); };
+  // Courses done before (a resumed run) are not run again.
+  std::vector<FleetTask> tasks;
+  for (std::size_t v = 0; v < vehicles.size(); ++v)
+    for (std::size_t c = 0; c < courses.size(); ++c) {
+      const FleetTask t{v, courses[c], c};
+      if (!(finished && finished(t, row_of(t)))) tasks.push_back(t);
+    }
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    std::optional<SerialTrajectoryBuilds> serial;  // several courses at once already use the cores
+    if (s.jobs > 1) serial.emplace();
+    for (std::size_t i; (i = next++) < tasks.size();) {
+      if (s.stop && s.stop->load() != 0) return;
+      const FleetTask& t = tasks[i];
+      MobilityRow row = mobility_row(vehicles[t.vehicle], s, t.course);
+      const std::lock_guard<std::mutex> lock(mutex);
+      row_of(t) = std::move(row);
+      if (on_row) on_row(row_of(t), t);
+    }
+  };
+  std::vector<std::thread> pool;  // the caller is one of the workers: one job starts no thread (the browser has none)
+  for (int j = 1; j < s.jobs; ++j) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  return out;
 }
 
 MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySettings& s) {
@@ -355,71 +442,11 @@ MobilityTables mobility_tables(const std::string& vehicle_file, const MobilitySe
 MobilityTables mobility_tables(const MobilityInputs& in, const MobilitySettings& s,
                                const std::function<void(const MobilityRow&, const MobilityCourse&)>& on_row,
                                const std::function<bool(const MobilityCourse&, MobilityRow&)>& finished) {
-  if (in.measured.size() != s.measured_courses.size())
-    throw std::invalid_argument("mobility_tables: the inputs were read for other measured courses");
-  const std::vector<MeasuredProfile>& measured = in.measured;
-  const std::string& vehicle_json = in.vehicle_json;
-  const double half = in.vehicle.half_length_m();
-  struct Task {
-    MobilityCourse course;
-    std::size_t index;  // in its table
-  };
-  std::vector<Task> tasks;
-  MobilityTables out;
-  out.ride.resize(s.roughness_rms_in.size());
-  out.obstacle.resize(s.obstacle_height_in.size());
-  out.measured.resize(s.measured_courses.size());
-  auto table_of = [&](MobilityTable t) -> std::vector<MobilityRow>& {
-    return t == MobilityTable::kObstacle ? out.obstacle : t == MobilityTable::kMeasured ? out.measured : out.ride;
-  };
-  std::size_t counts[3] = {};
-  for (const MobilityCourse& c : mobility_courses(s))
-    tasks.push_back({c, counts[static_cast<int>(c.table)]++});
-  // Courses done before (a resumed run) are not run again.
-  std::vector<Task> todo;
-  for (const Task& t : tasks) {
-    MobilityRow row;
-    if (finished && finished(t.course, row))
-      table_of(t.course.table)[t.index] = row;
-    else
-      todo.push_back(t);
-  }
-  tasks = std::move(todo);
-  std::mutex mutex;
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    std::optional<SerialTrajectoryBuilds> serial;  // several courses at once already use the cores
-    if (s.jobs > 1) serial.emplace();
-    for (std::size_t i; (i = next++) < tasks.size();) {
-      if (s.stop && s.stop->load() != 0) return;
-      const Task& t = tasks[i];
-      const double level = t.course.level;
-      MobilityRow row;
-      if (t.course.table == MobilityTable::kObstacle) {
-        row = search(level, [&](double v) { return obstacle_course_scenario(vehicle_json, half, level, v); },
-                     s.peak_limit_g, s, true);
-      } else if (t.course.table == MobilityTable::kRoughness) {
-        row = search(level, [&](double v) {
-          return roughness_course_scenario(vehicle_json, half, level, v, s.roughness_window_m, s.top_speed_kmh,
-                                           s.roughness_spectrum);
-        }, s.power_limit_W, s, false);
-      } else {
-        const MeasuredProfile& course = measured[t.index];
-        row = search(level, [&](double v) { return measured_course_scenario(vehicle_json, half, course, v); },
-                     s.power_limit_W, s, false);
-        row.course = t.course.name;
-        row.profile_rms_in = course.rms_in;
-      }
-      const std::lock_guard<std::mutex> lock(mutex);
-      table_of(t.course.table)[t.index] = row;
-      if (on_row) on_row(row, t.course);
-    }
-  };
-  std::vector<std::thread> pool;  // the caller is one of the workers: one job starts no thread (the browser has none)
-  for (int j = 1; j < s.jobs; ++j) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
-  return out;
+  std::function<void(const MobilityRow&, const FleetTask&)> each;
+  std::function<bool(const FleetTask&, MobilityRow&)> done;
+  if (on_row) each = [&](const MobilityRow& r, const FleetTask& t) { on_row(r, t.course); };
+  if (finished) done = [&](const FleetTask& t, MobilityRow& r) { return finished(t.course, r); };
+  return std::move(fleet_mobility_tables({in}, s, each, done).front());
 }
 
 }  // namespace trackride

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
@@ -48,11 +49,13 @@ struct MobilitySettings {
 enum class MobilityTable { kRoughness, kObstacle, kMeasured };
 
 /// A course of the tables: its table, its level (RMS roughness, height or
-/// rating, in) and, for a measured course, its name (measured_course_name).
+/// rating, in), for a measured course its name (measured_course_name), and
+/// its row's place in its table.
 struct MobilityCourse {
   MobilityTable table = MobilityTable::kRoughness;
   double level = 0;
   std::string name;
+  std::size_t index = 0;
 };
 
 /// Every course the settings ask for: the roughness courses, the obstacles,
@@ -76,6 +79,13 @@ struct MobilityRow {
 
 struct MobilityTables {
   std::vector<MobilityRow> ride, obstacle, measured;
+  /// Empty rows, one per course of the settings.
+  static MobilityTables sized(const MobilitySettings& settings);
+  std::vector<MobilityRow>& of(MobilityTable table) {
+    return table == MobilityTable::kObstacle ? obstacle : table == MobilityTable::kMeasured ? measured : ride;
+  }
+  const std::vector<MobilityRow>& of(MobilityTable table) const { return const_cast<MobilityTables*>(this)->of(table); }
+  MobilityRow& row(const MobilityCourse& course) { return of(course.table).at(course.index); }
 };
 
 /// A measured course's name: its file's stem, each character other than
@@ -170,12 +180,43 @@ struct MobilityInputs {
   std::vector<MeasuredProfile> measured;
 };
 
+/// Checks the settings: throws InputError naming the option (a level out of
+/// range or listed twice, the speeds, the window, the spectrum, a measured
+/// course's rating or two courses of one name).
+void check_mobility_settings(const MobilitySettings& settings);
+
+/// settings.measured_courses' profiles as driven (measured_course_profile),
+/// in order; throws InputError naming an unreadable or malformed file.
+std::vector<MeasuredProfile> read_measured_courses(const MobilitySettings& settings);
+
 /// Reads and checks the vehicle file and the measured courses, and the
-/// settings, before anything runs: throws InputError naming the option (a
-/// level out of range or listed twice, the speeds, the window) or the file
-/// and key (the vehicle, its ride point, a course), so that a caller can
+/// settings, before anything runs (check_mobility_settings, read_measured_courses,
+/// mobility_inputs of mobility_store.hpp): throws
+/// InputError naming the option or the file and key, so that a caller can
 /// refuse bad input before it touches its outputs.
 MobilityInputs read_mobility_inputs(const std::string& vehicle_file, const MobilitySettings& settings);
+
+/// One course's row: the search for the vehicle of `inputs` (a failed run
+/// is the row's error, not an exception).
+MobilityRow mobility_row(const MobilityInputs& inputs, const MobilitySettings& settings, const MobilityCourse& course);
+
+/// A row of a study of several vehicles: which vehicle (its place in the
+/// study) and which course.
+struct FleetTask {
+  std::size_t vehicle = 0;
+  MobilityCourse course;
+  std::size_t slot = 0;  ///< the course's place in mobility_courses
+};
+
+/// Every vehicle's courses in one pool of settings.jobs threads, vehicle
+/// after vehicle (each in mobility_courses' order), so that no core waits
+/// for a vehicle's last course while another vehicle has courses to run.
+/// `on_row` and `finished` as mobility_tables', per task; out[v] holds
+/// vehicle v's tables, each row what mobility_tables computes for it alone.
+std::vector<MobilityTables> fleet_mobility_tables(
+    const std::vector<MobilityInputs>& vehicles, const MobilitySettings& settings,
+    const std::function<void(const MobilityRow&, const FleetTask&)>& on_row = {},
+    const std::function<bool(const FleetTask&, MobilityRow& row)>& finished = {});
 
 /// Runs the searches for the vehicle of `inputs` (from read_mobility_inputs
 /// with these settings). `on_row` is called once per row the call computes
