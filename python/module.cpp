@@ -310,16 +310,10 @@ trackride::MobilityStudy mobility_study(const std::vector<std::tuple<std::string
   return trackride::plan_mobility(sources, s, shard.empty() ? trackride::SweepShard{} : trackride::parse_sweep_shard(shard));
 }
 
-const char* table_word(trackride::MobilityTable t) {
-  return t == trackride::MobilityTable::kObstacle ? "obstacle"
-         : t == trackride::MobilityTable::kMeasured ? "measured"
-                                                    : "roughness";
-}
-
 py::dict mobility_row_dict(const std::string& vehicle, const trackride::MobilityCourse& c, const trackride::MobilityRow& r) {
   py::dict d;
   d["vehicle"] = vehicle;
-  d["table"] = table_word(c.table);
+  d["table"] = trackride::mobility_table_name(c.table);
   d["course"] = trackride::mobility_course_stem(c);
   d["level_in"] = r.level;
   d["ok"] = r.ok;
@@ -327,7 +321,7 @@ py::dict mobility_row_dict(const std::string& vehicle, const trackride::Mobility
   d["at_lowest"] = r.at_lowest;
   d["speed_kmh"] = r.speed_kmh;
   d["metric"] = r.metric;
-  d["unit"] = c.table == trackride::MobilityTable::kObstacle ? "g" : "W";
+  d["unit"] = trackride::mobility_metric_unit(c.table);
   d["runs"] = r.runs;
   d["error"] = r.error;
   d["profile_rms_in"] = r.profile_rms_in;

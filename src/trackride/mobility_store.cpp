@@ -40,22 +40,17 @@ std::string csv_quoted(const std::string& text) {
   return q + "\"";
 }
 
-const char* table_word(MobilityTable t) {
-  return t == MobilityTable::kObstacle ? "obstacle" : t == MobilityTable::kMeasured ? "measured" : "roughness";
-}
-
-// Each table: its file, its header, and the unit of its metric.
+// Each table: its file and its header.
 struct TableKind {
   MobilityTable table;
   const char* file;
   const char* header;
-  const char* unit;
 };
 const TableKind kTables[] = {
-    {MobilityTable::kRoughness, "ride_limited_speed.csv", "roughness_rms_in,speed_6W_kmh,absorbed_power_W,runs,scenario\n", "W"},
-    {MobilityTable::kObstacle, "obstacle_speed.csv", "obstacle_height_in,speed_2p5g_kmh,peak_accel_g,runs,scenario\n", "g"},
+    {MobilityTable::kRoughness, "ride_limited_speed.csv", "roughness_rms_in,speed_6W_kmh,absorbed_power_W,runs,scenario\n"},
+    {MobilityTable::kObstacle, "obstacle_speed.csv", "obstacle_height_in,speed_2p5g_kmh,peak_accel_g,runs,scenario\n"},
     {MobilityTable::kMeasured, "measured_course_speed.csv",
-     "course,rating_in,profile_rms_in,speed_6W_kmh,absorbed_power_W,runs,scenario\n", "W"},
+     "course,rating_in,profile_rms_in,speed_6W_kmh,absorbed_power_W,runs,scenario\n"},
 };
 
 // A row's fields after its level: speed, metric (and its unit, for the long
@@ -135,7 +130,7 @@ std::string shard_text(SweepShard s) { return std::to_string(s.k) + "/" + std::t
 nlohmann::json manifest_json(const MobilityStudy& study) {
   nlohmann::json courses = nlohmann::json::array();
   for (const MobilityCourse& c : study.courses)
-    courses.push_back({{"table", table_word(c.table)}, {"level_in", c.level}, {"name", c.name}});
+    courses.push_back({{"table", mobility_table_name(c.table)}, {"level_in", c.level}, {"name", c.name}});
   nlohmann::json j = {{"trackride_version", version()},
                       {"vehicles", study.names},
                       {"courses", courses},
@@ -211,6 +206,12 @@ MobilityStudy plan_mobility(const std::vector<MobilityVehicleSource>& vehicles, 
   }
   return s;
 }
+
+const char* mobility_table_name(MobilityTable t) {
+  return t == MobilityTable::kObstacle ? "obstacle" : t == MobilityTable::kMeasured ? "measured" : "roughness";
+}
+
+const char* mobility_metric_unit(MobilityTable t) { return t == MobilityTable::kObstacle ? "g" : "W"; }
 
 std::string mobility_course_stem(const MobilityCourse& c) {
   switch (c.table) {
@@ -361,8 +362,8 @@ std::vector<std::string> MobilityDirectory::finish(const std::vector<MobilityTab
           level = r.course + "," + level + "," + rms;
         }
         out += level + "," + row_fields(r, top, scenario) + "\n";
-        all += study.names[v] + "," + table_word(k.table) + "," + stem + "," + mobility_level_text(r.level) + "," +
-               row_fields(r, top, m.relative(v) + scenario, k.unit) + "\n";
+        all += study.names[v] + "," + mobility_table_name(k.table) + "," + stem + "," + mobility_level_text(r.level) + "," +
+               row_fields(r, top, m.relative(v) + scenario, mobility_metric_unit(k.table)) + "\n";
       }
       write_text_file((m.vehicle_dir(v) / k.file).string(), out);
       written.push_back((m.vehicle_dir(v) / k.file).string());

@@ -70,6 +70,12 @@ MobilityStudy plan_mobility(const std::vector<MobilityVehicleSource>& vehicles, 
 /// "course_<name>" (a level's shortest exact text, '.' as 'p').
 std::string mobility_course_stem(const MobilityCourse& course);
 
+/// A table's name in mobility.csv and the manifest: "roughness", "obstacle"
+/// or "measured".
+const char* mobility_table_name(MobilityTable table);
+/// The unit of a table's metric: "W" (absorbed power) or "g" (the peak).
+const char* mobility_metric_unit(MobilityTable table);
+
 /// The CLI tables' text of a row's speed: "12.34", "above 70" (not limited
 /// up to the top speed), "at most 5" (limited at the slowest speed tried) or
 /// "failed".
