@@ -79,6 +79,11 @@ Model::Model(VehicleParams vehicle, std::shared_ptr<const Trajectory> trajectory
   tension_inputs_.idler_jump_N =
       direction * vehicle_.idler_friction_moment_Nm / vehicle_.idler_radius_m;
   tension_inputs_.drive_at_front = vehicle_.sprocket_at_front;
+  for (int i = 0; i < wheel_count(); ++i) {
+    const StationSuspension& law = vehicle_.law(i);
+    if (law.bump_stop_stiffness_Nm_per_rad > 0.0) stops_.push_back({i, law.bump_stop_angle_rad});
+    if (law.rebound_stop_stiffness_Nm_per_rad > 0.0) stops_.push_back({i, law.rebound_stop_angle_rad});
+  }
 }
 
 Evaluation Model::make_evaluation() const {
@@ -86,7 +91,8 @@ Evaluation Model::make_evaluation() const {
   Evaluation ev;
   ev.wheels.resize(n);
   ev.corners.assign(n, CornerBracket{});
-  ev.arm_guess.assign(n, ArmOnTrajectory::at_angle(vehicle_.arm_free_angle_rad));
+  ev.arm_guess.resize(n);
+  for (int i = 0; i < n; ++i) ev.arm_guess[i] = ArmOnTrajectory::at_angle(vehicle_.law(i).arm_free_angle_rad);
   ev.arm_solves.reserve(n);
   ev.circles.resize(n + 2);
   set_end_circles(vehicle_, ev.circles);  // rear circle (k = 0), front circle (k = N+1)
@@ -268,7 +274,7 @@ void Model::suspension_stage(Evaluation& ev) const {
   const double weight_arm = p.arm_mass_kg * p.gravity_mps2;
   for (int i = 0; i < wheel_count(); ++i) {
     WheelState& w = ev.wheels[i];
-    w.moment_known_Nm = p.sense(i) * p.suspension_moment_Nm(w.alpha_rad, w.alpha_rate_radps) -
+    w.moment_known_Nm = p.sense(i) * p.suspension_moment_Nm(i, w.alpha_rad, w.alpha_rate_radps) -
                         (w.p_W - w.p_B).x() * (weight_w + 0.5 * weight_arm);
     ev.terms[i].m_known = w.moment_known_Nm;
   }
@@ -547,8 +553,7 @@ void Model::force_stage(const ChassisMotion& chassis, const std::vector<WheelMod
     // Eq 14: the rear span at the tension with which it meets the wheel.
     const double arriving_N = ev.terms[i].rho_in * ev.tension_N[i];
     w.moment_tension_Nm = ev.terms[i].b * arriving_N + ev.terms[i].c * ev.tension_N[i + 1];
-    dissipated += p.torsion_damping_Nms_per_rad * w.alpha_rate_radps * w.alpha_rate_radps -
-                  w.friction_N * w.slip_speed_mps;
+    dissipated += p.suspension_dissipation_W(i, w.alpha_rad, w.alpha_rate_radps) - w.friction_N * w.slip_speed_mps;
   }
   // The ground under the band (s8b): its force at the span tensions, and the
   // power its friction phi N takes at the band's slip.
@@ -609,6 +614,13 @@ void Model::derivatives(const double* y, const std::vector<WheelMode>& modes,
 }
 
 void Model::roots(const std::vector<WheelMode>& modes, const Evaluation& ev, double* g) const {
+  double* stop = g + contact_root_count();
+  for (const ArmStop& k : stops_) {
+    const double d = ev.wheels[k.wheel].alpha_rad - k.angle_rad;
+    *stop++ = d;
+    *stop++ = -d;
+  }
+  if (penalty_wheels()) return;
   for (int i = 0; i < wheel_count(); ++i) {
     const WheelState& w = ev.wheels[i];
     double* gi = g + kRootsPerWheel * i;

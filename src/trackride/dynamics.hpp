@@ -212,7 +212,13 @@ class Model {
   const std::shared_ptr<const Trajectory>& trajectory_ptr() const { return trajectory_; }
   int wheel_count() const { return vehicle_.wheel_count(); }
   int state_size() const { return kChassisStates + 2 * wheel_count(); }
-  int root_count() const { return kRootsPerWheel * wheel_count(); }
+  /// The contact roots (Model::roots, kRootsPerWheel per wheel): none with
+  /// penalty wheels, which do not switch.
+  int contact_root_count() const { return penalty_wheels() ? 0 : kRootsPerWheel * wheel_count(); }
+  /// Two roots per arm stop, after the contact roots: alpha - alpha_stop and
+  /// its negative, so that a step ends where an arm meets or leaves a stop
+  /// (its moment's corner) in either direction (docs/MODEL.md s18a).
+  int stop_root_count() const { return 2 * static_cast<int>(stops_.size()); }
   double sprocket_speed_radps() const { return sprocket_speed_radps_; }
   double unstretched_band_length_m() const { return tension_inputs_.unstretched_length_m; }
 
@@ -230,8 +236,8 @@ class Model {
   /// The wheels are penalty wheels (integrated arms, no switching).
   bool penalty_wheels() const { return full() || penalty_.on_trajectory; }
   const PenaltyContact& penalty_contact() const { return penalty_; }
-  /// Root functions the integrator must watch: none with penalty wheels.
-  int active_root_count() const { return penalty_wheels() ? 0 : root_count(); }
+  /// Root functions the integrator must watch: the contact roots, then the stops'.
+  int active_root_count() const { return contact_root_count() + stop_root_count(); }
 
   /// Keeps the inertia J_w of the arms and wheels on the road (the paper
   /// drops it, eq 19): a wheel on the road turns with theta''_c, so its load
@@ -305,6 +311,11 @@ class Model {
   double sprocket_speed_radps_;
   TensionInputs tension_inputs_;
   std::optional<double> prescribed_tension_N_;
+  struct ArmStop {
+    int wheel;
+    double angle_rad;
+  };
+  std::vector<ArmStop> stops_;  // every station's bump and rebound stops
   double landing_depth_m_ = 1e-6;
   bool inertia_on_road_ = false;
   PenaltyContact penalty_;

@@ -80,7 +80,7 @@ TEST(Dynamics, StaticEquilibriumOnFlatRoad) {
   EXPECT_NEAR(ev.sprocket_torque_Nm, 0.0, 1e-6);
   // Static wheel travel: the paper's suspension is stiff (docs/PAPER.md: ~2 cm).
   const double travel = s.vehicle.arm_length_m *
-                        (std::sin(s.vehicle.arm_free_angle_rad) - std::sin(ev.wheels[3].alpha_rad));
+                        (std::sin(s.vehicle.suspension.arm_free_angle_rad) - std::sin(ev.wheels[3].alpha_rad));
   EXPECT_GT(travel, 0.005);
   EXPECT_LT(travel, 0.04);
   // Nothing moves over a second.
@@ -141,7 +141,7 @@ ChassisModes linearised_chassis_modes(bool wheel_inertia) {
   m.total_mass_kg = v.total_mass_kg();
   for (const WheelState& w : ev.wheels) {
     const double lever = v.arm_length_m * std::cos(w.theta_rad);
-    m.bars_stiffness_N_per_m += v.torsion_stiffness_Nm_per_rad / (lever * lever);
+    m.bars_stiffness_N_per_m += v.suspension.torsion_stiffness_Nm_per_rad / (lever * lever);
   }
   return m;
 }
@@ -388,7 +388,7 @@ TEST(Dynamics, FasterPitCrossingDisturbsLess) {
 
 TEST(Dynamics, FallingIntoARoadStopsWithAReason) {
   // A pit 2.4 m deep and 4 m wide at 20 km/h swallows the vehicle. The model
-  // has no hull contact and no bump stops, so it must stop, saying when and
+  // has no hull contact and this vehicle no bump stops, so it must stop, saying when and
   // why, rather than integrate nonsense.
   const Scenario s = scenario({{"type", "pit"}, {"depth_m", 2.41}, {"sigma2_m2", 1.82},
                                {"center_m", 8.0}}, 20.0, 3.0);

@@ -131,12 +131,12 @@ InitialState level_guess(const Model& model, double x_m, double vx_mps, bool low
   s.y[3] = vx_mps;
   double y_c = low ? 1e300 : -1e300;
   for (int i = 0; i < n; ++i) {
-    const Vec2 w = p.p_CB_C[i] + p.arm_vector(i, p.arm_free_angle_rad);
+    const Vec2 w = p.p_CB_C[i] + p.arm_vector(i, p.law(i).arm_free_angle_rad);
     const double touching = model.trajectory().at(x_m + w.x()).y_m - w.y();
     y_c = low ? std::min(y_c, touching) : std::max(y_c, touching);
   }
   s.y[1] = y_c;
-  for (int i = 0; i < n; ++i) s.y[kChassisStates + 2 * i] = p.arm_free_angle_rad;
+  for (int i = 0; i < n; ++i) s.y[kChassisStates + 2 * i] = p.law(i).arm_free_angle_rad;
   return s;
 }
 
@@ -165,7 +165,7 @@ InitialState solve_from(const Model& model, InitialState s) {
       // hangs free, starting at its free angle.
       const int i = outcome.blocked_wheel;
       s.modes[i] = WheelMode::kAirborne;
-      s.y[kChassisStates + 2 * i] = p.arm_free_angle_rad;
+      s.y[kChassisStates + 2 * i] = p.law(i).arm_free_angle_rad;
       s.y[kChassisStates + 2 * i + 1] = 0.0;
       freed[i] = true;
       continue;

@@ -32,7 +32,7 @@ TEST(Equilibrium, ASymmetricVehicleStandsLevelOnHalfItsWeightPerWheel) {
   EXPECT_NEAR(ev.wheels[0].alpha_rad, ev.wheels[1].alpha_rad, 1e-9);
   for (const WheelState& w : ev.wheels) EXPECT_NEAR(w.p_W.y(), v.wheel_radius_m, 1e-9);
   // The bars carry the load: twisted up from their free angle.
-  EXPECT_LT(ev.wheels[0].alpha_rad, v.arm_free_angle_rad);
+  EXPECT_LT(ev.wheels[0].alpha_rad, v.suspension.arm_free_angle_rad);
 }
 
 TEST(Equilibrium, TheCalibratedBandCarriesItsPretensionInEverySpanAtRest) {
@@ -60,7 +60,7 @@ TEST(Equilibrium, RaisingTheRoadRaisesTheStartByTheSameHeight) {
 
 TEST(Equilibrium, AVehicleTooSoftToStandIsReportedOnItsTorsionBars) {
   VehicleParams v = symmetric_two_wheel_vehicle();
-  v.torsion_stiffness_Nm_per_rad = 300.0;  // the arms would fold up past horizontal
+  v.suspension.torsion_stiffness_Nm_per_rad = 300.0;  // the arms would fold up past horizontal
   const VehicleCalibration c = calibrate_vehicle(v);
   EXPECT_FALSE(c.problem.empty());
 }

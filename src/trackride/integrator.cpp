@@ -81,10 +81,13 @@ const char* signal_name(int sig) {
   }
 }
 
-void trace_roots(double t, const std::vector<int>& flags) {
+void trace_roots(double t, const std::vector<int>& flags, std::size_t contact_roots) {
   std::fprintf(stderr, "root at t = %.9f s:", t);
   for (std::size_t k = 0; k < flags.size(); ++k)
-    if (flags[k]) std::fprintf(stderr, " wheel %zu slot %zu", k / kRootsPerWheel + 1, k % kRootsPerWheel);
+    if (flags[k] && k < contact_roots)
+      std::fprintf(stderr, " wheel %zu slot %zu", k / kRootsPerWheel + 1, k % kRootsPerWheel);
+    else if (flags[k])
+      std::fprintf(stderr, " stop root %zu", k - contact_roots);
   std::fputc('\n', stderr);
 }
 
@@ -252,10 +255,12 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         hooks.grid(t, yv);
       if (outcome == Stepper::kRoot) {
         stepper->root_info(root_info.data());
-        if (trace) trace_roots(t, root_info);
+        if (trace) trace_roots(t, root_info, static_cast<std::size_t>(model.contact_root_count()));
+        result.stats.stop_events += std::count_if(root_info.begin() + model.contact_root_count(), root_info.end(),
+                                                  [](int flag) { return flag != 0; });  // CVODE's: -1
         y.assign(yv, yv + n_state);
         cb.evaluated_y.clear();  // the settle evaluates other states and modes in cb.ev
-        settle(t, root_info.data());
+        settle(t, model.contact_root_count() > 0 ? root_info.data() : nullptr);  // a stop's root switches nothing
         repeated_roots = (t - last_root_t < 1e-9) ? repeated_roots + 1 : 0;
         last_root_t = t;
         if (repeated_roots > 50) throw SolverError(t, "switches repeat at one instant (Zeno)");

@@ -87,6 +87,7 @@ struct RunStats {
   long root_evaluations = 0;
   long contact_switches = 0;  ///< mode changes of any wheel
   long corner_impacts = 0;    ///< wheels on the road that met a corner of the trajectory (docs/MODEL.md s11b)
+  long stop_events = 0;       ///< arms meeting or leaving a bump or rebound stop (docs/MODEL.md s18a)
   long reinitialisations = 0;
   long error_test_failures = 0;        ///< steps rejected by the local error test
   long convergence_failures = 0;       ///< nonlinear solver failures (implicit methods; 0 for ERK)

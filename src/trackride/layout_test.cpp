@@ -46,7 +46,7 @@ TEST(Layout, M113CarriesItsWeightOnTheLoadsItsGeometryImplies) {
   // M113.md s3: 11342.86 kg with the arms (5 x 150.52) and the track (2288.54).
   EXPECT_NEAR(v.total_mass_kg(), 11342.86, 1e-9);
   // Preload 2e4 N m at the as-built 0.43549 rad on 5e4 N m/rad: free at 0.83549 rad.
-  EXPECT_NEAR(v.arm_free_angle_rad, 0.83549, 1e-12);
+  EXPECT_NEAR(v.suspension.arm_free_angle_rad, 0.83549, 1e-12);
   const Static st = stand(s);
   const double weight = v.total_mass_kg() * v.gravity_mps2;
   double loads = 0, moment_C = 0;
@@ -68,11 +68,11 @@ TEST(Layout, M113CarriesItsWeightOnTheLoadsItsGeometryImplies) {
   // Each bar carries its wheel: k (alpha_0 - alpha) = the road's and the
   // band's moments about the pivot, less the wheel's and arm's weight.
   for (const WheelState& w : st.ev.wheels) {
-    const double bar = v.torsion_stiffness_Nm_per_rad * (v.arm_free_angle_rad - w.alpha_rad);
+    const double bar = v.suspension.torsion_stiffness_Nm_per_rad * (v.suspension.arm_free_angle_rad - w.alpha_rad);
     const double weight_moment = -(w.p_W - w.p_B).x() * (v.wheel_mass_kg + 0.5 * v.arm_mass_kg) * v.gravity_mps2;
     EXPECT_NEAR(bar + weight_moment + w.road_moment_B_Nm + w.moment_tension_Nm, 0.0, 1e-6 * weight);
     EXPECT_GT(w.alpha_rad, 0.0);
-    EXPECT_LT(w.alpha_rad, v.arm_free_angle_rad);
+    EXPECT_LT(w.alpha_rad, v.suspension.arm_free_angle_rad);
   }
   // At rest the band has its pretension in every span.
   for (double t : st.ev.tension_N) EXPECT_NEAR(t, v.track_pretension_N, 1e-6 * v.track_pretension_N);

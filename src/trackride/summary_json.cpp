@@ -56,6 +56,7 @@ nlohmann::json summary_to_json(const RunSummary& r) {
   j["max_abs_pitch_rad"] = r.max_abs_pitch_rad;
   j["contact_switches"] = r.contact_switches;
   j["corner_impacts"] = r.stats.corner_impacts;
+  j["stop_events"] = r.stats.stop_events;
   if (r.model == ModelKind::kFull) {
     j["road_stiffness_N_per_m"] = r.road_stiffness_N_per_m;
     j["road_damping_Ns_per_m"] = r.road_damping_Ns_per_m;

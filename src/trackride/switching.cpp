@@ -123,8 +123,8 @@ SettledModes settle_contact_modes(const Model& model, RootFlags fired, std::vect
         throw std::runtime_error(
             "the arm of wheel " + std::to_string(i + 1) +
             " swings past vertical (theta = " + std::to_string(ev.wheels[i].theta_rad) +
-            " rad): outside the trailing-arm model, which has no bump stops and no hull "
-            "contact; the vehicle has probably fallen into the road");
+            " rad): outside the trailing-arm model, which has no hull contact (and no bump stop on this "
+            "arm holds it); the vehicle has probably fallen into the road");
       const WheelMode next = fired_mode(modes[i], fired + kRootsPerWheel * i, ev.wheels[i], model);
       if (next == modes[i]) continue;
       if (trace)

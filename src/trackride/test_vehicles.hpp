@@ -29,9 +29,9 @@ inline VehicleParams symmetric_two_wheel_vehicle() {
   v.wheel_radius_m = 0.25;
   v.wheel_mass_kg = 20.0;
   v.arm_length_m = 0.3;
-  v.arm_free_angle_rad = 0.6;
-  v.torsion_stiffness_Nm_per_rad = 2e4;
-  v.torsion_damping_Nms_per_rad = 500.0;
+  v.suspension.arm_free_angle_rad = 0.6;
+  v.suspension.torsion_stiffness_Nm_per_rad = 2e4;
+  v.suspension.torsion_damping_Nms_per_rad = 500.0;
   v.track_axial_stiffness_N = 1e6;
   v.track_pretension_N = 5e3;
   v.road_friction_coefficient = 0.5;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace trackride {
@@ -20,6 +21,61 @@ using Vec2 = Eigen::Vector2d;
 struct RidePoint {
   std::string name;
   double x_m = 0, y_m = 0;
+};
+
+/// A damper's law as a table: value (N, or N m) against rate (m/s, or
+/// rad/s), piecewise linear through its points, which may differ in
+/// extension and compression; beyond the first and the last point the end
+/// value is held (a clipped or saturating damper) unless `extrapolate`, which
+/// continues the end segments. Empty: no damper.
+struct RateCurve {
+  std::vector<double> rate, value;  ///< rate strictly increasing
+  bool extrapolate = false;
+  bool empty() const { return rate.empty(); }
+  double at(double r) const {
+    if (rate.empty()) return 0.0;
+    if (rate.size() == 1) return value[0];
+    const std::size_t n = rate.size();
+    if (!extrapolate) {
+      if (r <= rate[0]) return value[0];
+      if (r >= rate[n - 1]) return value[n - 1];
+    }
+    // The segment that holds r (the end segments beyond the ends).
+    const std::size_t k = std::clamp<std::size_t>(
+        static_cast<std::size_t>(std::upper_bound(rate.begin(), rate.end(), r) - rate.begin()), 1, n - 1);
+    const double f = (r - rate[k - 1]) / (rate[k] - rate[k - 1]);
+    return value[k - 1] + f * (value[k] - value[k - 1]);
+  }
+};
+
+/// A translational shock between a wheel centre W and a point A of the
+/// chassis: its force along A - W, `force_N` against its extension rate
+/// (m/s), positive in extension (the shock then pulls W toward A).
+struct Shock {
+  Vec2 p_BA_C{0, 0};  ///< A relative to the station's pivot B, chassis frame, m
+  RateCurve force_N;
+};
+
+/// One road-wheel station's suspension (docs/MODEL.md s18a).
+struct StationSuspension {
+  double arm_free_angle_rad = 0;     ///< alpha_0: arm angle below +x_C with the bar untwisted
+  double torsion_stiffness_Nm_per_rad = 0;   ///< k_tb, > 0
+  double torsion_damping_Nms_per_rad = 0;    ///< c_tb, >= 0
+  /// Arm stops (0 stiffness: none): a bump stop pushes the wheel back down
+  /// with k (alpha_bump - alpha) once alpha < alpha_bump (the wheel has risen
+  /// past it); a rebound stop pulls it up with k (alpha - alpha_rebound) once
+  /// alpha > alpha_rebound. Their corners are located as events.
+  double bump_stop_angle_rad = 0, bump_stop_stiffness_Nm_per_rad = 0;
+  double rebound_stop_angle_rad = 0, rebound_stop_stiffness_Nm_per_rad = 0;
+  /// A rotary damper at the pivot: its moment (N m, resisting) against the
+  /// arm's rate alpha' (rad/s), in addition to c_tb.
+  RateCurve rotary_damper_Nm;
+  std::optional<Shock> shock;
+  /// Full droop: the free angle, or the rebound stop if it comes first.
+  double droop_angle_rad() const {
+    return rebound_stop_stiffness_Nm_per_rad > 0 ? std::min(arm_free_angle_rad, rebound_stop_angle_rad)
+                                                 : arm_free_angle_rad;
+  }
 };
 
 struct VehicleParams {
@@ -42,9 +98,14 @@ struct VehicleParams {
   double wheel_radius_m = 0;         ///< R_w, > 0
   double wheel_mass_kg = 0;          ///< m_w, > 0
   double arm_length_m = 0;           ///< l_e, > 0
-  double arm_free_angle_rad = 0;     ///< alpha_0: arm angle below +x_C with the bar untwisted
-  double torsion_stiffness_Nm_per_rad = 0;   ///< k_tb, > 0
-  double torsion_damping_Nms_per_rad = 0;    ///< c_tb, >= 0
+  /// The suspension law of every station that does not give its own
+  /// (road_wheels' keys), and each station's own (road_wheels.stations, one
+  /// per pivot; empty: all the shared law). law(i) is station i's.
+  StationSuspension suspension;
+  std::vector<StationSuspension> stations;
+  const StationSuspension& law(int wheel) const {
+    return stations.empty() ? suspension : stations[static_cast<std::size_t>(wheel)];
+  }
   /// Per wheel: +1 a trailing arm (wheel behind its pivot), -1 a leading arm.
   /// The wheel centre is W = B - l_e (sense cos theta, sin theta); alpha and
   /// theta are measured below the chassis axis on the wheel's side, and
@@ -52,12 +113,6 @@ struct VehicleParams {
   std::vector<double> arm_sense;
   double arm_mass_kg = 0;            ///< the arm's own mass, its centre of mass mid-arm, >= 0
   double arm_own_inertia_kgm2 = 0;   ///< the arm's own moment of inertia about its pivot, >= 0
-  /// Arm stops (0 stiffness: none): a bump stop pushes the wheel back down
-  /// with k (alpha_bump - alpha) once alpha < alpha_bump (the wheel has risen
-  /// past it); a rebound stop pulls it up with k (alpha - alpha_rebound) once
-  /// alpha > alpha_rebound.
-  double bump_stop_angle_rad = 0, bump_stop_stiffness_Nm_per_rad = 0;
-  double rebound_stop_angle_rad = 0, rebound_stop_stiffness_Nm_per_rad = 0;
   /// Multiplies J_w in both models (1 = eq 5's; < 1 for the convergence study
   /// toward the reduced model's massless wheels in contact), > 0.
   double wheel_inertia_scale = 1;
@@ -107,16 +162,16 @@ struct VehicleParams {
            (wheel_mass_kg * (0.5 * wheel_radius_m * wheel_radius_m + arm_length_m * arm_length_m) +
             arm_own_inertia_kgm2);
   }
-  /// Torsion bar plus stops (eq 6 extended), N m, counter-clockwise: positive
-  /// pushes the wheel down (alpha up).
-  double suspension_moment_Nm(double alpha_rad, double alpha_rate_radps) const {
-    double m = -torsion_stiffness_Nm_per_rad * (alpha_rad - arm_free_angle_rad) -
-               torsion_damping_Nms_per_rad * alpha_rate_radps;
-    if (alpha_rad < bump_stop_angle_rad) m += bump_stop_stiffness_Nm_per_rad * (bump_stop_angle_rad - alpha_rad);
-    if (alpha_rad > rebound_stop_angle_rad && rebound_stop_stiffness_Nm_per_rad > 0.0)
-      m -= rebound_stop_stiffness_Nm_per_rad * (alpha_rad - rebound_stop_angle_rad);
-    return m;
-  }
+  /// Station i's suspension moment on its arm (eq 6 extended, docs/MODEL.md
+  /// s18a), N m, counter-clockwise: positive pushes the wheel down (alpha up).
+  /// The torsion bar, its stops, its rotary damper and the shock, each a
+  /// function of alpha (rad) and its rate (rad/s) alone.
+  double suspension_moment_Nm(int wheel, double alpha_rad, double alpha_rate_radps) const;
+  /// The power station i's dampers take at that rate, W (>= 0).
+  double suspension_dissipation_W(int wheel, double alpha_rad, double alpha_rate_radps) const;
+  /// Station i's shock: its length (m) and its extension per radian of alpha
+  /// (m/rad) at arm angle alpha.
+  std::pair<double, double> shock_length_m(int wheel, double alpha_rad) const;
 };
 
 }  // namespace trackride

@@ -39,14 +39,9 @@ void read_idler(JsonObjectReader i, VehicleParams& v) {
   i.finish();
 }
 
-// Full droop: the free angle, or the rebound stop if it comes first.
-double droop_angle_rad(const VehicleParams& v) {
-  return v.rebound_stop_stiffness_Nm_per_rad > 0 ? std::min(v.arm_free_angle_rad, v.rebound_stop_angle_rad)
-                                                 : v.arm_free_angle_rad;
-}
-
 Vec2 droop_centre(const VehicleParams& v, std::size_t i) {
-  return v.p_CB_C[i] + v.arm_vector(static_cast<int>(i), droop_angle_rad(v));
+  const int wheel = static_cast<int>(i);
+  return v.p_CB_C[i] + v.arm_vector(wheel, v.law(wheel).droop_angle_rad());
 }
 
 // Arms trailing (the wheel behind its pivot) or leading, all alike or per wheel.
@@ -67,42 +62,101 @@ void read_arm_senses(JsonObjectReader& wheels, VehicleParams& v) {
   }
 }
 
+// A damper's table (RateCurve): its rates under `rate_key`, its values under
+// `value_key`, "beyond": "hold" (default) or "extrapolate". Rates strictly
+// increasing, values non-decreasing and (0, 0) among the points, so that the
+// damper takes power at every rate and exerts nothing at rest.
+RateCurve read_rate_curve(JsonObjectReader r, const char* rate_key, const char* value_key) {
+  RateCurve c;
+  c.rate = r.numbers(rate_key);
+  c.value = r.numbers(value_key);
+  const std::string beyond = r.string_or("beyond", "hold");
+  if (beyond != "hold" && beyond != "extrapolate") r.fail("beyond", "must be \"hold\" or \"extrapolate\"");
+  c.extrapolate = beyond == "extrapolate";
+  r.finish();
+  if (c.rate.size() < 2) r.fail(rate_key, "needs at least two points");
+  if (c.value.size() != c.rate.size()) r.fail(value_key, "must have one value per rate in " + std::string(rate_key));
+  bool origin = false;
+  for (std::size_t k = 0; k < c.rate.size(); ++k) {
+    if (k > 0 && !(c.rate[k] > c.rate[k - 1])) r.fail(rate_key, "must increase strictly");
+    if (k > 0 && !(c.value[k] >= c.value[k - 1]))
+      r.fail(value_key, "must not decrease as the rate grows (a damper resists more the faster it moves)");
+    origin = origin || (c.rate[k] == 0.0 && c.value[k] == 0.0);
+  }
+  if (!origin) r.fail(value_key, "must pass through (0, 0): a damper exerts nothing at rest");
+  return c;
+}
+
+// One station's law: the shared law's keys (road_wheels: required), or a
+// station's (road_wheels.stations[i]: each falls back on the shared law).
+void read_station_law(JsonObjectReader& r, StationSuspension& s, bool shared) {
+  auto number = [&](const char* key, Range range, double fallback) {
+    return shared ? r.number(key, range) : r.number_or(key, range, fallback);
+  };
+  s.torsion_stiffness_Nm_per_rad = number("torsion_stiffness_Nm_per_rad", Range::kPositive, s.torsion_stiffness_Nm_per_rad);
+  s.torsion_damping_Nms_per_rad = number("torsion_damping_Nms_per_rad", Range::kNonNegative, s.torsion_damping_Nms_per_rad);
+  // The torsion law by its free angle, or by the moment it exerts at an angle
+  // (pushing the wheel down): M_pre = k (alpha_0 - alpha_pre).
+  if (r.has("torsion_preload")) {
+    if (r.has("arm_free_angle_rad"))
+      r.fail("torsion_preload", "give either arm_free_angle_rad or torsion_preload, not both");
+    auto pre = r.object("torsion_preload");
+    const double moment = pre.number("moment_Nm", Range::kAny);
+    const double at = pre.number("at_angle_rad", Range::kAny);
+    pre.finish();
+    s.arm_free_angle_rad = at + moment / s.torsion_stiffness_Nm_per_rad;
+  } else if (shared || r.has("arm_free_angle_rad")) {
+    s.arm_free_angle_rad = r.number("arm_free_angle_rad", Range::kAny);
+  }
+  if (r.has("bump_stop")) {
+    auto stop = r.object("bump_stop");
+    s.bump_stop_angle_rad = stop.number("angle_rad", Range::kAny);
+    s.bump_stop_stiffness_Nm_per_rad = stop.number("stiffness_Nm_per_rad", Range::kPositive);
+    stop.finish();
+  }
+  if (r.has("rebound_stop")) {
+    auto stop = r.object("rebound_stop");
+    s.rebound_stop_angle_rad = stop.number("angle_rad", Range::kAny);
+    s.rebound_stop_stiffness_Nm_per_rad = stop.number("stiffness_Nm_per_rad", Range::kPositive);
+    stop.finish();
+  }
+  if (r.has("rotary_damper")) s.rotary_damper_Nm = read_rate_curve(r.object("rotary_damper"), "rate_radps", "moment_Nm");
+  if (r.has("shock")) {
+    auto shock = r.object("shock");
+    Shock k;
+    k.p_BA_C = shock.point("chassis_point_from_pivot_m");
+    k.force_N = read_rate_curve(shock.object("damper"), "extension_rate_mps", "force_N");
+    shock.finish();
+    s.shock = k;
+  }
+  if (s.bump_stop_stiffness_Nm_per_rad > 0 && s.rebound_stop_stiffness_Nm_per_rad > 0 &&
+      !(s.bump_stop_angle_rad < s.rebound_stop_angle_rad))
+    r.fail("rebound_stop", "angle_rad must exceed bump_stop.angle_rad (no travel left between the stops)");
+}
+
+// A station's law that holds: its arm at full droop below the chassis axis
+// and above the vertical, its shock of some length there.
+void check_station(const JsonObjectReader& r, const VehicleParams& v, int i, bool preload) {
+  const StationSuspension& s = v.law(i);
+  const double droop_angle = s.droop_angle_rad();
+  if (!(droop_angle > 0.0 && droop_angle < 0.5 * std::numbers::pi))
+    r.fail(preload ? "torsion_preload" : "arm_free_angle_rad",
+           "the arm at full droop must lie in (0, pi/2) below the chassis axis; got " + std::to_string(droop_angle) +
+               " rad");
+  if (s.shock && !(v.shock_length_m(i, droop_angle).first > 1e-3))
+    r.fail("shock", "chassis_point_from_pivot_m is at the wheel centre (the shock has no length at full droop)");
+}
+
 void read_road_wheels(JsonObjectReader wheels, VehicleParams& v) {
   v.p_CB_C = wheels.points("pivot_positions_m");
   v.wheel_radius_m = wheels.number("radius_m", Range::kPositive);
   v.wheel_mass_kg = wheels.number("mass_kg", Range::kPositive);
   v.arm_length_m = wheels.number("arm_length_m", Range::kPositive);
-  v.torsion_stiffness_Nm_per_rad = wheels.number("torsion_stiffness_Nm_per_rad", Range::kPositive);
-  v.torsion_damping_Nms_per_rad = wheels.number("torsion_damping_Nms_per_rad", Range::kNonNegative);
-  // The torsion law by its free angle, or by the moment it exerts at an angle
-  // (pushing the wheel down): M_pre = k (alpha_0 - alpha_pre).
   const bool preload = wheels.has("torsion_preload");
-  if (preload) {
-    if (wheels.has("arm_free_angle_rad"))
-      wheels.fail("torsion_preload", "give either arm_free_angle_rad or torsion_preload, not both");
-    auto pre = wheels.object("torsion_preload");
-    const double moment = pre.number("moment_Nm", Range::kAny);
-    const double at = pre.number("at_angle_rad", Range::kAny);
-    pre.finish();
-    v.arm_free_angle_rad = at + moment / v.torsion_stiffness_Nm_per_rad;
-  } else {
-    v.arm_free_angle_rad = wheels.number("arm_free_angle_rad", Range::kAny);
-  }
+  read_station_law(wheels, v.suspension, true);
   read_arm_senses(wheels, v);
   v.arm_mass_kg = wheels.number_or("arm_mass_kg", Range::kNonNegative, 0.0);
   v.arm_own_inertia_kgm2 = wheels.number_or("arm_inertia_about_pivot_kgm2", Range::kNonNegative, 0.0);
-  if (wheels.has("bump_stop")) {
-    auto stop = wheels.object("bump_stop");
-    v.bump_stop_angle_rad = stop.number("angle_rad", Range::kAny);
-    v.bump_stop_stiffness_Nm_per_rad = stop.number("stiffness_Nm_per_rad", Range::kPositive);
-    stop.finish();
-  }
-  if (wheels.has("rebound_stop")) {
-    auto stop = wheels.object("rebound_stop");
-    v.rebound_stop_angle_rad = stop.number("angle_rad", Range::kAny);
-    v.rebound_stop_stiffness_Nm_per_rad = stop.number("stiffness_Nm_per_rad", Range::kPositive);
-    stop.finish();
-  }
   if (wheels.has("contact")) {
     auto contact = wheels.object("contact");
     VehicleParams::WheelContact c;
@@ -111,15 +165,25 @@ void read_road_wheels(JsonObjectReader wheels, VehicleParams& v) {
     contact.finish();
     v.wheel_contact = c;
   }
+  // Each station's own law (docs/MODEL.md s18a), the shared one where it gives none.
+  std::vector<nlohmann::json> stations;
+  if (wheels.has("stations")) {
+    const nlohmann::json& list = wheels.raw("stations");
+    if (!list.is_array() || list.size() != v.p_CB_C.size())
+      wheels.fail("stations", "must list one object per pivot (" + std::to_string(v.p_CB_C.size()) +
+                                  "), rear to front");
+    stations.assign(list.begin(), list.end());
+  }
   wheels.finish();
-  if (v.bump_stop_stiffness_Nm_per_rad > 0 && v.rebound_stop_stiffness_Nm_per_rad > 0 &&
-      !(v.bump_stop_angle_rad < v.rebound_stop_angle_rad))
-    wheels.fail("rebound_stop", "angle_rad must exceed bump_stop.angle_rad (no travel left between the stops)");
-  const double droop_angle = droop_angle_rad(v);
-  if (!(droop_angle > 0.0 && droop_angle < 0.5 * std::numbers::pi))
-    wheels.fail(preload ? "torsion_preload" : "arm_free_angle_rad",
-                "the arm at full droop must lie in (0, pi/2) below the chassis axis; got " +
-                    std::to_string(droop_angle) + " rad");
+  for (int i = 0; i < v.wheel_count(); ++i) check_station(wheels, v, i, preload);
+  for (std::size_t i = 0; i < stations.size(); ++i) {
+    // A station starts from the shared law and replaces what it gives.
+    JsonObjectReader r(stations[i], wheels.file(), wheels.path("stations") + "[" + std::to_string(i) + "]");
+    v.stations.push_back(v.suspension);
+    read_station_law(r, v.stations.back(), false);
+    r.finish();
+    check_station(r, v, static_cast<int>(i), r.has("torsion_preload"));
+  }
 }
 
 // An idler tensioner spring, as the track section gives it.
