@@ -200,6 +200,38 @@ try {
                    'does not have: use "dopri"', `adams is refused in the browser: "${text}"`);
     await page.close();
   }
+  {
+    // A vehicle with stations of its own (docs/MODEL.md s18a): the page runs
+    // it as the CLI does, and the torsion slider scales a station's own bar
+    // with the shared one.
+    const own = JSON.parse(JSON.stringify(fig4));
+    own.vehicle.road_wheels.stations = own.vehicle.road_wheels.pivot_positions_m.map(() => ({}));
+    own.vehicle.road_wheels.stations[2] = {torsion_stiffness_Nm_per_rad: 240000,
+      shock: {chassis_point_from_pivot_m: [-0.3, 0.6],
+              damper: {extension_rate_mps: [-0.254, 0, 0.254], force_N: [-8896, 0, 2224]}}};
+    own.vehicle.road_wheels.stations[4] = {bump_stop: {angle_rad: 0.45, stiffness_Nm_per_rad: 1e6}};
+    const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify(own)));
+    const first = JSON.parse(await settled(page, 1));
+    const cliOwn = cliRun(own, "stations");
+    check(rel(first.vertical_amplitude_m, cliOwn.vertical_amplitude_m) <= 1e-6 &&
+          rel(first.vertical_amplitude_m, cliFig4.vertical_amplitude_m) > 1e-3 && first.stop_events === cliOwn.stop_events,
+          `stations of their own run in the page as in the CLI: ${first.vertical_amplitude_m} m against the CLI's ` +
+          `${cliOwn.vertical_amplitude_m} m (Fig 4: ${cliFig4.vertical_amplitude_m} m), ${first.stop_events} stop events`);
+    await page.$eval('input[data-path="road_wheels.torsion_stiffness_Nm_per_rad"]', e => {
+      e.value = String(0.5); e.dispatchEvent(new Event("input")); e.dispatchEvent(new Event("change"));
+    });
+    const second = JSON.parse(await settled(page, 2));
+    const held = await page.evaluate(() => JSON.parse(new URLSearchParams(location.search).get("scenario")));
+    const wheels = held.vehicle.road_wheels;
+    check(wheels.torsion_stiffness_Nm_per_rad === 320000 && wheels.stations[2].torsion_stiffness_Nm_per_rad === 480000 &&
+          !("torsion_stiffness_Nm_per_rad" in wheels.stations[0]),
+          `the torsion slider at 0.5 doubles the shared bar and station 3's own: ${wheels.torsion_stiffness_Nm_per_rad}, ` +
+          `${wheels.stations[2].torsion_stiffness_Nm_per_rad} N m/rad`);
+    const cliHeld = cliRun(held, "stations-stiff");
+    check(rel(second.vertical_amplitude_m, cliHeld.vertical_amplitude_m) <= 1e-6,
+          `... and the page's run is the CLI's: ${second.vertical_amplitude_m} m against ${cliHeld.vertical_amplitude_m} m`);
+    await page.close();
+  }
   // ---- 2. the interface ----
   {
     const {page} = await open("");
