@@ -22,8 +22,8 @@ for text in "Table 2" "paper traditional" "Convergence" "The M113" "Time per stu
   grep -q "$text" "$tmp/results/index.html" || { echo "FAIL index.html lacks '$text'"; fail=1; }
 done
 [ "$(tail -n +2 "$tmp/results/fig5/sweep.csv" | grep -c ',ok,')" -eq 6 ] || { echo "FAIL quick sweep rows"; fail=1; }
-# One study of the three vehicles: each one's tables, and every row in the long table the page draws from.
-for v in paper m113 m113_fielded; do
+# One study of the four vehicles: each one's tables, and every row in the long table the page draws from.
+for v in paper m113 m113_fielded m113a; do
   [ "$(tail -n +2 "$tmp/results/mobility/$v/ride_limited_speed.csv" | wc -l)" -eq 2 ] || { echo "FAIL $v mobility rows"; fail=1; }
   [ "$(grep -c "^$v," "$tmp/results/mobility/mobility.csv")" -eq 3 ] || { echo "FAIL $v's rows in mobility.csv"; fail=1; }
 done

@@ -237,6 +237,9 @@ try {
     const {page} = await open("");
     const first = JSON.parse(await settled(page, 1));
     check(first.speed_kmh === 60, "the page opens on Fig 4 at 60 km/h");
+    const shipped = await page.$$eval("#vehicle option", o => o.map(e => e.value));
+    check(["paper.json", "m113.json", "m113_fielded.json", "m113a.json"].every(v => shipped.includes(v)),
+          `the vehicle list holds the shipped vehicles, the NG-NRMM M113A among them: ${shipped.join(", ")}`);
     const scenarioOf = () => page.evaluate(() => JSON.parse(new URLSearchParams(location.search).get("scenario")));
     // A typed speed.
     await page.$eval("#speed", e => { e.value = "30"; e.dispatchEvent(new Event("change")); });

@@ -231,7 +231,8 @@ def pit_contacts(r):
 
 
 # The demo's vehicles' labels; any other vehicle of the study is labelled by its name.
-MOBILITY_LABELS = {"paper": "Table 1's vehicle", "m113": "M113", "m113_fielded": "M113, compliant wheels"}
+MOBILITY_LABELS = {"paper": "Table 1's vehicle", "m113": "M113", "m113_fielded": "M113, compliant wheels",
+                   "m113a": "M113A (NG-NRMM benchmark)"}
 
 
 def mobility_vehicles(r):
@@ -303,7 +304,7 @@ def mobility(r):
         ax[k].set_ylim(bottom=0)
         ax[k].set_title(title)
         ax[k].grid(alpha=0.3)
-        # Where it hides the fewest points: three vehicles' legend is large.
+        # Where it hides the fewest points: four vehicles' legend is large.
         ax[k].legend(fontsize=6.5, loc="best", framealpha=0.6)
     r.save(fig, "mobility", "NRMM-style ride limits from `trackride mobility` (reduced model). Dots: the speed where "
            "the limit is reached; triangles: bounded rows drawn at their bound (up: not reached below the top speed; "

@@ -60,16 +60,17 @@ timed "Fig 5 sweep (parallel)" "$exe" sweep "$sweep" --out "$out/fig5"
 mobility_limits=()
 [ "$quick" = quick ] && mobility_limits=(--roughness-in 0.5,1 --obstacles-in 6 --top-speed-kmh 40 --window-m 200)
 mobility_runs() {
-  # One study of the three vehicles, their courses in one pool (each vehicle's
+  # One study of the four vehicles, their courses in one pool (each vehicle's
   # tables in mobility/<vehicle>/, all rows in mobility/mobility.csv). Exit 1:
   # some course failed. That is a result (its row says why, and the page
   # shows it), not a failure of the demo; any other status is.
   local rc=0
   "$exe" mobility "$src/vehicles/paper.json" "$src/vehicles/m113.json" "$src/vehicles/m113_fielded.json" \
+    "$src/vehicles/m113a.json" \
     "${mobility_limits[@]}" --out "$out/mobility" || rc=$?
   [ "$rc" -eq 0 ] || [ "$rc" -eq 1 ] || return "$rc"
 }
-timed "mobility: 6 W and 2.5 g speeds, three vehicle files in one pool" mobility_runs
+timed "mobility: 6 W and 2.5 g speeds, four vehicle files in one pool" mobility_runs
 mv "$timings" "$out/timings.csv"
 # The studio (make web), beside the results and linked from their page.
 if [ -n "${STUDIO_PAGE:-}" ]; then

@@ -22,7 +22,8 @@ set_target_properties(trackride_studio PROPERTIES SUFFIX .js)
 set(STUDIO_PAGE ${CMAKE_BINARY_DIR}/studio/index.html)
 set(STUDIO_PARTS ${CMAKE_CURRENT_SOURCE_DIR}/studio.html ${CMAKE_CURRENT_SOURCE_DIR}/worker.js
     ${CMAKE_SOURCE_DIR}/src/trackride/scene_draw.js ${CMAKE_SOURCE_DIR}/vehicles/paper.json
-    ${CMAKE_SOURCE_DIR}/vehicles/m113.json ${CMAKE_SOURCE_DIR}/vehicles/m113_fielded.json)
+    ${CMAKE_SOURCE_DIR}/vehicles/m113.json ${CMAKE_SOURCE_DIR}/vehicles/m113_fielded.json
+    ${CMAKE_SOURCE_DIR}/vehicles/m113a.json)
 add_custom_command(OUTPUT ${STUDIO_PAGE}
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DMODULE_JS=$<TARGET_FILE:trackride_studio>
           -DVERSION=${PROJECT_VERSION} -DOUT=${STUDIO_PAGE} -P ${CMAKE_CURRENT_SOURCE_DIR}/pack.cmake

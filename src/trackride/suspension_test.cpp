@@ -115,6 +115,39 @@ TEST(Suspension, EachBarCarriesItsWheelOnItsOwnLawAtRest) {
   EXPECT_GT(ev.wheels[2].load_N, ev0.wheels[2].load_N + 1000.0);
 }
 
+// vehicles/m113a.json (the NG-NRMM benchmark's M113A, vehicles/m113a.md)
+// standing on flat ground: issue 36's targets. Every station's bar carries
+// load (no arm at full droop, none on a stop), the loads sum to the weight
+// within 0.1 %, and each bar's torque is its wheel's load moment plus the
+// band's wrap.
+TEST(Suspension, TheM113aStandsOnEveryBar) {
+  const nlohmann::json j = {{"vehicle", "vehicles/m113a.json"}, {"road", {{"type", "flat"}}}, {"speed_kmh", 0},
+                            {"duration_s", 1}, {"amplitude_after_s", 0.0}};
+  const Scenario s = scenario_from_json(j, "test scenario", kSource, {});
+  const VehicleParams& v = s.vehicle;
+  ASSERT_EQ(v.stations.size(), 5u);
+  EXPECT_TRUE(v.law(0).shock && v.law(4).shock && !v.law(1).shock && !v.law(2).shock && !v.law(3).shock);
+  const auto model = make_model(s, make_trajectory(s));
+  const InitialState start = static_equilibrium(*model, s.start_x_m, 0.0);
+  Evaluation ev = model->make_evaluation();
+  ASSERT_TRUE(model->evaluate(start.y.data(), start.modes, ev));
+  const double weight = v.total_mass_kg() * v.gravity_mps2;
+  EXPECT_NEAR(v.total_mass_kg(), 9150.874, 1e-3);  // m113a.md: chassis, sprocket, idler, 5 stations, 127 shoes
+  double loads = 0;
+  for (int i = 0; i < v.wheel_count(); ++i) {
+    const WheelState& w = ev.wheels[i];
+    const StationSuspension& law = v.law(i);
+    loads += w.road_force.y();
+    EXPECT_GT(w.load_N, 1000.0) << i;  // on the road
+    EXPECT_LT(w.alpha_rad, law.arm_free_angle_rad - 0.1) << i;  // its bar twisted: not at full droop
+    EXPECT_GT(w.alpha_rad, law.bump_stop_angle_rad) << i;
+    const double bar = law.torsion_stiffness_Nm_per_rad * (law.arm_free_angle_rad - w.alpha_rad);
+    const double weight_moment = -(w.p_W - w.p_B).x() * (v.wheel_mass_kg + 0.5 * v.arm_mass_kg) * v.gravity_mps2;
+    EXPECT_NEAR(bar + weight_moment + w.road_moment_B_Nm + w.moment_tension_Nm, 0.0, 1e-6 * weight) << i;
+  }
+  EXPECT_NEAR(loads, weight, 1e-3 * weight);
+}
+
 TEST(Suspension, StationsOfTheSharedLawChangeNothing) {
   const nlohmann::json sine = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.2}};
   const RunArtifacts a = run_scenario(m113({}, sine, 30, 2));
