@@ -83,6 +83,7 @@ add_library(trackride_lib
   src/trackride/band.cpp
   src/trackride/tension.cpp
   src/trackride/suspension.cpp
+  src/trackride/hull.cpp
   src/trackride/dynamics.cpp
   src/trackride/equilibrium.cpp
   src/trackride/impact.cpp
@@ -248,6 +249,7 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/dopri_test.cpp
     src/trackride/mobility_test.cpp
     src/trackride/suspension_test.cpp
+    src/trackride/hull_test.cpp
     src/trackride/run_test.cpp
     src/trackride/output_test.cpp)
   target_link_libraries(trackride_tests PRIVATE trackride_lib nlohmann_json::nlohmann_json GTest::gtest_main)

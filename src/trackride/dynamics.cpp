@@ -125,6 +125,7 @@ bool Model::evaluate(const double* y, const std::vector<WheelMode>& modes, Evalu
   if (!band_stage(ev)) return false;
   if (!road_contact_stage(chassis, modes, ev)) return false;
   track_ground_stage(chassis, modes, ev);
+  hull_stage(chassis, ev);
   band_terms(ev);
   road_friction_stage(modes, ev);
   suspension_stage(ev);
@@ -516,6 +517,8 @@ ChassisAcc Model::unloaded_chassis_acc(const ChassisMotion& chassis, const std::
     force += w.road_force;
     moment += w.road_moment_B_Nm + cross(w.p_B - r_c, w.road_force);
   }
+  force += ev.hull_force;  // s8d
+  moment += ev.hull_moment_Nm;
   return ChassisAcc{force.x() / p.total_mass_kg(), force.y() / p.total_mass_kg(),
                     moment / p.chassis_pitch_inertia_kgm2};
 }
@@ -567,6 +570,7 @@ void Model::force_stage(const ChassisMotion& chassis, const std::vector<WheelMod
       ev.ground_force += t * load.force_per_N;
       dissipated -= load.phi * load.normal_per_N * t * ev.ground_slip_mps[k];
     }
+  dissipated += ev.hull_dissipated_W;
   ev.chassis_acc = Vec2{q.x(), q.y()};
   ev.pitch_acc = q.z();
   ev.sprocket_power_W = ev.sprocket_torque_Nm * sprocket_speed_radps_;

@@ -32,6 +32,9 @@ constexpr int kRootsPerWheel = 3;
 /// arm is nearly tangent to the curve (the kinematic solution is about to
 /// vanish and its rate grows as 1/reach) or nearly vertical.
 constexpr double kReachMargin = 0.05;
+/// The hull's belly is sampled at least this often along its length, m
+/// (docs/MODEL.md s8d): a tenth of a 0.3 m road wheel.
+constexpr double kHullSpacing_m = 0.03;
 /// The steepest trajectory a wheel stays on or lands on (dy/dx): beyond it the
 /// centre is on a wall or a cliff's face, which the reduced model has no
 /// contact for (run.cpp refuses rising walls; on a drop the wheel flies).
@@ -139,6 +142,10 @@ struct Evaluation {
   std::array<std::vector<double>, 5> ground_chain;  ///< scratch of the inertia solve's span tensions
   bool on_ground = false;                    ///< some span rests on the ground now
   Vec2 ground_force{0, 0};                   ///< the ground's force on the band, all spans, N
+  /// The road's force on the hull's belly (s8d), N, its moment about C, N m,
+  /// the power its damping and friction take, W, and the deepest penetration, m.
+  Vec2 hull_force{0, 0};
+  double hull_moment_Nm = 0, hull_dissipated_W = 0, hull_penetration_m = 0;
   /// Per wheel: the corners around it while it is on the road, set by the
   /// driver (Model::bracket_corners), read by Model::roots; evaluate() leaves
   /// them alone.
@@ -250,6 +257,8 @@ class Model {
   /// wheels as a taut string (ground.hpp, docs/MODEL.md s8b), in either
   /// model; null: the paper's straight band.
   void set_track_on_ground(std::shared_ptr<const Road> road) { ground_road_ = std::move(road); }
+  /// The hull's belly meets `road` (the vehicle's hull, docs/MODEL.md s8d).
+  void set_hull_road(std::shared_ptr<const Road> road) { hull_road_ = std::move(road); }
   bool track_on_ground() const { return ground_road_ != nullptr; }
 
   /// Replaces eq 13 by T_1 = value (calibration of S_0 at a given pretension).
@@ -287,6 +296,7 @@ class Model {
                             const std::vector<WheelMode>& modes, Evaluation& ev) const;
   bool road_contact_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
                           Evaluation& ev) const;
+  void hull_stage(const ChassisMotion& chassis, Evaluation& ev) const;
   void track_ground_stage(const ChassisMotion& chassis, const std::vector<WheelMode>& modes,
                           Evaluation& ev) const;
   void band_terms(Evaluation& ev) const;
@@ -320,6 +330,7 @@ class Model {
   bool inertia_on_road_ = false;
   PenaltyContact penalty_;
   std::shared_ptr<const Road> ground_road_;
+  std::shared_ptr<const Road> hull_road_;
 };
 
 }  // namespace trackride

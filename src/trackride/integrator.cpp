@@ -59,6 +59,7 @@ class DopriStepper final : public Stepper, private Dopri5::System {
     if (!cb_.model->evaluate(y, cb_.modes, cb_.ev)) return false;
     cb_.last_slack = cb_.ev.slack;
     cb_.last_friction_held = cb_.ev.friction_held;
+    cb_.last_hull_contact = cb_.ev.hull_penetration_m > 0.0;
     cb_.model->derivatives(y, cb_.modes, cb_.ev, ydot);
     return true;
   }
@@ -240,6 +241,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
         result.band.max_slack_m = std::max(result.band.max_slack_m, cb.last_slack.length_m);
       }
       if (cb.last_friction_held > 0) result.friction_held_time_s += t - t_before;
+      if (cb.last_hull_contact) result.hull_contact_time_s += t - t_before;
       // solver.max_steps holds over the run (SUNDIALS counts per call).
       if (options.method != SolverMethod::kDopri) {
         const Counters now = stepper->counters();

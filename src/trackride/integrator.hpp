@@ -132,6 +132,8 @@ struct RunResult {
   /// Time with some wheel's friction held to keep eq 19's lever (s, read
   /// like the slack: to within one step), docs/MODEL.md s7c.
   double friction_held_time_s = 0;
+  /// Time with the hull's belly on the road (s, to within one step), s8d.
+  double hull_contact_time_s = 0;
 };
 
 /// Thrown when the integration cannot go on; says when and why. From

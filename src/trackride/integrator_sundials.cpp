@@ -38,6 +38,7 @@ int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* data) {
   cb->evaluated_y.assign(yv, yv + N_VGetLength(y));
   cb->last_slack = cb->ev.slack;
   cb->last_friction_held = cb->ev.friction_held;
+  cb->last_hull_contact = cb->ev.hull_penetration_m > 0.0;
   double* dv = N_VGetArrayPointer(ydot);
   cb->model->derivatives(yv, cb->modes, cb->ev, dv);
   // Non-finite rates: recoverable, the step is cut (and fails if it persists).

@@ -202,6 +202,7 @@ std::unique_ptr<Model> make_model(const Scenario& s, std::shared_ptr<const Traje
   model->set_wheel_inertia_on_road(s.wheel_inertia_on_road && s.model == ModelKind::kReduced &&
                                     !s.wheel_compliance);
   if (s.track_on_ground) model->set_track_on_ground(s.road);
+  if (s.vehicle.hull) model->set_hull_road(s.road);
   const bool full = s.model == ModelKind::kFull;
   if (s.wheel_compliance) {
     const VehicleParams::WheelContact& c = *s.vehicle.wheel_contact;
@@ -273,6 +274,8 @@ class RowBuilder {
     }
     row_.push_back(ev_.sprocket_torque_Nm);
     max_ground_force_N = std::max(max_ground_force_N, ev_.ground_force.norm());
+    max_hull_force_N = std::max(max_hull_force_N, ev_.hull_force.norm());
+    max_hull_penetration_m = std::max(max_hull_penetration_m, ev_.hull_penetration_m);
     // The ride points' accelerations from the model's own (eqs 1-2).
     if (!model_.vehicle().ride_points.empty()) {
       model_.derivatives(smp.y.data(), smp.modes, ev_, rate_.data());
@@ -293,6 +296,7 @@ class RowBuilder {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   double min_load_N = kInf, max_load_N = 0.0, min_tension_N = kInf, max_tension_N = 0.0;
   double max_penetration_m = 0.0, max_ground_force_N = 0.0, final_x_m = 0.0;
+  double max_hull_force_N = 0.0, max_hull_penetration_m = 0.0;
   long contact_flips = 0;  // full model: contact changes seen between output samples
   long count = 0;
 
@@ -536,6 +540,9 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream, TrajectoryReuse*
   j.slack_time_s = run.result.band.slack_time_s;
   j.max_slack_m = run.result.band.max_slack_m;
   j.friction_held_time_s = run.result.friction_held_time_s;
+  j.hull_contact_time_s = run.result.hull_contact_time_s;
+  j.max_hull_force_N = rows ? rows->max_hull_force_N : 0.0;
+  j.max_hull_penetration_m = rows ? rows->max_hull_penetration_m : 0.0;
   return run;
 }
 

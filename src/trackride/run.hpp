@@ -146,6 +146,9 @@ struct RunSummary {
   double slack_time_s = 0;         ///< time with a slack span (BandSlackHistory)
   double max_slack_m = 0;          ///< most band a slack span held
   double friction_held_time_s = 0; ///< time with a wheel's friction held (RunResult)
+  /// The hull on the road (docs/MODEL.md s8d): the time it touched (RunResult),
+  /// and the largest force and penetration at the output instants.
+  double hull_contact_time_s = 0, max_hull_force_N = 0, max_hull_penetration_m = 0;
   /// Ride metrics of each of the vehicle's ride points over t >= amplitude_after_s
   /// (docs/RIDE.md), from its accelerations on the driver's 1 kHz grid.
   std::vector<std::pair<std::string, RideMetrics>> ride;

@@ -24,6 +24,7 @@ struct Callbacks {
   std::string last_error;  // SUNDIALS' own message, folded into SolverError
   BandSlack last_slack;    // the band's slack at the latest successful right-hand side
   int last_friction_held = 0;  // and its wheels with their friction held (MODEL.md s7c)
+  bool last_hull_contact = false;  // and whether the hull touched the road (MODEL.md s8d)
 };
 
 struct Counters {

@@ -75,6 +75,9 @@ nlohmann::json summary_to_json(const RunSummary& r) {
   j["slack_time_s"] = r.slack_time_s;
   j["max_slack_m"] = r.max_slack_m;
   j["friction_held_time_s"] = r.friction_held_time_s;
+  j["hull_contact_time_s"] = r.hull_contact_time_s;
+  j["max_hull_force_N"] = r.max_hull_force_N;
+  j["max_hull_penetration_m"] = r.max_hull_penetration_m;
   if (!r.ride.empty()) {
     nlohmann::json& ride = j["ride"] = nlohmann::json::object();
     for (const auto& [name, m] : r.ride) ride[name] = ride_metrics_to_json(m);

@@ -136,6 +136,16 @@ struct VehicleParams {
     double damping_Ns_per_m = 0;   ///< >= 0
   };
   std::optional<WheelContact> wheel_contact;
+  /// hull: the belly, a polyline of points relative to C in the chassis
+  /// frame (m), and its contact with the road (docs/MODEL.md s8d): a penalty
+  /// law per metre of belly, with friction. None: no hull contact.
+  struct Hull {
+    std::vector<Vec2> belly_C;
+    double stiffness_N_per_m2 = 0;   ///< per metre of belly, > 0
+    double damping_Ns_per_m2 = 0;    ///< per metre of belly, >= 0
+    double friction_coefficient = 0; ///< >= 0
+  };
+  std::optional<Hull> hull;
 
   int wheel_count() const { return static_cast<int>(p_CB_C.size()); }
   double sense(int wheel) const { return arm_sense.empty() ? 1.0 : arm_sense[static_cast<std::size_t>(wheel)]; }

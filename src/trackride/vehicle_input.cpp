@@ -319,6 +319,25 @@ std::vector<RidePoint> read_ride_points(JsonObjectReader& top) {
   return out;
 }
 
+namespace {
+
+// The hull's belly and its contact law (docs/MODEL.md s8d).
+VehicleParams::Hull read_hull(JsonObjectReader h) {
+  VehicleParams::Hull hull;
+  hull.belly_C = h.points("belly_m");
+  hull.stiffness_N_per_m2 = h.number("stiffness_N_per_m2", Range::kPositive);
+  hull.damping_Ns_per_m2 = h.number_or("damping_Ns_per_m2", Range::kNonNegative, 0.0);
+  hull.friction_coefficient = h.number_or("friction_coefficient", Range::kNonNegative, 0.5);
+  h.finish();
+  if (hull.belly_C.size() < 2) h.fail("belly_m", "needs at least two points (a polyline in the chassis frame)");
+  for (std::size_t k = 1; k < hull.belly_C.size(); ++k)
+    if (!((hull.belly_C[k] - hull.belly_C[k - 1]).norm() > 1e-3))
+      h.fail("belly_m", "point " + std::to_string(k) + " repeats the one before it (segments must be over 1 mm long)");
+  return hull;
+}
+
+}  // namespace
+
 VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file,
                            const std::string& prefix) {
   VehicleParams v;
@@ -333,6 +352,7 @@ VehicleParams read_vehicle(const nlohmann::json& object, const std::string& file
   read_road_wheels(top.object("road_wheels"), v);
   v.sprocket_at_front = !v.p_CB_C.empty() && v.p_CS_C.x() > v.p_CB_C.back().x();
   validate_layout(v, file, prefix);
+  if (top.has("hull")) v.hull = read_hull(top.object("hull"));
   const TrackSection track = read_track(top.object("track"), v);
   v.track_axial_stiffness_N = band_stiffness_N(v, track, file, dotted(prefix, "track"));
   if (!(v.track_pretension_N < v.track_axial_stiffness_N))
