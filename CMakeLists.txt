@@ -250,6 +250,7 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/mobility_test.cpp
     src/trackride/suspension_test.cpp
     src/trackride/hull_test.cpp
+    src/trackride/calibration_test.cpp
     src/trackride/run_test.cpp
     src/trackride/output_test.cpp)
   target_link_libraries(trackride_tests PRIVATE trackride_lib nlohmann_json::nlohmann_json GTest::gtest_main)

@@ -1,6 +1,8 @@
 #include "trackride/calibration.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <numbers>
 
 #include "trackride/equilibrium.hpp"
@@ -18,11 +20,13 @@ VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle, bool complian
         model.use_penalty_contact(
             {nullptr, vehicle.wheel_contact->stiffness_N_per_m, vehicle.wheel_contact->damping_Ns_per_m, true});
     };
-    {
-      // S_0 = S - sum T_k S_k / K_es at rest with T_1 prescribed.
+    // S_0 = S - sum T_k S_k / K_es at rest with T_1 prescribed at `pretension_N`;
+    // returns the idler's pull per newton of span tension along the
+    // tensioner's axis, -(d_1 + d_2) . axis (d_i the spans leaving it).
+    auto cut_band = [&](double pretension_N) {
       Model model(vehicle, flat, 0.0, 0.0);
       set_contact(model);
-      model.prescribe_rear_tension(vehicle.track_pretension_N);
+      model.prescribe_rear_tension(pretension_N);
       const InitialState s = static_equilibrium(model, 0.0, 0.0);
       Evaluation ev = model.make_evaluation();
       model.evaluate(s.y.data(), s.modes, ev);
@@ -30,9 +34,41 @@ VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle, bool complian
       for (std::size_t k = 0; k < ev.tension_N.size(); ++k)
         stretch += ev.tension_N[k] * ev.band.segment_m[k] / vehicle.track_axial_stiffness_N;
       out.unstretched_band_length_m = ev.band.total_m - stretch;
+      out.pretension_N = pretension_N;
+      if (!vehicle.tensioner_push) return 0.0;
+      // The idler is the rear circle (k = 0) with the sprocket at the front,
+      // else the front one (k = N + 1); its spans are the one leaving it and
+      // the one arriving at it (the loop closes at k = 0).
+      const std::size_t n = static_cast<std::size_t>(model.wheel_count());
+      const BandPath& b = ev.band;
+      const Vec2 pull = vehicle.sprocket_at_front ? Vec2(b.direction[0] - b.arrive_direction[n + 1])
+                                                  : Vec2(b.direction[n + 1] - b.arrive_direction[n]);
+      return -pull.dot(vehicle.tensioner_push->axis);
+    };
+    if (!vehicle.tensioner_push) {
+      cut_band(vehicle.track_pretension_N);
+    } else {
+      // The idler's equilibrium (docs/MODEL.md s12): the tensioner's push F
+      // along its axis against the two spans' pull, T = F / (-(d_1 + d_2) . axis).
+      // The spans' directions move a little with T (the wheels' wrap), so
+      // the two are solved together by fixed-point iteration.
+      const double force = vehicle.tensioner_push->force_N;
+      double t = vehicle.track_pretension_N;
+      for (int it = 0;; ++it) {
+        const double per_N = cut_band(t);
+        if (!(per_N > 0.1))
+          throw std::runtime_error("the tensioner's axis is across the spans at the idler (they take " +
+                                   std::to_string(per_N) + " of its push per newton)");
+        const double next = force / per_N;
+        if (std::abs(next - t) <= 1e-9 * next) break;
+        if (it == 50) throw std::runtime_error("the pretension from the tensioner's push does not settle");
+        t = next;
+      }
     }
+    VehicleParams standing = vehicle;
+    standing.track_pretension_N = out.pretension_N;
     // The vehicle with that band, standing at rest.
-    Model model(vehicle, flat, 0.0, out.unstretched_band_length_m);
+    Model model(standing, flat, 0.0, out.unstretched_band_length_m);
     set_contact(model);
     const InitialState s = static_equilibrium(model, 0.0, 0.0);
     Evaluation ev = model.make_evaluation();

@@ -14,6 +14,9 @@ struct VehicleCalibration {
   /// `track_pretension_N` in every span when the vehicle stands on flat
   /// ground (T_1 = pretension replaces eq 13 in that static solve).
   double unstretched_band_length_m = 0;
+  /// The pretension, N: the vehicle's, or derived from its tensioner's push
+  /// (VehicleParams::tensioner_push) by the idler's equilibrium.
+  double pretension_N = 0;
   /// Empty when the vehicle stands; else why it cannot (no equilibrium, an
   /// arm outside (0, pi/2), a slack span) and the vehicle key most to blame.
   std::string problem, problem_key;

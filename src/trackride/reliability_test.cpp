@@ -126,7 +126,12 @@ TEST(Reliability, DrivingOffACliffLandsTheSameInBothModels) {
 // finish, and at every output sample every loaded wheel keeps both.
 TEST(Reliability, TheM113ClimbsOffTallHalfRoundsAtWalkingPace) {
   const std::string vehicle_file = kSource + "/vehicles/m113.json";
-  const nlohmann::json vehicle = parse_json_file(vehicle_file);
+  // The M113 as the chatter was found, with m113.json's hand-picked 200 kN
+  // (before issue 36 derived its 168.66 kN from the tensioners' push, at
+  // which the 8 in half-round no longer needs the rule).
+  nlohmann::json vehicle = parse_json_file(vehicle_file);
+  vehicle["track"]["tensioner"] = {{"stiffness_N_per_m", 2e6}};
+  vehicle["track"]["pretension_N"] = 200000;
   const double half = read_vehicle(vehicle, vehicle_file, "").half_length_m();
   for (double height_in : {8.0, 12.0}) {
     nlohmann::json j = nlohmann::json::parse(obstacle_course_scenario(vehicle.dump(), half, height_in, 2.0));

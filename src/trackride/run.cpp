@@ -508,6 +508,7 @@ RunArtifacts run_scenario(const Scenario& s, RunWriter* stream, TrajectoryReuse*
   j.peak_memory_MB = peak_memory_MB();
   j.total_mass_kg = s.vehicle.total_mass_kg();
   j.band_unstretched_length_m = s.band_unstretched_length_m;
+  j.track_pretension_N = s.vehicle.track_pretension_N;
   j.amplitude_after_s = s.amplitude_after_s;
   j.wheels_held_at_start = std::count(start.modes.begin(), start.modes.end(), WheelMode::kHeld);
   j.start_equilibrium = start.method;

@@ -128,6 +128,7 @@ struct RunSummary {
   double peak_memory_MB = 0;
   double total_mass_kg = 0;
   double band_unstretched_length_m = 0;
+  double track_pretension_N = 0;   ///< the vehicle's, or derived from its tensioner's push (docs/MODEL.md s12)
   double amplitude_after_s = 0;
   long wheels_held_at_start = 0;
   std::string start_equilibrium;   ///< InitialState::method

@@ -347,6 +347,7 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
   const std::string calibration_key = reuse ? scale + vehicle.dump() : "";
   if (reuse && reuse->calibration_key == calibration_key) {
     s.band_unstretched_length_m = reuse->band_unstretched_length_m;
+    s.vehicle.track_pretension_N = reuse->pretension_N;
   } else {
     const VehicleCalibration calibration = calibrate_vehicle(s.vehicle, s.wheel_compliance);
     if (!calibration.problem.empty())
@@ -356,9 +357,11 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
                            : vehicle_prefix + "." + calibration.problem_key,
                        "the vehicle cannot stand on flat ground: " + calibration.problem);
     s.band_unstretched_length_m = calibration.unstretched_band_length_m;
+    s.vehicle.track_pretension_N = calibration.pretension_N;  // derived, where a tensioner's push is given
     if (reuse) {
       reuse->calibration_key = calibration_key;
       reuse->band_unstretched_length_m = s.band_unstretched_length_m;
+      reuse->pretension_N = s.vehicle.track_pretension_N;
     }
   }
   const nlohmann::json& road = r.raw("road");

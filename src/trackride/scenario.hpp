@@ -122,7 +122,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 struct ScenarioReuse {
   std::string road_key, calibration_key;
   std::shared_ptr<const Road> road;
-  double band_unstretched_length_m = 0;
+  double band_unstretched_length_m = 0, pretension_N = 0;
 };
 
 /// The same from JSON text (a scenario file's contents); `path` names it in

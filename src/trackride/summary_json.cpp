@@ -46,6 +46,7 @@ nlohmann::json summary_to_json(const RunSummary& r) {
                  {"peak_memory_MB", r.peak_memory_MB}};
   j["total_mass_kg"] = r.total_mass_kg;
   j["band_unstretched_length_m"] = r.band_unstretched_length_m;
+  j["track_pretension_N"] = r.track_pretension_N;
   j["amplitude_after_s"] = r.amplitude_after_s;
   j["wheels_held_at_start"] = r.wheels_held_at_start;
   j["start_equilibrium"] = r.start_equilibrium;

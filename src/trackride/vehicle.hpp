@@ -123,6 +123,15 @@ struct VehicleParams {
 
   double track_axial_stiffness_N = 0;  ///< K_es (force per unit strain), > 0
   double track_pretension_N = 0;       ///< band tension at rest on flat ground; fixes S_0, > 0
+  /// track.tensioner.force_N and axis: the tensioner's push on the idler at
+  /// rest, N, along a unit direction of the chassis frame. Given, the
+  /// pretension is derived from it by the idler's equilibrium at the static
+  /// start-up (calibrate_vehicle, docs/MODEL.md s12); none: pretension given.
+  struct TensionerPush {
+    double force_N = 0;
+    Vec2 axis{-1, 0};
+  };
+  std::optional<TensionerPush> tensioner_push;
   double track_mass_kg = 0;            ///< counted in the weight (at C); the band stays massless
   double road_friction_coefficient = 0;  ///< mu, >= 0
   double friction_slip_speed_mps = 0;    ///< slip speed scale of the regularised Coulomb law, > 0

@@ -199,7 +199,11 @@ struct TrackSection {
 
 TrackSection read_track(JsonObjectReader track, VehicleParams& v) {
   TrackSection out;
-  v.track_pretension_N = track.number("pretension_N", Range::kPositive);
+  const bool push = track.has("tensioner") && track.raw("tensioner").is_object() &&
+                    track.raw("tensioner").contains("force_N");
+  if (push && track.has("pretension_N"))
+    track.fail("pretension_N", "give either pretension_N or tensioner.force_N (the pretension then follows), not both");
+  if (!push) v.track_pretension_N = track.number("pretension_N", Range::kPositive);
   if (!track.has("axial_stiffness_N") && !track.has("tensioner"))
     track.fail("axial_stiffness_N", "missing (give it, or a tensioner, or both)");
   if (track.has("axial_stiffness_N")) out.axial_stiffness_N = track.number("axial_stiffness_N", Range::kPositive);
@@ -208,6 +212,17 @@ TrackSection read_track(JsonObjectReader track, VehicleParams& v) {
     Tensioner ten;
     ten.stiffness_N_per_m = t.number("stiffness_N_per_m", Range::kPositive);
     ten.travel_m = t.number_or("travel_m", Range::kPositive, ten.travel_m);
+    if (push) {
+      VehicleParams::TensionerPush p;
+      p.force_N = t.number("force_N", Range::kPositive);
+      const Vec2 axis = t.point("axis");
+      if (!(axis.norm() > 0.0)) t.fail("axis", "must be a direction (not zero)");
+      p.axis = axis.normalized();
+      v.tensioner_push = p;
+      // The travel check and the band's stiffness take the push's half as
+      // the span tension until the start-up derives it.
+      v.track_pretension_N = 0.5 * p.force_N;
+    }
     t.finish();
     out.tensioner = ten;
   }
