@@ -20,11 +20,17 @@ VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle, bool complian
         model.use_penalty_contact(
             {nullptr, vehicle.wheel_contact->stiffness_N_per_m, vehicle.wheel_contact->damping_Ns_per_m, true});
     };
-    // S_0 = S - sum T_k S_k / K_es at rest with T_1 prescribed at `pretension_N`;
-    // returns the idler's pull per newton of span tension along the
-    // tensioner's axis, -(d_1 + d_2) . axis (d_i the spans leaving it).
-    auto cut_band = [&](double pretension_N) {
-      Model model(vehicle, flat, 0.0, 0.0);
+    // S_0 = S - sum T_k S_k / K_es at rest with T_1 prescribed at `pretension_N`,
+    // for the vehicle with its idler at `idler`. Returns the idler's pull per
+    // newton of span tension along the tensioner's axis, -(d_1 + d_2) . axis
+    // (d_i the spans leaving it), and the band's path length standing, m.
+    struct Cut {
+      double pull_per_N = 0, path_m = 0;
+    };
+    VehicleParams placed = vehicle;
+    auto cut_band = [&](double pretension_N, const Vec2& idler) {
+      placed.p_CI_C = idler;
+      Model model(placed, flat, 0.0, 0.0);
       set_contact(model);
       model.prescribe_rear_tension(pretension_N);
       const InitialState s = static_equilibrium(model, 0.0, 0.0);
@@ -35,7 +41,8 @@ VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle, bool complian
         stretch += ev.tension_N[k] * ev.band.segment_m[k] / vehicle.track_axial_stiffness_N;
       out.unstretched_band_length_m = ev.band.total_m - stretch;
       out.pretension_N = pretension_N;
-      if (!vehicle.tensioner_push) return 0.0;
+      out.idler_position_m = idler;
+      if (!vehicle.tensioner_push) return Cut{};
       // The idler is the rear circle (k = 0) with the sprocket at the front,
       // else the front one (k = N + 1); its spans are the one leaving it and
       // the one arriving at it (the loop closes at k = 0).
@@ -43,30 +50,66 @@ VehicleCalibration calibrate_vehicle(const VehicleParams& vehicle, bool complian
       const BandPath& b = ev.band;
       const Vec2 pull = vehicle.sprocket_at_front ? Vec2(b.direction[0] - b.arrive_direction[n + 1])
                                                   : Vec2(b.direction[n + 1] - b.arrive_direction[n]);
-      return -pull.dot(vehicle.tensioner_push->axis);
+      const Cut c{-pull.dot(vehicle.tensioner_push->axis), ev.band.total_m};
+      if (!(c.pull_per_N > 0.1))
+        throw std::runtime_error("the tensioner's axis is across the spans at the idler (they take " +
+                                 std::to_string(c.pull_per_N) + " of its push per newton)");
+      return c;
     };
     if (!vehicle.tensioner_push) {
-      cut_band(vehicle.track_pretension_N);
+      cut_band(vehicle.track_pretension_N, vehicle.p_CI_C);
     } else {
       // The idler's equilibrium (docs/MODEL.md s12): the tensioner's push F
       // along its axis against the two spans' pull, T = F / (-(d_1 + d_2) . axis).
-      // The spans' directions move a little with T (the wheels' wrap), so
-      // the two are solved together by fixed-point iteration.
-      const double force = vehicle.tensioner_push->force_N;
+      // With a spring, the idler also moves s along the axis until the
+      // band's standing path is its chain's length (dS/ds is the same pull
+      // per newton), and F is the spring's there. The spans' directions move
+      // a little with T (the wheels' wrap), so all is solved together by
+      // fixed-point iteration.
+      const VehicleParams::TensionerPush& push = *vehicle.tensioner_push;
       double t = vehicle.track_pretension_N;
-      for (int it = 0;; ++it) {
-        const double per_N = cut_band(t);
-        if (!(per_N > 0.1))
-          throw std::runtime_error("the tensioner's axis is across the spans at the idler (they take " +
-                                   std::to_string(per_N) + " of its push per newton)");
-        const double next = force / per_N;
-        if (std::abs(next - t) <= 1e-9 * next) break;
-        if (it == 50) throw std::runtime_error("the pretension from the tensioner's push does not settle");
-        t = next;
+      // The span tension at the idler moved s along the axis: the fixed point
+      // T = F / pull(T), F the push given or the spring's there.
+      auto settle_tension = [&](double s) {
+        double force = push.force_N;
+        if (push.spring) {
+          const VehicleParams::TensionerPush::Spring& k = *push.spring;
+          force = k.preload_N - k.stiffness_N_per_m * (k.length_m + s - k.free_length_m);
+          if (!(force > 0.0))
+            throw std::runtime_error("the tensioner cannot take up the chain (" + std::to_string(k.chain_length_m) +
+                                     " m): with the idler " + std::to_string(s) +
+                                     " m along its axis the spring no longer pushes");
+        }
+        for (int it = 0;; ++it) {
+          const Cut c = cut_band(t, vehicle.p_CI_C + s * push.axis);
+          const double next = force / c.pull_per_N;
+          if (std::abs(next - t) <= 1e-9 * next) return c;
+          if (it == 50) throw std::runtime_error("the pretension from the tensioner's push does not settle");
+          t = next;
+        }
+      };
+      const Cut c0 = settle_tension(0.0);
+      if (push.spring) {
+        // Where the band's standing path is its chain's length: the secant
+        // method on the idler's offset s (a stiff spring makes T, and so the
+        // wheels' wrap and the path, move fast with s).
+        const double chain = push.spring->chain_length_m;
+        double s0 = 0.0, h0 = c0.path_m - chain;
+        double s1 = -h0 / c0.pull_per_N;
+        for (int it = 0;; ++it) {
+          const double h1 = settle_tension(s1).path_m - chain;
+          if (std::abs(h1) <= 1e-9 * chain) break;
+          if (it == 50 || h1 == h0) throw std::runtime_error("the idler's place for the chain's length does not settle");
+          const double s2 = s1 - h1 * (s1 - s0) / (h1 - h0);
+          s0 = s1;
+          h0 = h1;
+          s1 = s2;
+        }
       }
     }
     VehicleParams standing = vehicle;
     standing.track_pretension_N = out.pretension_N;
+    standing.p_CI_C = out.idler_position_m;
     // The vehicle with that band, standing at rest.
     Model model(standing, flat, 0.0, out.unstretched_band_length_m);
     set_contact(model);

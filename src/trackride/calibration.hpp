@@ -17,6 +17,9 @@ struct VehicleCalibration {
   /// The pretension, N: the vehicle's, or derived from its tensioner's push
   /// (VehicleParams::tensioner_push) by the idler's equilibrium.
   double pretension_N = 0;
+  /// The idler's centre, chassis frame, m: the vehicle's, or moved along the
+  /// tensioner's axis to where the band's length puts it (TensionerPush::Spring).
+  Vec2 idler_position_m{0, 0};
   /// Empty when the vehicle stands; else why it cannot (no equilibrium, an
   /// arm outside (0, pi/2), a slack span) and the vehicle key most to blame.
   std::string problem, problem_key;

@@ -47,6 +47,39 @@ TEST(Calibration, ThePretensionIsWhatBalancesTheTensionersPushAtTheIdler) {
   EXPECT_GT(std::abs(v.track_pretension_N - 5e4), 1000.0);
 }
 
+TEST(Calibration, TheChainsLengthPlacesTheIdlerWhereItsSpringBalancesTheSpans) {
+  // The M113 of m113.json with Chrono's tensioner spring instead of the
+  // measured push: 2 x (2e4 N preload, 1e6 N/m), free at 0.75 m, 0.5 m long
+  // where the file puts the idler, straight back; the chain of 63.5 shoes of
+  // 0.154 m (the sides' mean).
+  nlohmann::json v = parse_json_file(kSource + "/vehicles/m113.json");
+  v["track"]["tensioner"] = {{"stiffness_N_per_m", 2e6}, {"preload_N", 4e4}, {"free_length_m", 0.75},
+                             {"length_m", 0.5}, {"axis", {-1, 0}}};
+  const double chain = 63.5 * 0.154;
+  v["track"]["chain_length_m"] = chain;
+  const nlohmann::json j = {{"vehicle", v}, {"road", {{"type", "flat"}}}, {"speed_kmh", 0}, {"duration_s", 1},
+                            {"amplitude_after_s", 0.0}};
+  const Scenario s = scenario_from_json(j, "test scenario", kSource, {});
+  const VehicleParams& veh = s.vehicle;
+  const double moved = parse_json_file(kSource + "/vehicles/m113.json")["idler"]["position_m"][0].get<double>() -
+                       veh.p_CI_C.x();
+  EXPECT_GT(moved, 0.0);  // back, along the push: the chain is longer than the path at the file's idler
+  const auto model = make_model(s, make_trajectory(s));
+  const InitialState start = static_equilibrium(*model, s.start_x_m, 0.0);
+  Evaluation ev = model->make_evaluation();
+  ASSERT_TRUE(model->evaluate(start.y.data(), start.modes, ev));
+  // The band's standing path is the chain's length ...
+  EXPECT_NEAR(ev.band.total_m, chain, 1e-6);
+  // ... and the spring's push there balances the spans' pull at the idler.
+  const int n = veh.wheel_count();
+  const Vec2 to_wheel = (ev.band.arrive_m[0] - ev.band.depart_m[0]).normalized();
+  const Vec2 to_sprocket = (ev.band.depart_m[n + 1] - ev.band.arrive_m[n + 1]).normalized();
+  const double spring_N = 4e4 - 2e6 * (0.5 + moved - 0.75);
+  EXPECT_NEAR(veh.track_pretension_N * -(to_wheel + to_sprocket).dot(Vec2{-1, 0}), spring_N, 1e-6 * spring_N);
+  // vehicles/m113.md: 217.6 kN, against the 168.66 kN of the push Chrono measured.
+  EXPECT_NEAR(veh.track_pretension_N, 217599.0, 1.0);
+}
+
 TEST(Calibration, AGivenPretensionStandsAndBadPushesAreRefused) {
   EXPECT_EQ(standing("paper.json").vehicle.track_pretension_N, 10000.0);
   // vehicles/m113.json: Chrono's multibody M113 standing pushed its idlers

@@ -278,8 +278,11 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
       emit({t, std::vector<double>(yv, yv + n_state), cb.modes});
       ++output_index;
       if (std::abs(yv[2]) > kMaxPitch_rad)
-        throw SolverError(t, "the chassis pitches past 1 rad (57 deg): its hull would strike the road, "
-                             "which the model does not have (no hull contact)");
+        throw SolverError(t, model.vehicle().hull
+                                 ? "the chassis pitches past 1 rad (57 deg): the vehicle is turning over, which "
+                                   "the pitch-plane model does not follow"
+                                 : "the chassis pitches past 1 rad (57 deg): its hull would strike the road, "
+                                   "which this vehicle gives no belly for (hull.belly_m, docs/MODEL.md s8d)");
     }
   } catch (const SolverError& e) {
     finish_stats();

@@ -348,6 +348,7 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
   if (reuse && reuse->calibration_key == calibration_key) {
     s.band_unstretched_length_m = reuse->band_unstretched_length_m;
     s.vehicle.track_pretension_N = reuse->pretension_N;
+    s.vehicle.p_CI_C = reuse->idler_position_m;
   } else {
     const VehicleCalibration calibration = calibrate_vehicle(s.vehicle, s.wheel_compliance);
     if (!calibration.problem.empty())
@@ -358,10 +359,12 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
                        "the vehicle cannot stand on flat ground: " + calibration.problem);
     s.band_unstretched_length_m = calibration.unstretched_band_length_m;
     s.vehicle.track_pretension_N = calibration.pretension_N;  // derived, where a tensioner's push is given
+    s.vehicle.p_CI_C = calibration.idler_position_m;          // moved, where the band's length places it
     if (reuse) {
       reuse->calibration_key = calibration_key;
       reuse->band_unstretched_length_m = s.band_unstretched_length_m;
       reuse->pretension_N = s.vehicle.track_pretension_N;
+      reuse->idler_position_m = s.vehicle.p_CI_C;
     }
   }
   const nlohmann::json& road = r.raw("road");

@@ -123,6 +123,7 @@ struct ScenarioReuse {
   std::string road_key, calibration_key;
   std::shared_ptr<const Road> road;
   double band_unstretched_length_m = 0, pretension_N = 0;
+  Vec2 idler_position_m{0, 0};
 };
 
 /// The same from JSON text (a scenario file's contents); `path` names it in

@@ -130,6 +130,15 @@ struct VehicleParams {
   struct TensionerPush {
     double force_N = 0;
     Vec2 axis{-1, 0};
+    /// Or the push from the tensioner's spring where the band's own length
+    /// puts the idler (track.chain_length_m with the tensioner's preload_N,
+    /// free_length_m and length_m): F = preload - k (length + s - free length)
+    /// with the idler moved s along the axis from its given position.
+    struct Spring {
+      double preload_N = 0, stiffness_N_per_m = 0, free_length_m = 0, length_m = 0;
+      double chain_length_m = 0;  ///< the band's length along its pin line, inextensible, m
+    };
+    std::optional<Spring> spring;
   };
   std::optional<TensionerPush> tensioner_push;
   double track_mass_kg = 0;            ///< counted in the weight (at C); the band stays massless

@@ -199,10 +199,16 @@ struct TrackSection {
 
 TrackSection read_track(JsonObjectReader track, VehicleParams& v) {
   TrackSection out;
-  const bool push = track.has("tensioner") && track.raw("tensioner").is_object() &&
-                    track.raw("tensioner").contains("force_N");
+  const bool spring = track.has("chain_length_m");
+  const bool push = spring || (track.has("tensioner") && track.raw("tensioner").is_object() &&
+                               track.raw("tensioner").contains("force_N"));
   if (push && track.has("pretension_N"))
-    track.fail("pretension_N", "give either pretension_N or tensioner.force_N (the pretension then follows), not both");
+    track.fail("pretension_N", std::string("give either pretension_N or ") +
+                                   (spring ? "chain_length_m and the tensioner's spring" : "tensioner.force_N") +
+                                   " (the pretension then follows), not both");
+  if (spring && !track.has("tensioner"))
+    track.fail("chain_length_m", "needs the tensioner that takes it up (track.tensioner with its preload_N, "
+                                 "free_length_m, length_m and axis)");
   if (!push) v.track_pretension_N = track.number("pretension_N", Range::kPositive);
   if (!track.has("axial_stiffness_N") && !track.has("tensioner"))
     track.fail("axial_stiffness_N", "missing (give it, or a tensioner, or both)");
@@ -214,7 +220,21 @@ TrackSection read_track(JsonObjectReader track, VehicleParams& v) {
     ten.travel_m = t.number_or("travel_m", Range::kPositive, ten.travel_m);
     if (push) {
       VehicleParams::TensionerPush p;
-      p.force_N = t.number("force_N", Range::kPositive);
+      if (spring) {
+        VehicleParams::TensionerPush::Spring s;
+        s.preload_N = t.number("preload_N", Range::kAny);
+        s.stiffness_N_per_m = ten.stiffness_N_per_m;
+        s.free_length_m = t.number("free_length_m", Range::kPositive);
+        s.length_m = t.number("length_m", Range::kPositive);
+        s.chain_length_m = track.number("chain_length_m", Range::kPositive);
+        p.spring = s;
+        // The first guess: the spring's push where the file puts the idler,
+        // at least its preload.
+        p.force_N = std::max(s.preload_N, s.preload_N - s.stiffness_N_per_m * (s.length_m - s.free_length_m));
+        if (!(p.force_N > 0.0)) t.fail("preload_N", "the spring must push the idler (preload_N > 0)");
+      } else {
+        p.force_N = t.number("force_N", Range::kPositive);
+      }
       const Vec2 axis = t.point("axis");
       if (!(axis.norm() > 0.0)) t.fail("axis", "must be a direction (not zero)");
       p.axis = axis.normalized();
