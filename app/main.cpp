@@ -150,11 +150,16 @@ int main(int argc, char** argv) {
   sweep->add_option("--shard", so.shard, "run only the K-th of N disjoint shares of the cases (K/N, e.g. 3/8); "
                     "join the shards with sweep-merge");
 
+  // A merge of shards' directories (sweep-merge, mobility-merge): DIR... --out DIR.
+  auto add_merge = [&](const char* name, const char* what, std::vector<std::string>& dirs) {
+    auto* merge = app.add_subcommand(name, what);
+    merge->add_option("shards", dirs, "the shards' output directories")->required();
+    merge->add_option("--out", out, "output directory")->required();
+    return merge;
+  };
   std::vector<std::string> shard_dirs;
-  auto* merge = app.add_subcommand("sweep-merge", "join the directories of `sweep --shard K/N` into the sweep.csv "
-                                   "of the whole sweep");
-  merge->add_option("shards", shard_dirs, "the shards' output directories")->required();
-  merge->add_option("--out", out, "output directory")->required();
+  auto* merge = add_merge("sweep-merge", "join the directories of `sweep --shard K/N` into the sweep.csv of the "
+                          "whole sweep", shard_dirs);
 
   ValidateOptions vo;
   auto* val = app.add_subcommand("validate",
@@ -206,10 +211,8 @@ int main(int argc, char** argv) {
   mobility->add_option("--shard", mo.shard, "run only the K-th of N disjoint shares of the study's courses (K/N, "
                        "e.g. 3/8); join the shards with mobility-merge");
   std::vector<std::string> mobility_shard_dirs;
-  auto* mobility_merge = app.add_subcommand("mobility-merge", "join the directories of `mobility --shard K/N` into "
-                                            "the tables an unsharded study writes");
-  mobility_merge->add_option("shards", mobility_shard_dirs, "the shards' output directories")->required();
-  mobility_merge->add_option("--out", out, "output directory")->required();
+  auto* mobility_merge = add_merge("mobility-merge", "join the directories of `mobility --shard K/N` into the "
+                                   "tables an unsharded study writes", mobility_shard_dirs);
 
   double max_wall_s = 0;
   for (auto* command : {run, sweep})
