@@ -58,7 +58,7 @@ int mobility_command(const MobilityOptions& options) {
                study.shard.whole() ? "" : (" of shard " + o.shard).c_str(), dir.done(), s.jobs);
   Progress progress(total, dir.done(), "courses");
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<trackride::MobilityTables> tables = trackride::fleet_mobility_tables(
+  trackride::fleet_mobility_tables(
       study.vehicles, s,
       [&](const trackride::MobilityRow& r, const trackride::FleetTask& t) {
         if (!r.ok && s.stop && s.stop->load() != 0) return;  // cut short: not done
@@ -72,7 +72,7 @@ int mobility_command(const MobilityOptions& options) {
                  "no table written (rerun with --resume)\n", s.stop->load(), dir.done(), total, o.out_dir.c_str());
     return 128 + s.stop->load();
   }
-  const std::vector<std::string> written = dir.finish(tables);
+  const std::vector<std::string> written = dir.finish();
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::string files;
   for (const std::string& f : written) files += (files.empty() ? " -> " : ", ") + f;
@@ -80,11 +80,7 @@ int mobility_command(const MobilityOptions& options) {
     files = " -> " + o.out_dir + " (shard " + o.shard + "; join the shards with trackride mobility-merge)";
   std::printf("%s: %zu courses in %.1f s%s\n", several ? "mobility" : o.vehicle_files[0].c_str(), total, el,
               files.c_str());
-  for (std::size_t v = 0; v < tables.size(); ++v)
-    for (std::size_t c = 0; c < study.courses.size(); ++c)
-      if (study.in_shard({v, study.courses[c], c}) && !tables[v].of(study.courses[c].table)[study.courses[c].index].ok)
-        return 1;
-  return 0;
+  return dir.failed() > 0 ? 1 : 0;
 }
 
 int mobility_merge_command(const std::vector<std::string>& shard_dirs, const std::string& out_dir) {

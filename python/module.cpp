@@ -346,8 +346,8 @@ py::list mobility_run(const trackride::MobilityStudy& study, int jobs, bool prog
             bar->update(r.ok, what, how);
           }
         });
-    for (std::size_t v = 0; v < t.size(); ++v)
-      for (const trackride::MobilityCourse& c : study.courses) rows.emplace_back(v, c, t[v].of(c.table).at(c.index));
+    for (const trackride::FleetTask& task : study.tasks())
+      rows.emplace_back(task.vehicle, task.course, t[task.vehicle].row(task.course));
     return true;
   });
   py::list out;
@@ -418,27 +418,21 @@ py::dict mobility_task_row(const std::string& text) {
 struct MobilityStore {
   const trackride::MobilityStudy& study;
   trackride::MobilityDirectory dir;
-  std::vector<trackride::MobilityTables> tables;
 
   MobilityStore(const trackride::MobilityStudy& s, const std::string& out_dir, bool resume)
-      : study(s), dir(s, out_dir, resume), tables(s.names.size(), trackride::MobilityTables::sized(s.settings)) {}
-  trackride::FleetTask task(std::size_t vehicle, std::size_t slot) const {
-    return {vehicle, study.courses.at(slot), slot};
-  }
-  // (vehicle, slot) of the shard's tasks without a row, each kept row taken.
-  std::vector<std::pair<std::size_t, std::size_t>> todo() {
+      : study(s), dir(s, out_dir, resume) {}
+  // (vehicle, slot) of the shard's tasks without a row.
+  std::vector<std::pair<std::size_t, std::size_t>> todo() const {
     std::vector<std::pair<std::size_t, std::size_t>> out;
-    for (std::size_t v = 0; v < study.names.size(); ++v)
-      for (std::size_t c = 0; c < study.courses.size(); ++c) {
-        const trackride::FleetTask t = task(v, c);
-        if (study.in_shard(t) && !dir.finished(t, tables[v].row(t.course))) out.emplace_back(v, c);
-      }
+    trackride::MobilityRow kept;
+    for (const trackride::FleetTask& t : study.tasks())
+      if (!dir.finished(t, kept)) out.emplace_back(t.vehicle, t.slot);
     return out;
   }
   // A row as mobility_task_row gave it (its scenario still JSON text).
   void record(std::size_t vehicle, std::size_t slot, const py::dict& d) {
-    const trackride::FleetTask t = task(vehicle, slot);
-    trackride::MobilityRow& r = tables[vehicle].row(t.course);
+    const trackride::FleetTask t{vehicle, study.courses.at(slot), slot};
+    trackride::MobilityRow r;
     r.level = d["level_in"].cast<double>();
     r.ok = d["ok"].cast<bool>();
     r.limited = d["limited"].cast<bool>();
@@ -453,13 +447,7 @@ struct MobilityStore {
     dir.record(t, r);
   }
   // The files written, and how many of the shard's rows failed.
-  std::pair<std::vector<std::string>, std::size_t> finish() {
-    std::size_t failed = 0;
-    for (std::size_t v = 0; v < study.names.size(); ++v)
-      for (std::size_t c = 0; c < study.courses.size(); ++c)
-        failed += study.in_shard(task(v, c)) && !tables[v].row(study.courses[c]).ok;
-    return {dir.finish(tables), failed};
-  }
+  std::pair<std::vector<std::string>, std::size_t> finish() { return {dir.finish(), dir.failed()}; }
 };
 
 }  // namespace

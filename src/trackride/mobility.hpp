@@ -86,6 +86,7 @@ struct MobilityTables {
   }
   const std::vector<MobilityRow>& of(MobilityTable table) const { return const_cast<MobilityTables*>(this)->of(table); }
   MobilityRow& row(const MobilityCourse& course) { return of(course.table).at(course.index); }
+  const MobilityRow& row(const MobilityCourse& course) const { return of(course.table).at(course.index); }
 };
 
 /// A measured course's name: its file's stem, each character other than

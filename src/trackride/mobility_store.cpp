@@ -5,8 +5,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
 #include <map>
-#include <set>
 #include <stdexcept>
 #include <tuple>
 
@@ -184,6 +184,14 @@ bool MobilityStudy::in_shard(const FleetTask& t) const {
   return trackride::in_shard(static_cast<int>(task_index(t)), shard);
 }
 
+std::vector<FleetTask> MobilityStudy::tasks() const {
+  std::vector<FleetTask> out;
+  for (std::size_t v = 0; v < names.size(); ++v)
+    for (std::size_t c = 0; c < courses.size(); ++c)
+      if (const FleetTask t{v, courses[c], c}; in_shard(t)) out.push_back(t);
+  return out;
+}
+
 MobilityStudy plan_mobility(const std::vector<MobilityVehicleSource>& vehicles, const MobilitySettings& settings,
                             SweepShard shard) {
   if (vehicles.empty()) throw InputError("command line", "vehicle", "give at least one vehicle");
@@ -259,10 +267,13 @@ struct MobilityDirectory::Impl {
   const MobilityStudy& study;
   fs::path dir;
   DirectoryLock lock;
-  std::map<std::size_t, MobilityRow> kept;  // by task index: rows from before
-  std::set<std::size_t> done;               // tasks with a row in rows/
+  std::vector<FleetTask> tasks;         // the shard's
+  std::vector<MobilityTables> tables;   // every vehicle's rows, those kept and those recorded
+  std::vector<char> has_row;            // by task index
 
-  Impl(const MobilityStudy& s, const std::string& d) : study(s), dir(d), lock(d) {}
+  Impl(const MobilityStudy& s, const std::string& d)
+      : study(s), dir(d), lock(d), tasks(s.tasks()), tables(s.names.size(), MobilityTables::sized(s.settings)),
+        has_row(s.names.size() * s.courses.size(), 0) {}
   // One vehicle's files are in DIR itself, several vehicles' in DIR/<name>.
   fs::path vehicle_dir(std::size_t v) const { return study.names.size() == 1 ? dir : dir / study.names[v]; }
   std::string relative(std::size_t v) const { return study.names.size() == 1 ? "" : study.names[v] + "/"; }
@@ -270,13 +281,9 @@ struct MobilityDirectory::Impl {
     return vehicle_dir(t.vehicle) / "rows" / (mobility_course_stem(t.course) + ".json");
   }
   const std::string& print(const FleetTask& t) const { return study.fingerprints[t.vehicle][t.slot]; }
-  template <class F>
-  void for_each_task(F f) const {
-    for (std::size_t v = 0; v < study.names.size(); ++v)
-      for (std::size_t c = 0; c < study.courses.size(); ++c) {
-        const FleetTask t{v, study.courses[c], c};
-        if (study.in_shard(t)) f(t);
-      }
+  void keep(const FleetTask& t, const MobilityRow& r) {
+    tables[t.vehicle].row(t.course) = r;
+    has_row[study.task_index(t)] = 1;
   }
 };
 
@@ -286,13 +293,10 @@ MobilityDirectory::MobilityDirectory(const MobilityStudy& study, const std::stri
   // The rows done before, checked first, so that a resume refused for another
   // vehicle, other settings or an edited course leaves the tables where they are.
   if (resume)
-    m.for_each_task([&](const FleetTask& t) {
+    for (const FleetTask& t : m.tasks) {
       MobilityRow r;
-      if (load_row(m.row_file(t), m.print(t), r)) {
-        m.kept[study.task_index(t)] = r;
-        m.done.insert(study.task_index(t));
-      }
-    });
+      if (load_row(m.row_file(t), m.print(t), r)) m.keep(t, r);
+    }
   // Each finished course is kept in rows/ as it ends, so that --resume runs
   // only the rest; a run without --resume starts afresh. The tables are
   // written when every course is done: until then none is left from before.
@@ -319,30 +323,35 @@ MobilityDirectory::MobilityDirectory(const MobilityStudy& study, const std::stri
 MobilityDirectory::~MobilityDirectory() = default;
 
 bool MobilityDirectory::finished(const FleetTask& t, MobilityRow& row) const {
-  const auto it = impl_->kept.find(impl_->study.task_index(t));
-  if (it == impl_->kept.end()) return false;
-  row = it->second;
+  if (!impl_->has_row[impl_->study.task_index(t)]) return false;
+  row = impl_->tables[t.vehicle].row(t.course);
   return true;
 }
 
 void MobilityDirectory::record(const FleetTask& t, const MobilityRow& row) {
   save_row(impl_->row_file(t), impl_->print(t), row);
-  impl_->done.insert(impl_->study.task_index(t));
+  impl_->keep(t, row);
 }
 
-std::size_t MobilityDirectory::done() const { return impl_->done.size(); }
+std::size_t MobilityDirectory::done() const {
+  return static_cast<std::size_t>(std::count(impl_->has_row.begin(), impl_->has_row.end(), 1));
+}
 
-std::size_t MobilityDirectory::total() const {
+std::size_t MobilityDirectory::failed() const {
   std::size_t n = 0;
-  impl_->for_each_task([&](const FleetTask&) { ++n; });
+  for (const FleetTask& t : impl_->tasks)
+    n += impl_->has_row[impl_->study.task_index(t)] && !impl_->tables[t.vehicle].row(t.course).ok;
   return n;
 }
 
-std::vector<std::string> MobilityDirectory::finish(const std::vector<MobilityTables>& tables) {
+std::size_t MobilityDirectory::total() const { return impl_->tasks.size(); }
+
+std::vector<std::string> MobilityDirectory::finish() {
   const Impl& m = *impl_;
   const MobilityStudy& study = m.study;
   if (!study.shard.whole()) return {};
-  if (tables.size() != study.names.size()) throw std::logic_error("MobilityDirectory::finish: not one table per vehicle");
+  if (done() != total()) throw std::logic_error("MobilityDirectory::finish: a task has no row");
+  const std::vector<MobilityTables>& tables = m.tables;
   std::vector<std::string> written;
   const double top = study.settings.top_speed_kmh;
   std::string all = "vehicle,table,course,level_in,speed_kmh,metric,unit,runs,scenario\n";
@@ -407,41 +416,35 @@ MobilityMerge merge_mobility_shards(const std::vector<std::string>& shard_dirs, 
   MobilityStudy whole = shards.front().study;
   whole.shard = {};
   // Each row from the shard that holds it, its fingerprint checked.
-  std::vector<MobilityTables> tables(whole.names.size(), MobilityTables::sized(whole.settings));
-  MobilityMerge merged;
-  merged.shards = static_cast<int>(shards.size());
   std::size_t missing = 0;
   std::string first_missing;
   std::vector<std::tuple<FleetTask, MobilityRow>> rows;
-  for (std::size_t v = 0; v < whole.names.size(); ++v)
-    for (std::size_t c = 0; c < whole.courses.size(); ++c) {
-      const FleetTask t{v, whole.courses[c], c};
-      const int k = static_cast<int>(whole.task_index(t) % static_cast<std::size_t>(shards.front().study.shard.n)) + 1;
-      const auto it = seen.find(k);
-      const fs::path dir = it == seen.end() ? fs::path() : fs::path(it->second);
-      const fs::path file = (whole.names.size() == 1 ? dir : dir / whole.names[v]) / "rows" /
-                            (mobility_course_stem(t.course) + ".json");
-      MobilityRow r;
-      if (it == seen.end() || !load_row(file, whole.fingerprints[v][c], r)) {
-        if (missing++ == 0)
-          first_missing = whole.names[v] + " " + mobility_course_stem(t.course) + " (shard " + std::to_string(k) + "/" +
-                          std::to_string(shards.front().study.shard.n) +
-                          (it == seen.end() ? ", not given)" : ", unfinished)");
-        continue;
-      }
-      rows.emplace_back(t, r);
+  for (const FleetTask& t : whole.tasks()) {
+    const int k = static_cast<int>(whole.task_index(t) % static_cast<std::size_t>(shards.front().study.shard.n)) + 1;
+    const auto it = seen.find(k);
+    const fs::path dir = it == seen.end() ? fs::path() : fs::path(it->second);
+    const fs::path file = (whole.names.size() == 1 ? dir : dir / whole.names[t.vehicle]) / "rows" /
+                          (mobility_course_stem(t.course) + ".json");
+    MobilityRow r;
+    if (it == seen.end() || !load_row(file, whole.fingerprints[t.vehicle][t.slot], r)) {
+      if (missing++ == 0)
+        first_missing = whole.names[t.vehicle] + " " + mobility_course_stem(t.course) + " (shard " +
+                        std::to_string(k) + "/" + std::to_string(shards.front().study.shard.n) +
+                        (it == seen.end() ? ", not given)" : ", unfinished)");
+      continue;
     }
+    rows.emplace_back(t, r);
+  }
   if (missing)
     throw InputError("command line", "mobility-merge", std::to_string(missing) + " rows are missing, the first " +
                                                            first_missing);
   MobilityDirectory out(whole, out_dir, false);
-  for (const auto& [t, r] : rows) {
-    out.record(t, r);
-    tables[t.vehicle].row(t.course) = r;
-    ++merged.rows;
-    merged.failed += !r.ok;
-  }
-  merged.written = out.finish(tables);
+  for (const auto& [t, r] : rows) out.record(t, r);
+  MobilityMerge merged;
+  merged.shards = static_cast<int>(shards.size());
+  merged.rows = rows.size();
+  merged.failed = out.failed();
+  merged.written = out.finish();
   return merged;
 }
 

@@ -55,6 +55,8 @@ struct MobilityStudy {
   /// tasks i with in_shard(i, shard), so that each shard drives some of every
   /// vehicle's courses.
   bool in_shard(const FleetTask& t) const;
+  /// The shard's tasks, vehicle after vehicle, each in the courses' order.
+  std::vector<FleetTask> tasks() const;
   std::size_t task_index(const FleetTask& t) const { return t.vehicle * courses.size() + t.slot; }
 };
 
@@ -103,17 +105,19 @@ class MobilityDirectory {
   ~MobilityDirectory();
   MobilityDirectory(const MobilityDirectory&) = delete;
   MobilityDirectory& operator=(const MobilityDirectory&) = delete;
-  /// Whether the task's row was kept from before (then `row` holds it).
+  /// Whether the task has a row (kept from before, or recorded; then `row` holds it).
   bool finished(const FleetTask& task, MobilityRow& row) const;
   /// Keeps the task's row (DIR[/name]/rows/<course>.json), at once.
   void record(const FleetTask& task, const MobilityRow& row);
-  /// The shard's tasks with a row, and all of them.
+  /// The shard's tasks with a row, of them failed, and all of them.
   std::size_t done() const;
+  std::size_t failed() const;
   std::size_t total() const;
   /// Writes every vehicle's tables, their scenarios and the long table from
-  /// `tables` (fleet_mobility_tables' answer); a shard writes none (its rows
-  /// are joined by merge_mobility_shards). Returns the files written.
-  std::vector<std::string> finish(const std::vector<MobilityTables>& tables);
+  /// the rows it holds (every task's, or std::logic_error); a shard writes
+  /// none (its rows are joined by merge_mobility_shards). Returns the files
+  /// written.
+  std::vector<std::string> finish();
 
  private:
   struct Impl;
