@@ -88,7 +88,9 @@ add_library(trackride_lib
   src/trackride/equilibrium.cpp
   src/trackride/impact.cpp
   src/trackride/switching.cpp
+  src/trackride/runge_kutta.cpp
   src/trackride/dopri.cpp
+  src/trackride/imex.cpp
   src/trackride/integrator.cpp
   ${TRACKRIDE_STEPPERS}
   src/trackride/scenario.cpp
@@ -247,6 +249,7 @@ if(BUILD_TESTING AND NOT TRACKRIDE_FUZZ)
     src/trackride/impact_test.cpp
     src/trackride/integrator_test.cpp
     src/trackride/dopri_test.cpp
+    src/trackride/imex_test.cpp
     src/trackride/mobility_test.cpp
     src/trackride/suspension_test.cpp
     src/trackride/hull_test.cpp

@@ -60,14 +60,14 @@ BENCHMARK(BM_Fig4ReducedRtol1e5)->Unit(benchmark::kMillisecond);
 
 // Every solver.method on Fig 4 at the default tolerances, in one run so
 // that the ratios are measured together: range(0) = 0 dopri, 1 adams, 2 bdf,
-// 3 erk.
+// 3 erk, 4 ark4, 5 ark5.
 void BM_Fig4Method(benchmark::State& state) {
-  static const char* kMethods[] = {"dopri", "adams", "bdf", "erk"};
+  static const char* kMethods[] = {"dopri", "adams", "bdf", "erk", "ark4", "ark5"};
   integrate_scenario(state, "fig4_sine015_60kmh.json",
                      {std::string("solver.method=") + kMethods[state.range(0)]});
   state.SetLabel(kMethods[state.range(0)]);
 }
-BENCHMARK(BM_Fig4Method)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Fig4Method)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 
 // Fig 4 as `trackride run` does it, in parts, so that the outputs' cost is
 // measured against the integration's in one run: range(0) = 0 run_scenario

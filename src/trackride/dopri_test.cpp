@@ -8,25 +8,10 @@
 #include <numbers>
 
 #include "trackride/integrator.hpp"
+#include "trackride/stepper_test_systems.hpp"
 
 namespace trackride {
 namespace {
-
-// y = (x, v), x'' = -w^2 x from x = 1: x = cos(w t); g = x crosses + to -
-// at t = pi / (2 w) (+ k pi / w every other crossing).
-struct Oscillator final : Dopri5::System {
-  double w = 2 * std::numbers::pi * 3.0;  // 3 Hz
-  double last_x = 0;
-  long calls = 0;
-  bool rhs(const double* y, double* dy) override {
-    ++calls;
-    last_x = y[0];
-    dy[0] = y[1];
-    dy[1] = -w * w * y[0];
-    return true;
-  }
-  void roots(double* g) override { g[0] = last_x; }
-};
 
 TEST(Dopri, AnOscillatorKeepsItsPhaseAtTightTolerance) {
   Oscillator osc;

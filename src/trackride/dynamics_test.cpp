@@ -409,7 +409,7 @@ TEST(Dynamics, FallingIntoARoadStopsWithAReason) {
 
 TEST(Dynamics, SolverMethodsAgree) {
   // Every method at its defaults within 1e-3 of a tight run (Adams at rtol
-  // 1e-8), and trackride's own stepper and BDF at tight tolerances within
+  // 1e-8), and trackride's own steppers and BDF at tight tolerances within
   // 1e-5 of it: the amplitude is the model's, not the solver's.
   const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.2}};
   auto amplitude = [&](std::vector<std::string> solver) {
@@ -417,8 +417,12 @@ TEST(Dynamics, SolverMethodsAgree) {
     return run_scenario(scenario(road, 30.0, 5.0, solver)).summary.vertical_amplitude_m;
   };
   const double tight = amplitude({"solver.method=\"adams\"", "solver.rtol=1e-8", "solver.atol=1e-10"});
-  for (const char* method : {"dopri", "adams", "bdf", "erk"})
+  for (const char* method : {"dopri", "ark4", "ark5", "adams", "bdf", "erk"})
     EXPECT_NEAR(amplitude({std::string("solver.method=\"") + method + "\""}), tight, 1e-3 * tight) << method;
+  for (const char* method : {"ark4", "ark5"})
+    EXPECT_NEAR(amplitude({std::string("solver.method=\"") + method + "\"", "solver.rtol=1e-9", "solver.atol=1e-11"}),
+                tight, 1e-5 * tight)
+        << method;
   EXPECT_NEAR(amplitude({"solver.method=\"bdf\"", "solver.rtol=1e-9", "solver.atol=1e-11"}), tight, 1e-5 * tight);
   EXPECT_NEAR(amplitude({"solver.method=\"dopri\"", "solver.rtol=1e-9", "solver.atol=1e-11"}), tight, 1e-5 * tight);
   EXPECT_NEAR(amplitude({"solver.method=\"dopri\"", "solver.rtol=1e-9", "solver.atol=1e-11",

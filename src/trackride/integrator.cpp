@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "trackride/dopri.hpp"
+#include "trackride/imex.hpp"
 #include "trackride/stepper.hpp"
 #include "trackride/switching.hpp"
 
@@ -27,31 +28,52 @@ std::string format_seconds(double s) {
   return buf;
 }
 
-// trackride's own Dormand-Prince stepper (dopri.hpp) behind the same driver
-// loop: the switching functions come from each step's last stage, roots are
-// located on the continuous extension, and a restart keeps the step size.
-class DopriStepper final : public Stepper, private Dopri5::System {
+// trackride's own steppers (dopri.hpp, imex.hpp) behind the same driver
+// loop: the switching functions come from each step's last evaluation, roots
+// are located on the continuous extension, and a restart keeps the step size.
+// Accepted steps an ark4/ark5 Jacobian is kept (renewed sooner after an error
+// test fails on it): on Fig 4, 1, 5 and 10 within 10 % in evaluations, 10 the
+// fewest (docs/PERFORMANCE.md).
+constexpr int kJacobianAge = 10;
+
+class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
  public:
-  DopriStepper(double* y, int n, const SolverOptions& o, double duration_s, int roots, Callbacks& cb)
+  OwnStepper(double* y, int n, const SolverOptions& o, double duration_s, int roots, Callbacks& cb)
       : n_(n), duration_s_(duration_s), rate_scale_(o.airborne_rate_tolerance_scale),
-        cb_(cb), fired_(roots, 0), scale_(n_, 1.0),
-        dopri_(n_, roots, {o.rtol, o.atol, o.max_step_s, o.max_steps, 1e-9}, *this) {
+        cb_(cb), fired_(roots, 0), scale_(n_, 1.0) {
+    const RungeKuttaStepper::Options ro{o.rtol, o.atol, o.max_step_s, o.max_steps, 1e-9};
+    System& system = *this;
+    if (o.method == SolverMethod::kDopri) {
+      rk_ = std::make_unique<Dopri5>(n_, roots, ro, system);
+    } else {
+      auto imex = std::make_unique<ImexArk>(n_, roots, ro, system,
+                                            o.method == SolverMethod::kArk4 ? ark436_tableau() : ark548_tableau());
+      imex_ = imex.get();
+      rk_ = std::move(imex);
+    }
     reinit(0.0, y);
   }
   Outcome advance(double t_out, double* y, double& t) override {
-    return dopri_.advance(t_out, duration_s_, y, t, fired_.data()) == Dopri5::Outcome::kRoot
-               ? kRoot
-               : kReached;
+    return rk_->advance(t_out, duration_s_, y, t, fired_.data()) == RungeKuttaStepper::Outcome::kRoot ? kRoot
+                                                                                                       : kReached;
   }
   void root_info(int* flags) override { std::copy(fired_.begin(), fired_.end(), flags); }
   void reinit(double t, double* y) override {
     for (int i = 0; i < cb_.model->wheel_count(); ++i)
       scale_[kChassisStates + 2 * i + 1] = cb_.modes[i] == WheelMode::kAirborne ? rate_scale_ : 1.0;
-    dopri_.restart(t, y, scale_);
-    base_ = {dopri_.steps(), dopri_.rejected_steps(), 0};
+    if (imex_) {
+      // The slip velocities' states (MODEL.md s13): the chassis velocities,
+      // and the rates of arms a penalty contact presses on the road.
+      ImexArk::Linearisation lin{{3, 4, 5}, kJacobianAge};
+      for (int i = 0; i < cb_.model->wheel_count(); ++i)
+        if (cb_.modes[i] == WheelMode::kPenalty) lin.columns.push_back(kChassisStates + 2 * i + 1);
+      imex_->set_linearisation(std::move(lin));
+    }
+    rk_->restart(t, y, scale_);
+    base_ = {rk_->steps(), rk_->rejected_steps(), 0};
   }
-  Counters counters() override { return {dopri_.steps() - base_.steps, dopri_.rejected_steps() - base_.error_test_failures, 0}; }
-  long root_location_evaluations() override { return dopri_.root_iterations(); }
+  Counters counters() override { return {rk_->steps() - base_.steps, rk_->rejected_steps() - base_.error_test_failures, 0}; }
+  long root_location_evaluations() override { return rk_->root_iterations(); }
 
  private:
   bool rhs(const double* y, double* ydot) override {
@@ -70,9 +92,14 @@ class DopriStepper final : public Stepper, private Dopri5::System {
   Callbacks& cb_;
   std::vector<int> fired_;
   std::vector<double> scale_;
-  Dopri5 dopri_;
+  std::unique_ptr<RungeKuttaStepper> rk_;
+  ImexArk* imex_ = nullptr;
   Counters base_;
 };
+
+bool own_stepper(SolverMethod m) {
+  return m == SolverMethod::kDopri || m == SolverMethod::kArk4 || m == SolverMethod::kArk5;
+}
 
 const char* signal_name(int sig) {
   switch (sig) {
@@ -97,6 +124,8 @@ void trace_roots(double t, const std::vector<int>& flags, std::size_t contact_ro
 const char* solver_method_name(SolverMethod method) {
   switch (method) {
     case SolverMethod::kDopri: return "dopri";
+    case SolverMethod::kArk4: return "ark4";
+    case SolverMethod::kArk5: return "ark5";
     case SolverMethod::kAdams: return "adams";
     case SolverMethod::kBdf: return "bdf";
     case SolverMethod::kErk: return "erk";
@@ -105,7 +134,8 @@ const char* solver_method_name(SolverMethod method) {
 }
 
 std::optional<SolverMethod> solver_method_named(const std::string& name) {
-  for (SolverMethod m : {SolverMethod::kDopri, SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk})
+  for (SolverMethod m : {SolverMethod::kDopri, SolverMethod::kArk4, SolverMethod::kArk5,
+                         SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk})
     if (name == solver_method_name(m)) return m;
   return std::nullopt;
 }
@@ -174,8 +204,8 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
   std::vector<double> state = y;  // the buffer every stepper integrates in place
   double* const yv = state.data();
   std::unique_ptr<Stepper> stepper;
-  if (options.method == SolverMethod::kDopri)
-    stepper = std::make_unique<DopriStepper>(yv, n_state, options, duration_s, model.active_root_count(), cb);
+  if (own_stepper(options.method))
+    stepper = std::make_unique<OwnStepper>(yv, n_state, options, duration_s, model.active_root_count(), cb);
   else
     stepper = make_sundials_stepper(yv, n_state, options, duration_s, model.active_root_count(), cb);
   std::vector<int> root_info(model.active_root_count());
@@ -243,7 +273,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
       if (cb.last_friction_held > 0) result.friction_held_time_s += t - t_before;
       if (cb.last_hull_contact) result.hull_contact_time_s += t - t_before;
       // solver.max_steps holds over the run (SUNDIALS counts per call).
-      if (options.method != SolverMethod::kDopri) {
+      if (!own_stepper(options.method)) {
         const Counters now = stepper->counters();
         if (before.steps + now.steps + before.error_test_failures + now.error_test_failures >= options.max_steps)
           throw SolverError(t, "solver.max_steps (" + std::to_string(options.max_steps) + ") reached");

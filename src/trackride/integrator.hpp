@@ -30,6 +30,8 @@ struct InitialState {
 
 enum class SolverMethod {
   kDopri,  ///< "dopri": trackride's own Dormand-Prince 5(4) (dopri.hpp), roots on its extension
+  kArk4,   ///< "ark4": trackride's own linearly implicit ARK4(3)6L[2]SA, the slip mode implicit (imex.hpp)
+  kArk5,   ///< "ark5": the same with ARK5(4)8L[2]SA
   kAdams,  ///< "adams": CVODE Adams-Moulton, fixed-point iteration
   kBdf,    ///< "bdf": CVODE BDF, Newton with a dense difference-quotient Jacobian
   kErk,    ///< "erk": ARKODE explicit Runge-Kutta, Dormand-Prince 5(4)
@@ -39,7 +41,8 @@ const char* solver_method_name(SolverMethod method);
 /// The method of that name, or nullopt.
 std::optional<SolverMethod> solver_method_named(const std::string& name);
 /// Whether this build can run the method: adams, bdf and erk need SUNDIALS,
-/// which the browser's build (web/) does not have; dopri runs everywhere.
+/// which the browser's build (web/) does not have; dopri, ark4 and ark5 run
+/// everywhere.
 bool solver_method_available(SolverMethod method);
 
 /// Error-test failures allowed within one step, in every method. A step

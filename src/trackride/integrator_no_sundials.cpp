@@ -5,7 +5,9 @@
 
 namespace trackride {
 
-bool solver_method_available(SolverMethod method) { return method == SolverMethod::kDopri; }
+bool solver_method_available(SolverMethod method) {
+  return method == SolverMethod::kDopri || method == SolverMethod::kArk4 || method == SolverMethod::kArk5;
+}
 
 std::unique_ptr<Stepper> make_sundials_stepper(double*, int, const SolverOptions& options, double, int, Callbacks&) {
   throw SolverError(0, std::string("solver.method \"") + solver_method_name(options.method) +

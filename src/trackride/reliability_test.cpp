@@ -270,7 +270,9 @@ void expect_windowed_run_is_whole_run(const Scenario& s, TrajectoryFit fit, doub
   for (std::size_t k = 0; k < ra.samples.size(); ++k) ASSERT_EQ(ra.samples[k].y, rb.samples[k].y) << k;
   EXPECT_EQ(ra.stats.steps, rb.stats.steps);
   EXPECT_EQ(ra.stats.corner_impacts, rb.stats.corner_impacts);
-  if (fit == TrajectoryFit::kQuintic) EXPECT_GE(ra.stats.corner_impacts, 2);
+  if (fit == TrajectoryFit::kQuintic) {
+    EXPECT_GE(ra.stats.corner_impacts, 2);
+  }
   EXPECT_EQ(windowed->misses(), 0u);
   EXPECT_GT(static_cast<double>(windowed->window_begin()) * s.trajectory_step_m, moved_m);  // it moved
 }

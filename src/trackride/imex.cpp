@@ -1,0 +1,186 @@
+#include "trackride/imex.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace trackride {
+namespace {
+
+// Kennedy & Carpenter, "Additive Runge-Kutta schemes for convection-diffusion-
+// reaction equations", Appl. Numer. Math. 44 (2003) 139-181: the explicit and
+// implicit tables of ARK4(3)6L[2]SA and ARK5(4)8L[2]SA, their
+// rational coefficients rounded to double. The nodes c are not needed: the
+// system is autonomous.
+constexpr double ark436_explicit[] = {
+    0, 0, 0, 0, 0, 0,
+    0.5, 0, 0, 0, 0, 0,
+    0.221776, 0.110224, 0, 0, 0, 0,
+    -0.04884659515311858, -0.177720652326401, 0.84656724747951961, 0, 0, 0,
+    -0.15541685842491548, -0.3567050098221991, 1.0587258798684427, 0.30339598837867193, 0, 0,
+    0.20142435067267633, 0.0087420578429041849, 0.15993995707168115, 0.40382906052207751, 0.22606457389066084, 0,
+};
+constexpr double ark436_implicit[] = {
+    0, 0, 0, 0, 0, 0,
+    0.25, 0.25, 0, 0, 0, 0,
+    0.13777600000000001, -0.055775999999999999, 0.25, 0, 0, 0,
+    0.14463686602698217, -0.22393190761334475, 0.44929504158636258, 0.25, 0, 0,
+    0.098258783283564771, -0.59154424281967044, 0.81012105382829958, 0.28316440570780599, 0.25, 0,
+    0.15791629516167136, 0, 0.18675894052400077, 0.68056529530933463, -0.27524053099500667, 0.25,
+};
+constexpr double ark436_b[] = {0.15791629516167136, 0, 0.18675894052400077, 0.68056529530933463, -0.27524053099500667, 0.25};
+constexpr double ark436_d[] = {0.15471180076321217, 0, 0.18920519166068023, 0.70204537122892186, -0.31918739906357912, 0.27322503541076487};
+constexpr double ark548_explicit[] = {
+    0, 0, 0, 0, 0, 0, 0, 0,
+    0.40999999999999998, 0, 0, 0, 0, 0, 0, 0,
+    0.17753520777580992, 0.082394376672570227, 0, 0, 0, 0, 0, 0,
+    0.12262307902976895, 0, 0.075527407662734677, 0, 0, 0, 0, 0,
+    2.2901776494938124, 0, 11.244925765143737, -12.615103414637549, 0, 0, 0, 0,
+    0.40294451783476792, 0, 1.3540123800181454, -1.4857008988406062, -0.031255999012307065, 0, 0, 0,
+    1.4641384430844078, 0, 7.2304686798580153, -7.8446071229424232, -0.125, -0.125, 0, 0,
+    -1.6748080049977643, 0, -6.3894386455592986, 14.692200676518024, 0.094666234325682705, -7.2111573276528604, 1.4885370673662177, 0,
+};
+constexpr double ark548_implicit[] = {
+    0, 0, 0, 0, 0, 0, 0, 0,
+    0.20499999999999999, 0.20499999999999999, 0, 0, 0, 0, 0, 0,
+    0.10249999999999999, -0.047570415551619845, 0.20499999999999999, 0, 0, 0, 0, 0,
+    0.073899440792006915, 0, -0.080748954099503292, 0.20499999999999999, 0, 0, 0, 0,
+    0.29921811830801498, 0, 2.4638206661140414, -2.0480387844220567, 0.20499999999999999, 0, 0, 0,
+    0.14689238442881303, 0, 0.11740332879881549, -0.22170196800245401, -0.0075937452251744813, 0.20499999999999999, 0, 0,
+    0.17845729560319554, 0, 1.0197467452199207, -0.22154535039396367, -0.036124916205265319, -0.54553377422388716, 0.20499999999999999, 0,
+    -0.09554858675139874, 0, 0, 2.3386928037652464, -0.14043175608247527, -2.0705877079565589, 0.76287524702518661, 0.20499999999999999,
+};
+constexpr double ark548_b[] = {-0.09554858675139874, 0, 0, 2.3386928037652464, -0.14043175608247527, -2.0705877079565589, 0.76287524702518661, 0.20499999999999999};
+constexpr double ark548_d[] = {-0.09957696480500873, 0, 0, 2.4071628799997749, -0.1601481830855136, -2.1442365964445265, 0.77956562242499827, 0.21723324191027585};
+
+}  // namespace
+
+const ArkTableau& ark436_tableau() {
+  static const ArkTableau t{"ARK4(3)6L[2]SA", 6, 4, ark436_explicit, ark436_implicit, ark436_b, ark436_d};
+  return t;
+}
+const ArkTableau& ark548_tableau() {
+  static const ArkTableau t{"ARK5(4)8L[2]SA", 8, 5, ark548_explicit, ark548_implicit, ark548_b, ark548_d};
+  return t;
+}
+
+ImexArk::ImexArk(int n, int n_roots, const Options& options, System& system, const ArkTableau& tableau)
+    : RungeKuttaStepper(n, n_roots, options, system, tableau.order), tab_(tableau) {
+  stage_f_.assign(static_cast<std::size_t>(tab_.stages) * n, 0.0);
+  stage_g_.assign(static_cast<std::size_t>(tab_.stages) * n, 0.0);
+  for (auto* v : {&r_, &z_, &e_, &ypert_, &fpert_, &y0_, &f0_}) v->assign(n, 0.0);
+  set_linearisation({});
+}
+
+void ImexArk::set_linearisation(Linearisation linearisation) {
+  lin_ = std::move(linearisation);
+  lin_.max_age_steps = std::max(1, lin_.max_age_steps);
+  m_ = static_cast<int>(lin_.columns.size());
+  jac_ = Eigen::MatrixXd::Zero(n_, m_);
+  small_ = Eigen::MatrixXd::Identity(m_, m_);
+  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(m_);
+  rs_.resize(m_);
+  zs_.resize(m_);
+  need_jacobian_ = true;
+}
+
+// Forward differences at (y_, f_) (backward where y_ + delta cannot be
+// evaluated; a zero column where neither can), delta = sqrt(eps) max(1, |y_c|).
+void ImexArk::difference_jacobian() {
+  ++jacobians_;
+  std::copy(y_.begin(), y_.end(), ypert_.begin());
+  for (int k = 0; k < m_; ++k) {
+    const int c = lin_.columns[k];
+    const double delta = std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(y_[c]));
+    double used = 0.0;
+    for (double signed_delta : {delta, -delta}) {
+      ypert_[c] = y_[c] + signed_delta;
+      if (eval(ypert_.data(), fpert_.data())) {
+        used = ypert_[c] - y_[c];  // the increment as represented
+        break;
+      }
+    }
+    ypert_[c] = y_[c];
+    for (int i = 0; i < n_; ++i) jac_(i, k) = used == 0.0 ? 0.0 : (fpert_[i] - f_[i]) / used;
+  }
+  need_jacobian_ = false;
+  jacobian_here_ = true;
+  age_ = 0;
+}
+
+// One step of the pair (MODEL.md s13). Stage i: Z_i = Y_i - y_n solves
+//   (I - h gamma J) Z_i = h sum_{j<i} [aE_ij (F_j - G_j) + aI_ij G_j],
+// F_j = f(Y_j), G_j = J Z_j; since J has m non-zero columns, the solve is
+// Z_c = (I - h gamma J_cc)^-1 r_c on them, G = J Z_c, Z = r + h gamma G.
+// The explicit and implicit parts add up to F_j, so the weights apply to f
+// alone: y_n+1 = y_n + h sum b_j F_j, error h sum (b_j - d_j) F_j, not filtered
+// by (I - h gamma J)^-1: with a J older than the step, the filter hides the
+// explicit part's error in the stiff components (MODEL.md s13).
+bool ImexArk::step(double h) {
+  if (m_ > 0 && (need_jacobian_ || age_ >= lin_.max_age_steps)) difference_jacobian();
+  const int s = tab_.stages;
+  const double hg = h * tab_.gamma();
+  if (m_ > 0) {
+    for (int a = 0; a < m_; ++a)
+      for (int b = 0; b < m_; ++b) small_(a, b) = (a == b ? 1.0 : 0.0) - hg * jac_(lin_.columns[a], b);
+    lu_.compute(small_);
+  }
+  const double* y = y_.data();
+  std::copy(f_.begin(), f_.end(), stage_f_.begin());  // stage 1 is explicit: Y_1 = y_n
+  std::fill(stage_g_.begin(), stage_g_.begin() + n_, 0.0);
+  for (int i = 1; i < s; ++i) {
+    const double* ae = tab_.explicit_a + i * s;
+    const double* ai = tab_.implicit_a + i * s;
+    std::fill(r_.begin(), r_.end(), 0.0);
+    for (int j = 0; j < i; ++j) {
+      const double* fj = stage_f_.data() + j * n_;
+      const double* gj = stage_g_.data() + j * n_;
+      const double cf = h * ae[j], cg = h * (ai[j] - ae[j]);
+      for (int k = 0; k < n_; ++k) r_[k] += cf * fj[k] + cg * gj[k];
+    }
+    double* gi = stage_g_.data() + i * n_;
+    if (m_ > 0) {
+      for (int a = 0; a < m_; ++a) rs_[a] = r_[lin_.columns[a]];
+      zs_ = lu_.solve(rs_);
+      for (int k = 0; k < n_; ++k) gi[k] = jac_.row(k).dot(zs_);
+    } else {
+      std::fill(gi, gi + n_, 0.0);
+    }
+    for (int k = 0; k < n_; ++k) ypert_[k] = y[k] + r_[k] + hg * gi[k];
+    if (!eval(ypert_.data(), stage_f_.data() + i * n_)) return reject(h, 0.25);  // an arm off its curve: a shorter step
+  }
+  for (int k = 0; k < n_; ++k) {
+    double sum = 0.0, err = 0.0;
+    for (int j = 0; j < s; ++j) {
+      const double fj = stage_f_[j * n_ + k];
+      sum += tab_.b[j] * fj;
+      err += (tab_.b[j] - tab_.d[j]) * fj;
+    }
+    ynew_[k] = y[k] + h * sum;
+    e_[k] = h * err;
+  }
+  if (!eval(ynew_.data(), fnew_.data())) return reject(h, 0.25);  // an arm off its curve: a shorter step
+  if (n_roots_ > 0) sys_.roots(g_new_.data());
+  const double err = error_norm(e_.data());
+  if (!(err <= 1.0)) {
+    if (!jacobian_here_) need_jacobian_ = true;  // an older J may be what failed
+    return reject(h, rejection_factor(err));
+  }
+  y0_ = y_;
+  f0_ = f_;
+  ++age_;
+  jacobian_here_ = false;
+  return accept(h, err);
+}
+
+// Cubic Hermite on (y_n, f_n) and (y_n+1, f_n+1): third order, so its error
+// is O(h^4) against the step's O(h^(q+1)).
+void ImexArk::interpolate(double theta, double* out) const {
+  const double t2 = theta * theta, t1 = 1.0 - theta;
+  const double h00 = (1.0 + 2.0 * theta) * t1 * t1, h10 = theta * t1 * t1, h01 = t2 * (3.0 - 2.0 * theta),
+               h11 = t2 * (theta - 1.0);
+  for (int k = 0; k < n_; ++k)
+    out[k] = h00 * y0_[k] + h01 * y_[k] + h_prev_ * (h10 * f0_[k] + h11 * f_[k]);
+}
+
+}  // namespace trackride
