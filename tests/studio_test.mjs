@@ -197,7 +197,19 @@ try {
     const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify({...fig4, solver: {method: "adams"}})));
     const text = await settled(page, 1);
     check(text === 'trackride: scenario: solver.method: "adams" needs SUNDIALS, which this build (the browser\'s) ' +
-                   'does not have: use "dopri"', `adams is refused in the browser: "${text}"`);
+                   'does not have: use "dopri", "ark4" or "ark5"', `adams is refused in the browser: "${text}"`);
+    await page.close();
+  }
+  {
+    // trackride's own linearly implicit pair (docs/MODEL.md s13) runs in the page as in
+    // the CLI: the same code, so Fig 4's amplitude to 1e-6 (the page's math library may
+    // round differently).
+    const ark = {...fig4, solver: {method: "ark5"}};
+    const cliArk = cliRun(ark, "ark5");
+    const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify(ark)));
+    const s = JSON.parse(await settled(page, 1));
+    check(s.solver.method === "ark5" && s.complete && rel(s.vertical_amplitude_m, cliArk.vertical_amplitude_m) <= 1e-6,
+          `ark5 runs in the browser: ${s.vertical_amplitude_m} against the CLI's ${cliArk.vertical_amplitude_m}`);
     await page.close();
   }
   {
