@@ -60,7 +60,7 @@ def main():
         print("| run | method | steps at 5 / 50 ms | switches at 5 / 50 ms | corner impacts 5 / 50 | "
               "height amplitude moved | pitch amplitude moved |\n|---|---|---|---|---|---|---|")
         for scen, sets, name in cases:
-            for m in ("dopri", "ark5"):
+            for m in ("dopri", "ark4", "ark5"):
                 p, q = run(scen, sets + [f'solver.method="{m}"']), run(scen, sets + [f'solver.method="{m}"',
                                                                                      "solver.max_step_s=0.05"])
                 print(f"| {name} | {m} | {p['steps']} / {q['steps']} | {p['contact_switches']} / "

@@ -34,9 +34,9 @@ struct ArkTableau {
   double gamma() const { return implicit_a[stages + 1]; }
 };
 
-/// ARK4(3)6L[2]SA and ARK5(4)8L[2]SA (Kennedy & Carpenter, Appl. Numer.
-/// Math. 44, 2003).
-const ArkTableau& ark436_tableau();
+/// ARK4(3)7L[2]SA1 (Kennedy & Carpenter, Appl. Numer. Math. 136, 2019) and
+/// ARK5(4)8L[2]SA (Appl. Numer. Math. 44, 2003).
+const ArkTableau& ark437_tableau();
 const ArkTableau& ark548_tableau();
 
 class ImexArk final : public RungeKuttaStepper {

@@ -20,7 +20,7 @@ namespace {
 // Order conditions up to three (Kennedy & Carpenter 2003, s2): each table
 // alone, and coupled, with the shared weights b and nodes c.
 TEST(Imex, TheTablesMeetTheirOrderConditions) {
-  for (const ArkTableau* t : {&ark436_tableau(), &ark548_tableau()}) {
+  for (const ArkTableau* t : {&ark437_tableau(), &ark548_tableau()}) {
     const int s = t->stages;
     auto ae = [&](int i, int j) { return t->explicit_a[i * s + j]; };
     auto ai = [&](int i, int j) { return t->implicit_a[i * s + j]; };
@@ -104,7 +104,7 @@ TEST(Imex, ConvergesAtItsOrderWithAnExactOrAStaleJacobian) {
   Smooth ref_sys;
   Dopri5 ref(2, 0, {1e-13, 1e-15, 0.01, 1000000, 1e-9}, ref_sys);
   const double exact = smooth_at_1(ref);
-  for (const ArkTableau* tab : {&ark436_tableau(), &ark548_tableau()})
+  for (const ArkTableau* tab : {&ark437_tableau(), &ark548_tableau()})
     for (int age : {1, 1000000}) {
       double err[2];
       for (int k = 0; k < 2; ++k) {
@@ -141,7 +141,7 @@ struct StiffPair final : RungeKuttaStepper::System {
 
 TEST(Imex, AStiffModeIsStableAtTheStepTheSmoothPartAllows) {
   const double y0[2] = {2.0, 1.0};
-  for (const ArkTableau* tab : {&ark436_tableau(), &ark548_tableau()}) {
+  for (const ArkTableau* tab : {&ark437_tableau(), &ark548_tableau()}) {
     StiffPair sys;
     ImexArk ark(2, 0, {1e-6, 1e-8, 1.0, 1000000, 1e-9}, sys, *tab);
     ark.set_linearisation({{0, 1}, 10});
@@ -168,11 +168,12 @@ TEST(Imex, AStiffModeIsStableAtTheStepTheSmoothPartAllows) {
 }
 
 // The oscillator's crossings at (1/2 + 2k) pi / w are located on the cubic
-// Hermite extension to its accuracy at rtol 1e-8 (third order: 2e-8 s here,
-// against dopri's 2e-9 on its fourth-order one, dopri_test.cpp).
+// Hermite extension to its accuracy: its error is at most h^4 max|x''''| /
+// 384, so the crossing's at most h^4 w^3 / 384 = 1.7e-7 s with the 10 ms cap
+// (dopri: 2e-9 s on its fourth-order extension, dopri_test.cpp).
 
 TEST(Imex, ZeroCrossingsAreLocatedOnTheHermiteExtension) {
-  for (const ArkTableau* tab : {&ark436_tableau(), &ark548_tableau()}) {
+  for (const ArkTableau* tab : {&ark437_tableau(), &ark548_tableau()}) {
     Oscillator osc;
     ImexArk ark(2, 1, {1e-8, 1e-10, 0.01, 1000000, 1e-9}, osc, *tab);
     ark.set_linearisation({{1}, 10});  // the rate's column: J is then not f's whole Jacobian
@@ -182,7 +183,9 @@ TEST(Imex, ZeroCrossingsAreLocatedOnTheHermiteExtension) {
     for (int crossing = 0; crossing < 3; ++crossing) {
       ASSERT_EQ(ark.advance(1.0, 1.0, y, t, &fired), RungeKuttaStepper::Outcome::kRoot);
       EXPECT_EQ(fired, 1);
-      EXPECT_NEAR(t, (0.5 + 2.0 * crossing) * std::numbers::pi / osc.w, 2e-8) << tab->name << " " << crossing;
+      EXPECT_NEAR(t, (0.5 + 2.0 * crossing) * std::numbers::pi / osc.w,
+                  std::pow(0.01, 4) * std::pow(osc.w, 3) / 384)
+          << tab->name << " " << crossing;
       EXPECT_LE(y[0], 0.0);
       EXPECT_GT(y[0], -1e-6);
       ark.restart(t, y, {});

@@ -47,7 +47,7 @@ class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
       rk_ = std::make_unique<Dopri5>(n_, roots, ro, system);
     } else {
       auto imex = std::make_unique<ImexArk>(n_, roots, ro, system,
-                                            o.method == SolverMethod::kArk4 ? ark436_tableau() : ark548_tableau());
+                                            o.method == SolverMethod::kArk4 ? ark437_tableau() : ark548_tableau());
       imex_ = imex.get();
       rk_ = std::move(imex);
     }

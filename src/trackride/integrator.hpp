@@ -30,7 +30,7 @@ struct InitialState {
 
 enum class SolverMethod {
   kDopri,  ///< "dopri": trackride's own Dormand-Prince 5(4) (dopri.hpp), roots on its extension
-  kArk4,   ///< "ark4": trackride's own linearly implicit ARK4(3)6L[2]SA, the slip mode implicit (imex.hpp)
+  kArk4,   ///< "ark4": trackride's own linearly implicit ARK4(3)7L[2]SA1, the slip mode implicit (imex.hpp)
   kArk5,   ///< "ark5": the same with ARK5(4)8L[2]SA
   kAdams,  ///< "adams": CVODE Adams-Moulton, fixed-point iteration
   kBdf,    ///< "bdf": CVODE BDF, Newton with a dense difference-quotient Jacobian
