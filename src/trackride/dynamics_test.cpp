@@ -430,6 +430,22 @@ TEST(Dynamics, SolverMethodsAgree) {
               tight, 1e-5 * tight);
 }
 
+// The traditional model on trackride's linearly implicit pairs, which take
+// every penalty arm's rate into their Jacobian (MODEL.md s13): within 1e-3
+// of BDF at rtol 1e-9, as the reduced model's methods are of their tight run.
+TEST(Dynamics, TheTraditionalModelOnTheImplicitPairsAgreesWithBdf) {
+  const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", 0.2}};
+  auto amplitude = [&](std::vector<std::string> solver) {
+    solver.insert(solver.end(), {"model=full", "amplitude_after_s=1"});
+    const RunArtifacts run = run_scenario(scenario(road, 30.0, 2.0, solver));
+    EXPECT_EQ(run.failure, "");
+    return run.summary.vertical_amplitude_m;
+  };
+  const double tight = amplitude({"solver.method=\"bdf\"", "solver.rtol=1e-9", "solver.atol=1e-11"});
+  for (const char* method : {"ark4", "ark5"})
+    EXPECT_NEAR(amplitude({std::string("solver.method=\"") + method + "\""}), tight, 1e-3 * tight) << method;
+}
+
 // BDF from rest: on the 0.5 1/m road the front arm hangs (wheel 1 airborne)
 // and its rate starts at zero, as do the chassis rates. CVODE's own
 // difference quotients gave those states increments near 1e-22 at the first
