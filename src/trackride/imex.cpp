@@ -68,11 +68,28 @@ const ArkTableau& ark548_tableau() {
   return t;
 }
 
+double ArkTableau::node(int i) const {
+  double c = 0.0;
+  for (int j = 0; j < i; ++j) c += explicit_a[i * stages + j];
+  return c;
+}
+
+double ArkTableau::largest_node_gap() const {
+  std::vector<double> c(stages);
+  for (int i = 0; i < stages; ++i) c[i] = node(i);
+  std::sort(c.begin(), c.end());
+  double gap = 0.0;
+  for (int i = 1; i < stages; ++i) gap = std::max(gap, c[i] - c[i - 1]);
+  return gap;
+}
+
 ImexArk::ImexArk(int n, int n_roots, const Options& options, System& system, const ArkTableau& tableau)
     : RungeKuttaStepper(n, n_roots, options, system, tableau.order), tab_(tableau) {
   stage_f_.assign(static_cast<std::size_t>(tab_.stages) * n, 0.0);
   stage_g_.assign(static_cast<std::size_t>(tab_.stages) * n, 0.0);
   for (auto* v : {&r_, &z_, &e_, &ypert_, &fpert_, &y0_, &f0_}) v->assign(n, 0.0);
+  g_stage_.assign(n_roots, 0.0);
+  dipped_.assign(n_roots, 0);
   set_linearisation({});
 }
 
@@ -88,14 +105,18 @@ void ImexArk::set_linearisation(Linearisation linearisation) {
   need_jacobian_ = true;
 }
 
-// Forward differences at (y_, f_) (backward where y_ + delta cannot be
-// evaluated; a zero column where neither can), delta = sqrt(eps) max(1, |y_c|).
+// One-sided differences at (y_, f_), delta = sqrt(eps) max(1, |y_c|) away
+// from zero (the other side where y_ + delta cannot be evaluated; a zero
+// column where neither can).
 void ImexArk::difference_jacobian() {
   ++jacobians_;
   std::copy(y_.begin(), y_.end(), ypert_.begin());
   for (int k = 0; k < m_; ++k) {
     const int c = lin_.columns[k];
-    const double delta = std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(y_[c]));
+    // Away from zero (y_c's sign): a mirror image of the state (v_x -> -v_x)
+    // gets the mirrored increments, so a mirrored run stays the mirror image.
+    const double delta = std::copysign(
+        std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(y_[c])), y_[c]);
     double used = 0.0;
     for (double signed_delta : {delta, -delta}) {
       ypert_[c] = y_[c] + signed_delta;
@@ -111,6 +132,15 @@ void ImexArk::difference_jacobian() {
   jacobian_here_ = true;
   age_ = 0;
 }
+
+namespace {
+
+// A sign change seen at a stage alone is chased down to steps this short;
+// below, the step goes on (a stage value's own error, or a hop shorter than
+// any output could show).
+constexpr double kShortestHop_s = 1e-6;
+
+}  // namespace
 
 // One step of the pair (MODEL.md s13). Stage i: Z_i = Y_i - y_n solves
 //   (I - h gamma J) Z_i = h sum_{j<i} [aE_ij (F_j - G_j) + aI_ij G_j],
@@ -130,6 +160,8 @@ bool ImexArk::step(double h) {
     lu_.compute(small_);
   }
   const double* y = y_.data();
+  double first_dip = 1.0;
+  std::fill(dipped_.begin(), dipped_.end(), 0);
   std::copy(f_.begin(), f_.end(), stage_f_.begin());  // stage 1 is explicit: Y_1 = y_n
   std::fill(stage_g_.begin(), stage_g_.begin() + n_, 0.0);
   for (int i = 1; i < s; ++i) {
@@ -152,6 +184,17 @@ bool ImexArk::step(double h) {
     }
     for (int k = 0; k < n_; ++k) ypert_[k] = y[k] + r_[k] + hg * gi[k];
     if (!eval(ypert_.data(), stage_f_.data() + i * n_)) return reject(h, 0.25);  // an arm off its curve: a shorter step
+    // The switching functions at the stage (s13): a sign change there that
+    // the step's end does not show is a switch and its reversal within the
+    // step (a short hop), which the step is then cut to its node to see.
+    if (n_roots_ > 0) {
+      sys_.roots(g_stage_.data());
+      for (int r = 0; r < n_roots_; ++r)
+        if (g_[r] > 0.0 && g_stage_[r] <= 0.0) {
+          dipped_[r] = 1;
+          first_dip = std::min(first_dip, tab_.node(i));
+        }
+    }
   }
   for (int k = 0; k < n_; ++k) {
     double sum = 0.0, err = 0.0;
@@ -170,6 +213,9 @@ bool ImexArk::step(double h) {
     if (!jacobian_here_) need_jacobian_ = true;  // an older J may be what failed
     return reject(h, rejection_factor(err));
   }
+  for (int r = 0; r < n_roots_; ++r)
+    if (dipped_[r] && g_new_[r] > 0.0 && h > kShortestHop_s)  // to the first such stage, or halved
+      return reject(h, first_dip < 0.9 ? std::max(first_dip, 0.05) : 0.5);
   y0_ = y_;
   f0_ = f_;
   ++age_;

@@ -32,6 +32,12 @@ struct ArkTableau {
   const double* b;
   const double* d;
   double gamma() const { return implicit_a[stages + 1]; }
+  /// Stage i's node c_i = sum_j a_ij.
+  double node(int i) const;
+  /// The widest gap between the nodes 0 = c_1, ..., c_s = 1 in order, as a
+  /// fraction of the step: the stepper reads the switching functions at
+  /// every stage, so they are sampled at least every this h.
+  double largest_node_gap() const;
 };
 
 /// ARK4(3)7L[2]SA1 (Kennedy & Carpenter, Appl. Numer. Math. 136, 2019) and
@@ -76,6 +82,8 @@ class ImexArk final : public RungeKuttaStepper {
   std::vector<double> r_, z_, e_, ypert_, fpert_;
   Eigen::VectorXd rs_, zs_;
   std::vector<double> y0_, f0_;        // the last accepted step's start, for the interpolant
+  std::vector<double> g_stage_;        // g at a stage
+  std::vector<int> dipped_;            // which g changed sign at some stage of the step
 };
 
 }  // namespace trackride

@@ -198,5 +198,32 @@ TEST(Imex, ZeroCrossingsAreLocatedOnTheHermiteExtension) {
   }
 }
 
+// g = x + 0.99 on the oscillator x = cos(w t) dips below zero for 15 ms
+// around t = pi / w and rises again: a step that spans the dip shows g > 0 at
+// both ends. The pair reads g at every stage (nodes at most 0.3 h apart), so
+// with 30 ms steps it still sees the dip, cuts the step and reports the
+// crossing at (pi - acos(0.99)) / w.
+struct Dip final : RungeKuttaStepper::System {
+  Oscillator osc;
+  bool rhs(const double* y, double* dy) override { return osc.rhs(y, dy); }
+  void roots(double* g) override { g[0] = osc.last_x + 0.99; }
+};
+
+TEST(Imex, AShortDipOfASwitchingFunctionInsideAStepIsFound) {
+  for (const ArkTableau* tab : {&ark437_tableau(), &ark548_tableau()}) {
+    EXPECT_LE(tab->largest_node_gap(), 0.35) << tab->name;
+    Dip dip;
+    // Loose tolerances: the 30 ms cap sets the steps, twice the dip's width.
+    ImexArk ark(2, 1, {1e-3, 1e-3, 0.03, 1000000, 1e-9}, dip, *tab);
+    ark.set_linearisation({{1}, 10});
+    double y[2] = {1.0, 0.0}, t = 0;
+    ark.restart(0.0, y, {});
+    int fired = 0;
+    ASSERT_EQ(ark.advance(0.5, 0.5, y, t, &fired), RungeKuttaStepper::Outcome::kRoot) << tab->name;
+    EXPECT_EQ(fired, 1);
+    EXPECT_NEAR(t, (std::numbers::pi - std::acos(0.99)) / dip.osc.w, 1e-4) << tab->name;
+  }
+}
+
 }  // namespace
 }  // namespace trackride

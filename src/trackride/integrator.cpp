@@ -31,6 +31,10 @@ std::string format_seconds(double s) {
 // trackride's own steppers (dopri.hpp, imex.hpp) behind the same driver
 // loop: the switching functions come from each step's last evaluation, roots
 // are located on the continuous extension, and a restart keeps the step size.
+const ArkTableau& ark_tableau(SolverMethod m) {
+  return m == SolverMethod::kArk4 ? ark437_tableau() : ark548_tableau();
+}
+
 // Accepted steps an ark4/ark5 Jacobian is kept (renewed sooner after an error
 // test fails on it): on Fig 4, 1, 5 and 10 within 10 % in evaluations, 10 the
 // fewest (docs/PERFORMANCE.md).
@@ -41,13 +45,15 @@ class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
   OwnStepper(double* y, int n, const SolverOptions& o, double duration_s, int roots, Callbacks& cb)
       : n_(n), duration_s_(duration_s), rate_scale_(o.airborne_rate_tolerance_scale),
         cb_(cb), fired_(roots, 0), scale_(n_, 1.0) {
-    const RungeKuttaStepper::Options ro{o.rtol, o.atol, o.max_step_s, o.max_steps, 1e-9};
+    RungeKuttaStepper::Options ro{o.rtol, o.atol, o.max_step_s, o.max_steps, 1e-9};
     System& system = *this;
     if (o.method == SolverMethod::kDopri) {
       rk_ = std::make_unique<Dopri5>(n_, roots, ro, system);
     } else {
-      auto imex = std::make_unique<ImexArk>(n_, roots, ro, system,
-                                            o.method == SolverMethod::kArk4 ? ark437_tableau() : ark548_tableau());
+      // max_step_s bounds how far apart the switching functions are read:
+      // dopri reads them at its steps' ends, the pairs at every stage too.
+      ro.max_step_s = longest_step_s(o);
+      auto imex = std::make_unique<ImexArk>(n_, roots, ro, system, ark_tableau(o.method));
       imex_ = imex.get();
       rk_ = std::move(imex);
     }
@@ -138,6 +144,11 @@ std::optional<SolverMethod> solver_method_named(const std::string& name) {
                          SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk})
     if (name == solver_method_name(m)) return m;
   return std::nullopt;
+}
+
+double longest_step_s(const SolverOptions& options) {
+  const bool ark = options.method == SolverMethod::kArk4 || options.method == SolverMethod::kArk5;
+  return ark ? options.max_step_s / ark_tableau(options.method).largest_node_gap() : options.max_step_s;
 }
 
 SolverError::SolverError(double t_s, const std::string& why, std::shared_ptr<const RunResult> partial)

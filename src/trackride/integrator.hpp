@@ -56,7 +56,10 @@ struct SolverOptions {
   SolverMethod method = SolverMethod::kDopri;
   double rtol = 1e-6;          ///< relative tolerance, > 0
   double atol = 1e-8;          ///< absolute tolerance (m, rad, m/s, rad/s), > 0
-  double max_step_s = 0.005;   ///< longest step, s (bounds how long a lift-off can hide)
+  /// Longest interval between two readings of the switching functions, s
+  /// (bounds how long a hop can hide): dopri's longest step; ark4 and ark5,
+  /// which read them at every stage, step up to max_step_s / 0.3.
+  double max_step_s = 0.005;
   long max_steps = 2000000;    ///< over the whole run
   int max_order = 0;           ///< method order cap, 0 = CVODE's default (12 Adams, 5 BDF)
   double max_wall_s = 0;       ///< wall-clock limit of the integration, s (0: none)
@@ -73,6 +76,11 @@ struct SolverOptions {
   /// as a failure "interrupted by a stop request".
   std::function<bool()> stop_requested;
 };
+
+/// The longest step `options.method` takes, s: max_step_s, or for ark4 and
+/// ark5, which read the switching functions at every stage, max_step_s over
+/// the widest gap between their nodes (docs/MODEL.md s13).
+double longest_step_s(const SolverOptions& options);
 
 /// How often SolverOptions::stop_requested is asked, s of wall clock.
 constexpr double kStopPollInterval_s = 0.2;

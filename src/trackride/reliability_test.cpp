@@ -284,6 +284,10 @@ TEST(Reliability, AWindowedTrajectoryGivesTheWholeRunBitForBit) {
   expect_windowed_run_is_whole_run(load_scenario(kSource + "/scenarios/examples/iso8608_c_60kmh.json",
                                                  {"duration_s=3", "amplitude_after_s=1"}),
                                    TrajectoryFit::kQuintic, 20.0);
+  // ark4 steps up to max_step_s / 0.3: the window reaches its longest step.
+  expect_windowed_run_is_whole_run(load_scenario(kSource + "/scenarios/examples/iso8608_c_60kmh.json",
+                                                 {"duration_s=3", "amplitude_after_s=1", "solver.method=\"ark4\""}),
+                                   TrajectoryFit::kQuintic, 20.0);
   // A half-round 60 m ahead, beyond the first window (35 m): no wheel
   // switches on the flat before it, so its corners reach the brackets only as
   // the window moves on (without that the front wheel rolled through the foot

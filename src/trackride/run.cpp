@@ -129,7 +129,7 @@ constexpr double kTrajectoryChunk_m = 256.0;
 // How far beyond the vehicle's ends the trajectory must reach at a check
 // point: what one longest step covers, twice, with the slip's 10 %, and 2 m.
 double reach_margin_m(const Scenario& s) {
-  return 2.0 + 2.2 * std::abs(s.speed_mps()) * s.solver.max_step_s;
+  return 2.0 + 2.2 * std::abs(s.speed_mps()) * longest_step_s(s.solver);
 }
 
 // The nodes of a run's grid over `range` (as the trajectory counts them), and

@@ -90,14 +90,14 @@ class RungeKuttaStepper {
   double t_prev_ = 0, h_prev_ = 0;   // the last accepted step
   std::vector<double> y_, f_;        // the state at t_ and f there
   std::vector<double> ynew_, fnew_;  // a trial step's end and f there
-  std::vector<double> g_new_;        // g at ynew_
+  std::vector<double> g_, g_new_;    // g at y_ and at ynew_
 
  private:
   void locate_root();  // within the last accepted step
 
   double exponent_;  // 1 / order
   std::vector<double> scale_, ytmp_, ftmp_;
-  std::vector<double> g_, g_trial_, g_a_, g_b_, y_trial_, dy_trial_;
+  std::vector<double> g_trial_, g_a_, g_b_, y_trial_, dy_trial_;
   bool root_pending_ = false;
   double root_t_ = 0;
   std::vector<double> root_y_;
