@@ -87,7 +87,7 @@ ImexArk::ImexArk(int n, int n_roots, const Options& options, System& system, con
     : RungeKuttaStepper(n, n_roots, options, system, tableau.order), tab_(tableau) {
   stage_f_.assign(static_cast<std::size_t>(tab_.stages) * n, 0.0);
   stage_g_.assign(static_cast<std::size_t>(tab_.stages) * n, 0.0);
-  for (auto* v : {&r_, &z_, &e_, &ypert_, &fpert_, &y0_, &f0_}) v->assign(n, 0.0);
+  for (auto* v : {&r_, &z_, &e_, &ypert_, &fpert_, &y0_, &f0_, &a_, &a0_, &a_next_}) v->assign(n, 0.0);
   g_stage_.assign(n_roots, 0.0);
   dipped_.assign(n_roots, 0);
   set_linearisation({});
@@ -218,14 +218,51 @@ bool ImexArk::step(double h) {
       return reject(h, first_dip < 0.9 ? std::max(first_dip, 0.05) : 0.5);
   y0_ = y_;
   f0_ = f_;
+  // y'' at the new end for the extension (before accept(), which may
+  // locate a switch on it).
+  const bool end_ok = second_derivative(ynew_.data(), fnew_.data(), a_next_.data());
+  quintic_ = end_ok && a_ok_;
+  a_ok_ = end_ok;
+  a0_.swap(a_);
+  a_.swap(a_next_);
   ++age_;
   jacobian_here_ = false;
   return accept(h, err);
 }
 
-// Cubic Hermite on (y_n, f_n) and (y_n+1, f_n+1): third order, so its error
-// is O(h^4) against the step's O(h^(q+1)).
+// y'' = f'(y) f(y) by one difference along f, the increment sqrt(eps)
+// max(1, |y|) / |f| (max norms); false where y + eps f cannot be evaluated.
+bool ImexArk::second_derivative(const double* y, const double* f, double* out) {
+  double ny = 0, nf = 0;
+  for (int k = 0; k < n_; ++k) {
+    ny = std::max(ny, std::abs(y[k]));
+    nf = std::max(nf, std::abs(f[k]));
+  }
+  if (nf == 0.0) {
+    std::fill(out, out + n_, 0.0);
+    return true;
+  }
+  const double eps = std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, ny) / nf;
+  for (int k = 0; k < n_; ++k) ypert_[k] = y[k] + eps * f[k];
+  if (!eval(ypert_.data(), fpert_.data())) return false;
+  for (int k = 0; k < n_; ++k) out[k] = (fpert_[k] - f[k]) / eps;
+  return true;
+}
+
+// Quintic Hermite on (y, y', y'') at the step's ends: fifth order, its error
+// O(h^6) against the step's O(h^(q+1)). The cubic on (y, y') alone, third
+// order, where an end's y'' could not be had.
 void ImexArk::interpolate(double theta, double* out) const {
+  if (quintic_) {
+    const double t = theta, t2 = t * t, t3 = t2 * t, t4 = t3 * t, t5 = t4 * t;
+    const double H0 = 1 - 10 * t3 + 15 * t4 - 6 * t5, H1 = t - 6 * t3 + 8 * t4 - 3 * t5,
+                 H2 = 0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5, H3 = 0.5 * t3 - t4 + 0.5 * t5,
+                 H4 = -4 * t3 + 7 * t4 - 3 * t5, H5 = 10 * t3 - 15 * t4 + 6 * t5;
+    const double h = h_prev_, hh = h * h;
+    for (int k = 0; k < n_; ++k)
+      out[k] = H0 * y0_[k] + H5 * y_[k] + h * (H1 * f0_[k] + H4 * f_[k]) + hh * (H2 * a0_[k] + H3 * a_[k]);
+    return;
+  }
   const double t2 = theta * theta, t1 = 1.0 - theta;
   const double h00 = (1.0 + 2.0 * theta) * t1 * t1, h10 = theta * t1 * t1, h01 = t2 * (3.0 - 2.0 * theta),
                h11 = t2 * (theta - 1.0);

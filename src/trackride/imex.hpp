@@ -9,8 +9,9 @@
 // solve with I - h gamma J, whose few non-zero columns make it a small dense
 // solve. Any J keeps the pair's order (each part is a smooth function of y
 // within a step); a J near f's makes the explicit part non-stiff. Error
-// control, advance and roots: runge_kutta.hpp; dense output: the cubic
-// Hermite interpolant of the step's ends.
+// control, advance and roots: runge_kutta.hpp; dense output: the quintic
+// Hermite interpolant of y, y' and y'' at the step's ends (y'' by one more
+// evaluation a step).
 #pragma once
 
 #include <Eigen/Dense>
@@ -66,7 +67,11 @@ class ImexArk final : public RungeKuttaStepper {
  private:
   bool step(double h) override;
   void interpolate(double theta, double* out) const override;
-  void restarted() override { need_jacobian_ = true; }
+  void restarted() override {
+    need_jacobian_ = true;
+    a_ok_ = second_derivative(y_.data(), f_.data(), a_.data());
+  }
+  bool second_derivative(const double* y, const double* f, double* out);  // y'' = f'(y) f, one evaluation
   void difference_jacobian();  // J's columns at (y_, f_), one evaluation each
 
   const ArkTableau& tab_;
@@ -82,6 +87,9 @@ class ImexArk final : public RungeKuttaStepper {
   std::vector<double> r_, z_, e_, ypert_, fpert_;
   Eigen::VectorXd rs_, zs_;
   std::vector<double> y0_, f0_;        // the last accepted step's start, for the interpolant
+  std::vector<double> a0_, a_, a_next_;  // y'' there, at its end, and at a trial step's end
+  bool a_ok_ = false;                  // a_ could be had
+  bool quintic_ = false;               // the last step's extension is the quintic
   std::vector<double> g_stage_;        // g at a stage
   std::vector<int> dipped_;            // which g changed sign at some stage of the step
 };

@@ -167,11 +167,10 @@ TEST(Imex, AStiffModeIsStableAtTheStepTheSmoothPartAllows) {
   EXPECT_THROW(explicit_only.advance(10.0, 10.0, y, t, nullptr), SolverError);
 }
 
-// The oscillator's crossings at (1/2 + 2k) pi / w are located on the cubic
-// Hermite extension to its accuracy: its error is at most h^4 max|x''''| /
-// 384, so the crossing's at most h^4 w^3 / 384 = 1.7e-7 s with the 10 ms cap
-// (dopri: 2e-9 s on its fourth-order extension, dopri_test.cpp).
-
+// The oscillator's crossings at (1/2 + 2k) pi / w are located on the quintic
+// Hermite extension, whose own error (O(h^6): about 1e-9 of x at these steps)
+// is below the solution's phase error at rtol 1e-8, which bounds them: ark4
+// 4e-8 s by the third crossing, ark5 6e-10 s (dopri: 2e-9 s, dopri_test.cpp).
 TEST(Imex, ZeroCrossingsAreLocatedOnTheHermiteExtension) {
   for (const ArkTableau* tab : {&ark437_tableau(), &ark548_tableau()}) {
     Oscillator osc;
@@ -184,7 +183,7 @@ TEST(Imex, ZeroCrossingsAreLocatedOnTheHermiteExtension) {
       ASSERT_EQ(ark.advance(1.0, 1.0, y, t, &fired), RungeKuttaStepper::Outcome::kRoot);
       EXPECT_EQ(fired, 1);
       EXPECT_NEAR(t, (0.5 + 2.0 * crossing) * std::numbers::pi / osc.w,
-                  std::pow(0.01, 4) * std::pow(osc.w, 3) / 384)
+                  5e-8)
           << tab->name << " " << crossing;
       EXPECT_LE(y[0], 0.0);
       EXPECT_GT(y[0], -1e-6);

@@ -210,16 +210,19 @@ TEST(Layout, AMirroredVehicleDrivenTheOtherWayGivesTheMirroredHistory) {
     mx.push_back(-x[k]);
     my.push_back(y[k]);
   }
+  // dopri, and ark4, whose outputs come from its quintic extension over steps
+  // three times longer (with the cubic one its tensions differed by 1.6 N).
+  for (const char* method : {"dopri", "ark4"})
   for (const bool inertia : {true, false}) {
-    SCOPED_TRACE(inertia ? "wheel inertia on the road, C2 spline" : "the paper's model, C1 cubic");
-    auto run = [inertia](nlohmann::json vehicle, const std::vector<double>& rx, const std::vector<double>& ry,
-                         double speed) {
+    SCOPED_TRACE(std::string(method) + (inertia ? ", wheel inertia on the road, C2 spline" : ", the paper's model, C1 cubic"));
+    auto run = [inertia, method](nlohmann::json vehicle, const std::vector<double>& rx, const std::vector<double>& ry,
+                                 double speed) {
       const nlohmann::json road = {{"type", "profile"}, {"x_m", rx}, {"y_m", ry},
                                    {"interpolation", inertia ? "spline" : "cubic"}};
       nlohmann::json j = {{"vehicle", vehicle}, {"road", road}, {"speed_kmh", speed}, {"duration_s", 3.5},
                           {"amplitude_after_s", 0.0}, {"trajectory_step_m", 0.0001},
                           {"reduced", {{"wheel_inertia", inertia}}},
-                          {"solver", {{"rtol", 1e-9}, {"atol", 1e-11}}}};
+                          {"solver", {{"method", method}, {"rtol", 1e-9}, {"atol", 1e-11}}}};
       return run_scenario(scenario_from_json(j, "mirror", kSource, {}));
     };
     const RunArtifacts a = run(parse_json_file(kSource + "/vehicles/paper.json"), x, y, 30);
@@ -249,7 +252,7 @@ TEST(Layout, AMirroredVehicleDrivenTheOtherWayGivesTheMirroredHistory) {
     EXPECT_LT(worst_pitch, 1e-6);
     EXPECT_LT(worst_alpha, 1e-5);
     EXPECT_LT(worst_tension, 1.0);  // N, on 10 kN
-    std::printf("mirror %s: x %.3g m, y %.3g m, pitch %.3g rad, alpha %.3g rad, tension %.3g N\n",
+    std::printf("mirror %s, %s: x %.3g m, y %.3g m, pitch %.3g rad, alpha %.3g rad, tension %.3g N\n", method,
                 inertia ? "inertia, spline" : "paper, cubic", worst_x, worst_y, worst_pitch, worst_alpha, worst_tension);
   }
 }
