@@ -87,7 +87,7 @@ ImexArk::ImexArk(int n, int n_roots, const Options& options, System& system, con
     : RungeKuttaStepper(n, n_roots, options, system, tableau.order), tab_(tableau) {
   stage_f_.assign(static_cast<std::size_t>(tab_.stages) * n, 0.0);
   stage_g_.assign(static_cast<std::size_t>(tab_.stages) * n, 0.0);
-  for (auto* v : {&r_, &z_, &e_, &ypert_, &fpert_, &y0_, &f0_, &a_, &a0_, &a_next_}) v->assign(n, 0.0);
+  for (auto* v : {&r_, &e_, &ypert_, &fpert_, &y0_, &f0_, &a_, &a0_, &a_next_}) v->assign(n, 0.0);
   g_stage_.assign(n_roots, 0.0);
   dipped_.assign(n_roots, 0);
   set_linearisation({});

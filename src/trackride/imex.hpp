@@ -84,7 +84,7 @@ class ImexArk final : public RungeKuttaStepper {
   int age_ = 0;                        // accepted steps since the Jacobian was taken
   long jacobians_ = 0;
   std::vector<double> stage_f_, stage_g_;  // per stage: f(Y_i) and J Z_i (stages x n)
-  std::vector<double> r_, z_, e_, ypert_, fpert_;
+  std::vector<double> r_, e_, ypert_, fpert_;
   Eigen::VectorXd rs_, zs_;
   std::vector<double> y0_, f0_;        // the last accepted step's start, for the interpolant
   std::vector<double> a0_, a_, a_next_;  // y'' there, at its end, and at a trial step's end

@@ -28,9 +28,6 @@ std::string format_seconds(double s) {
   return buf;
 }
 
-// trackride's own steppers (dopri.hpp, imex.hpp) behind the same driver
-// loop: the switching functions come from each step's last evaluation, roots
-// are located on the continuous extension, and a restart keeps the step size.
 const ArkTableau& ark_tableau(SolverMethod m) {
   return m == SolverMethod::kArk4 ? ark437_tableau() : ark548_tableau();
 }
@@ -40,6 +37,9 @@ const ArkTableau& ark_tableau(SolverMethod m) {
 // fewest (docs/PERFORMANCE.md).
 constexpr int kJacobianAge = 10;
 
+// trackride's own steppers (dopri.hpp, imex.hpp) behind the same driver
+// loop: the switching functions come from each step's last evaluation, roots
+// are located on the continuous extension, and a restart keeps the step size.
 class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
  public:
   OwnStepper(double* y, int n, const SolverOptions& o, double duration_s, int roots, Callbacks& cb)
@@ -103,10 +103,6 @@ class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
   Counters base_;
 };
 
-bool own_stepper(SolverMethod m) {
-  return m == SolverMethod::kDopri || m == SolverMethod::kArk4 || m == SolverMethod::kArk5;
-}
-
 const char* signal_name(int sig) {
   switch (sig) {
     case SIGINT: return "SIGINT";
@@ -144,6 +140,10 @@ std::optional<SolverMethod> solver_method_named(const std::string& name) {
                          SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk})
     if (name == solver_method_name(m)) return m;
   return std::nullopt;
+}
+
+bool own_stepper(SolverMethod m) {
+  return m == SolverMethod::kDopri || m == SolverMethod::kArk4 || m == SolverMethod::kArk5;
 }
 
 double longest_step_s(const SolverOptions& options) {

@@ -1,6 +1,7 @@
 // Integrator stage, internal: what the driver loop (integrator.cpp) shares with
-// the steppers behind it, trackride's own dopri (integrator.cpp) and SUNDIALS'
-// CVODE and ARKODE (integrator_sundials.cpp, in builds that have SUNDIALS).
+// the steppers behind it, trackride's own dopri, ark4 and ark5 (integrator.cpp)
+// and SUNDIALS' CVODE and ARKODE (integrator_sundials.cpp, in builds that have
+// SUNDIALS).
 #pragma once
 
 #include <memory>
@@ -55,6 +56,10 @@ class Stepper {
   /// under the root function (dopri: they run through its right-hand side).
   virtual long root_location_evaluations() { return 0; }
 };
+
+/// Whether the method is trackride's own (dopri, ark4, ark5: integrator.cpp,
+/// in every build) rather than SUNDIALS'.
+bool own_stepper(SolverMethod method);
 
 /// CVODE (adams, bdf) or ARKODE (erk) on the buffer y of n doubles. Throws
 /// SolverError if SUNDIALS fails to set up, or if the build has none.
