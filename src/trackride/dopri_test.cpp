@@ -48,19 +48,7 @@ TEST(Dopri, TheStepGrowsAsTheToleranceLoosens) {
 TEST(Dopri, ZeroCrossingsAreLocatedToANanosecond) {
   Oscillator osc;
   Dopri5 d(2, 1, {1e-8, 1e-10, 0.01, 1000000, 1e-9}, osc);
-  double y[2] = {1.0, 0.0}, t = 0;
-  d.restart(0.0, y, {});
-  int fired = 0;
-  for (int crossing = 0; crossing < 3; ++crossing) {
-    ASSERT_EQ(d.advance(1.0, 1.0, y, t, &fired), Dopri5::Outcome::kRoot);
-    EXPECT_EQ(fired, 1);
-    // + to - only: at pi/(2w), 5 pi/(2w), 9 pi/(2w); the - to + ones between are not reported.
-    const double exact = (0.5 + 2.0 * crossing) * std::numbers::pi / osc.w;
-    EXPECT_NEAR(t, exact, 2e-9) << crossing;
-    EXPECT_LE(y[0], 0.0);  // just past the crossing
-    EXPECT_GT(y[0], -1e-6);
-    d.restart(t, y, {});  // from the - side: the next + to - crossing is a period on
-  }
+  expect_three_crossings(d, osc, 2e-9);
 }
 
 TEST(Dopri, NoStepPassesTheStopTime) {

@@ -173,27 +173,18 @@ TEST(Imex, AStiffModeIsStableAtTheStepTheSmoothPartAllows) {
 // 4e-8 s by the third crossing, ark5 6e-10 s (dopri: 2e-9 s, dopri_test.cpp).
 TEST(Imex, ZeroCrossingsAreLocatedOnTheHermiteExtension) {
   for (const ArkTableau* tab : {&ark437_tableau(), &ark548_tableau()}) {
+    SCOPED_TRACE(tab->name);
     Oscillator osc;
     ImexArk ark(2, 1, {1e-8, 1e-10, 0.01, 1000000, 1e-9}, osc, *tab);
     ark.set_linearisation({{1}, 10});  // the rate's column: J is then not f's whole Jacobian
-    double y[2] = {1.0, 0.0}, t = 0;
-    ark.restart(0.0, y, {});
-    int fired = 0;
-    for (int crossing = 0; crossing < 3; ++crossing) {
-      ASSERT_EQ(ark.advance(1.0, 1.0, y, t, &fired), RungeKuttaStepper::Outcome::kRoot);
-      EXPECT_EQ(fired, 1);
-      EXPECT_NEAR(t, (0.5 + 2.0 * crossing) * std::numbers::pi / osc.w,
-                  5e-8)
-          << tab->name << " " << crossing;
-      EXPECT_LE(y[0], 0.0);
-      EXPECT_GT(y[0], -1e-6);
-      ark.restart(t, y, {});
-    }
+    expect_three_crossings(ark, osc, 5e-8);
     // Between the crossings the extension holds the solution to the tolerance.
     const double y0[2] = {1.0, 0.0};
+    double y[2], t;
+    int fired = 0;
     ark.restart(0.0, y0, {});
     ark.advance(0.0123, 1.0, y, t, &fired);
-    EXPECT_NEAR(y[0], std::cos(osc.w * 0.0123), 1e-6) << tab->name;
+    EXPECT_NEAR(y[0], std::cos(osc.w * 0.0123), 1e-6);
   }
 }
 

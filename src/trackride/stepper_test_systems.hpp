@@ -2,6 +2,8 @@
 // (dopri_test.cpp, imex_test.cpp).
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <numbers>
 
 #include "trackride/runge_kutta.hpp"
@@ -23,5 +25,23 @@ struct Oscillator final : RungeKuttaStepper::System {
   }
   void roots(double* g) override { g[0] = last_x; }
 };
+
+// From x = 1 at t = 0, the first three + to - crossings of x, at
+// (1/2 + 2k) pi / w (the - to + ones between are not reported), each within
+// `tolerance_s`, the state just past it; the stepper restarts there, from the
+// - side, so the next + to - crossing is a period on.
+inline void expect_three_crossings(RungeKuttaStepper& stepper, const Oscillator& osc, double tolerance_s) {
+  double y[2] = {1.0, 0.0}, t = 0;
+  stepper.restart(0.0, y, {});
+  int fired = 0;
+  for (int crossing = 0; crossing < 3; ++crossing) {
+    ASSERT_EQ(stepper.advance(1.0, 1.0, y, t, &fired), RungeKuttaStepper::Outcome::kRoot);
+    EXPECT_EQ(fired, 1);
+    EXPECT_NEAR(t, (0.5 + 2.0 * crossing) * std::numbers::pi / osc.w, tolerance_s) << crossing;
+    EXPECT_LE(y[0], 0.0);  // just past the crossing
+    EXPECT_GT(y[0], -1e-6);
+    stepper.restart(t, y, {});
+  }
+}
 
 }  // namespace trackride
