@@ -58,7 +58,7 @@ int validate_command(const ValidateOptions& o) {
                "full_contact_changes,reduced_paper_model_amplitude_m\n";
   md << "### Table 2: both models at their default settings\n\n"
      << "30 km/h, A = 0.05 m, 10 s, peak-to-peak of y_c after 2 s. Full model: road "
-        "stiffness 1e7 N/m, damping 5e4 N s/m, BDF; reduced: dopri, the wheel inertia on the road (the "
+        "stiffness 1e7 N/m, damping 5e4 N s/m, BDF; reduced: auto (the default), the wheel inertia on the road (the "
         "default); beside it the paper's reduced model (eq 19, `reduced.wheel_inertia` false). Both rtol 1e-6.\n\n"
      << "| omega (1/m) | reduced (m) | reduced, paper's eq 19 (m) | full (m) | paper reduced | paper traditional | "
         "reduced time (s) | full time (s) | full / reduced |\n|---|---|---|---|---|---|---|---|---|\n";
@@ -160,11 +160,12 @@ int validate_command(const ValidateOptions& o) {
   // Speed at matched accuracy.
   const std::vector<double> ladder = {1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7};
   const std::vector<trackride::SolverMethod> methods = {
-      trackride::SolverMethod::kDopri, trackride::SolverMethod::kArk4, trackride::SolverMethod::kArk5,
-      trackride::SolverMethod::kAdams, trackride::SolverMethod::kBdf,  trackride::SolverMethod::kErk};
+      trackride::SolverMethod::kAuto,  trackride::SolverMethod::kDopri, trackride::SolverMethod::kArk4,
+      trackride::SolverMethod::kArk5,  trackride::SolverMethod::kAdams, trackride::SolverMethod::kBdf,
+      trackride::SolverMethod::kErk};
   speed_csv << "frequency_per_m,model,method,rtol,amplitude_m,reference_amplitude_m,integration_s,steps\n";
   md << "\n### Speed at matched accuracy\n\n"
-     << "Each model with the fastest of dopri, ark4, ark5, Adams, BDF and ERK, each at the loosest rtol (atol = "
+     << "Each model with the fastest of auto, dopri, ark4, ark5, Adams, BDF and ERK, each at the loosest rtol (atol = "
         "rtol / 100) from which every tighter rtol keeps its amplitude within 1 % of the model's "
         "own run at rtol 1e-9 (reduced: dopri; full: BDF).\n\n"
      << "| omega (1/m) | reduced method, rtol | reduced time (s) | full method, rtol | full time (s) | "

@@ -60,14 +60,14 @@ BENCHMARK(BM_Fig4ReducedRtol1e5)->Unit(benchmark::kMillisecond);
 
 // Every solver.method on Fig 4 at the default tolerances, in one run so
 // that the ratios are measured together: range(0) = 0 dopri, 1 adams, 2 bdf,
-// 3 erk, 4 ark4, 5 ark5.
+// 3 erk, 4 ark4, 5 ark5, 6 auto.
 void BM_Fig4Method(benchmark::State& state) {
-  static const char* kMethods[] = {"dopri", "adams", "bdf", "erk", "ark4", "ark5"};
+  static const char* kMethods[] = {"dopri", "adams", "bdf", "erk", "ark4", "ark5", "auto"};
   integrate_scenario(state, "fig4_sine015_60kmh.json",
                      {std::string("solver.method=") + kMethods[state.range(0)]});
   state.SetLabel(kMethods[state.range(0)]);
 }
-BENCHMARK(BM_Fig4Method)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Fig4Method)->DenseRange(0, 6)->Unit(benchmark::kMillisecond);
 
 // Fig 4 as `trackride run` does it, in parts, so that the outputs' cost is
 // measured against the integration's in one run: range(0) = 0 run_scenario
@@ -154,9 +154,9 @@ struct MatchedSetting {
   const char *reduced_method, *reduced_rtol, *full_method, *full_rtol;
 };
 const MatchedSetting kMatched[] = {
-    {"table2_sine005_30kmh.json", "bdf", "3e-3", "bdf", "1e-2"},
-    {"table2_sine02_30kmh.json", "dopri", "3e-4", "dopri", "1e-2"},
-    {"table2_sine05_30kmh.json", "dopri", "1e-3", "dopri", "1e-2"},
+    {"table2_sine005_30kmh.json", "ark4", "3e-3", "bdf", "1e-2"},
+    {"table2_sine02_30kmh.json", "ark4", "1e-4", "ark4", "3e-3"},
+    {"table2_sine05_30kmh.json", "dopri", "1e-3", "auto", "3e-3"},
 };
 
 std::vector<std::string> solver_overrides(const char* method, const char* rtol) {

@@ -197,7 +197,20 @@ try {
     const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify({...fig4, solver: {method: "adams"}})));
     const text = await settled(page, 1);
     check(text === 'trackride: scenario: solver.method: "adams" needs SUNDIALS, which this build (the browser\'s) ' +
-                   'does not have: use "dopri", "ark4" or "ark5"', `adams is refused in the browser: "${text}"`);
+                   'does not have: use "auto", "dopri", "ark4" or "ark5"', `adams is refused in the browser: "${text}"`);
+    await page.close();
+  }
+  {
+    // The default, "auto" (docs/MODEL.md s13): on Table 2's 0.05 1/m road the slip mode holds
+    // dopri's step, and the run is handed to ark4, in the page as in the CLI.
+    const smooth = {...fig4, road: {...fig4.road, frequency_per_m: 0.05}, speed_kmh: 30};
+    const cliSmooth = cliRun(smooth, "auto");
+    const {page} = await open("?scenario=" + encodeURIComponent(JSON.stringify(smooth)));
+    const s = JSON.parse(await settled(page, 1));
+    check(s.solver.method === "auto" && s.complete && s.method_handovers === cliSmooth.method_handovers &&
+          s.method_handovers > 0 && rel(s.vertical_amplitude_m, cliSmooth.vertical_amplitude_m) <= 1e-6,
+          `auto hands over in the browser as in the CLI: ${s.method_handovers} handovers against ` +
+          `${cliSmooth.method_handovers}, ${s.vertical_amplitude_m} against ${cliSmooth.vertical_amplitude_m} m`);
     await page.close();
   }
   {

@@ -33,7 +33,9 @@ def main():
     ap.add_argument("--trackride", default=os.path.join(ROOT, "build", "trackride"))
     ap.add_argument("--max-step-s", type=float)
     ap.add_argument("--cap", action="store_true", help="max_step_s 5 against 50 ms")
+    ap.add_argument("--methods", default="dopri,ark4,ark5,auto", help="comma-separated solver.method values")
     a = ap.parse_args()
+    methods = a.methods.split(",")
     tmp = tempfile.mkdtemp(prefix="stepper_table_")
     out = os.path.join(tmp, "out")
 
@@ -60,7 +62,7 @@ def main():
         print("| run | method | steps at 5 / 50 ms | switches at 5 / 50 ms | corner impacts 5 / 50 | "
               "height amplitude moved | pitch amplitude moved |\n|---|---|---|---|---|---|---|")
         for scen, sets, name in cases:
-            for m in ("dopri", "ark4", "ark5"):
+            for m in methods:
                 p, q = run(scen, sets + [f'solver.method="{m}"']), run(scen, sets + [f'solver.method="{m}"',
                                                                                      "solver.max_step_s=0.05"])
                 print(f"| {name} | {m} | {p['steps']} / {q['steps']} | {p['contact_switches']} / "
@@ -69,18 +71,18 @@ def main():
                       f"{rel(q['pitch_amplitude_rad'], p['pitch_amplitude_rad']):+.1e} |", flush=True)
         return
     cap = [f"solver.max_step_s={a.max_step_s}"] if a.max_step_s else []
-    print("| run | method | steps | rejected | evaluations | wall ms (median of 3) | height amplitude vs "
-          "rtol 1e-9 | pitch amplitude vs rtol 1e-9 |\n|---|---|---|---|---|---|---|---|")
+    print("| run | method | steps | rejected | evaluations | handovers | wall ms (median of 3) | height amplitude vs "
+          "rtol 1e-9 | pitch amplitude vs rtol 1e-9 |\n|---|---|---|---|---|---|---|---|---|")
     for scen, sets, name in cases:
         full = any("full" in s for s in sets)
         ref = run(scen, sets + [f'solver.method="{"bdf" if full else "dopri"}"', "solver.rtol=1e-9",
                                 "solver.atol=1e-11"])
-        for m in (["bdf"] if full else []) + ["dopri", "ark4", "ark5"]:
+        for m in (["bdf"] if full else []) + methods:
             runs = [run(scen, sets + cap + [f'solver.method="{m}"']) for _ in range(3)]
             s = runs[-1]
             wall = statistics.median(r["timing"]["wall_time_s"] * 1e3 for r in runs)
             print(f"| {name} | {m} | {s['steps']} | {s['error_test_failures']} | "
-                  f"{s['rhs_evaluations'] + s['root_evaluations']} | {wall:.1f} | "
+                  f"{s['rhs_evaluations'] + s['root_evaluations']} | {s['method_handovers']} | {wall:.1f} | "
                   f"{rel(s['vertical_amplitude_m'], ref['vertical_amplitude_m']):+.1e} | "
                   f"{rel(s['pitch_amplitude_rad'], ref['pitch_amplitude_rad']):+.1e} |", flush=True)
 

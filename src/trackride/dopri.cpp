@@ -1,5 +1,7 @@
 #include "trackride/dopri.hpp"
 
+#include <cmath>
+
 namespace trackride {
 namespace {
 
@@ -55,7 +57,14 @@ bool Dopri5::step(double h) {
     e_[k] = h * (e1 * k1[k] + e3 * k3_[k] + e4 * k4_[k] + e5 * k5_[k] + e6 * k6_[k] + e7 * k7[k]);
   const double err = error_norm(e_.data());
   if (!(err <= 1.0)) return reject(h, rejection_factor(err));
-  // Accepted: the continuous extension of this step, then move on.
+  // Accepted: the stiffness estimate (ytmp_ still holds Y6), the continuous
+  // extension of this step, then move on.
+  double df = 0.0, dy = 0.0;
+  for (int k = 0; k < n_; ++k) {
+    df += (k7[k] - k6_[k]) * (k7[k] - k6_[k]);
+    dy += (ynew_[k] - ytmp_[k]) * (ynew_[k] - ytmp_[k]);
+  }
+  stiffness_ = dy > 0.0 ? h * std::sqrt(df / dy) : 0.0;
   for (int k = 0; k < n_; ++k) {
     const double diff = ynew_[k] - y[k];
     const double bspl = h * k1[k] - diff;

@@ -417,9 +417,9 @@ TEST(Dynamics, SolverMethodsAgree) {
     return run_scenario(scenario(road, 30.0, 5.0, solver)).summary.vertical_amplitude_m;
   };
   const double tight = amplitude({"solver.method=\"adams\"", "solver.rtol=1e-8", "solver.atol=1e-10"});
-  for (const char* method : {"dopri", "ark4", "ark5", "adams", "bdf", "erk"})
+  for (const char* method : {"auto", "dopri", "ark4", "ark5", "adams", "bdf", "erk"})
     EXPECT_NEAR(amplitude({std::string("solver.method=\"") + method + "\""}), tight, 1e-3 * tight) << method;
-  for (const char* method : {"ark4", "ark5"})
+  for (const char* method : {"auto", "ark4", "ark5"})
     EXPECT_NEAR(amplitude({std::string("solver.method=\"") + method + "\"", "solver.rtol=1e-9", "solver.atol=1e-11"}),
                 tight, 1e-5 * tight)
         << method;
@@ -428,6 +428,42 @@ TEST(Dynamics, SolverMethodsAgree) {
   EXPECT_NEAR(amplitude({"solver.method=\"dopri\"", "solver.rtol=1e-9", "solver.atol=1e-11",
                          "solver.airborne_rate_tolerance_scale=1"}),
               tight, 1e-5 * tight);
+}
+
+// "auto" (MODEL.md s13): where the friction's slip mode holds dopri's step
+// (Table 2's smooth 0.05 1/m road) the run is handed to ark4 and costs about
+// half dopri's evaluations (8840 against 17 793); where accuracy holds it
+// (the 0.5 1/m road, 4.2 Hz of wheels lifting off) dopri keeps the run, bit
+// for bit; on the 0.2 1/m road the regimes alternate and the run is handed
+// over and back. Each gives dopri's amplitude to within both tolerances.
+TEST(Dynamics, AutoRunsArk4WhereTheSlipModeHoldsDopriAndDopriElsewhere) {
+  auto run = [](double frequency_per_m, const char* method) {
+    const nlohmann::json road = {{"type", "sine"}, {"amplitude_m", 0.05}, {"frequency_per_m", frequency_per_m}};
+    RunArtifacts r = run_scenario(scenario(road, 30.0, 10.0, {std::string("solver.method=") + method}));
+    EXPECT_EQ(r.failure, "");
+    return r;
+  };
+  auto evaluations = [](const RunArtifacts& r) {
+    return r.summary.stats.rhs_evaluations + r.summary.stats.root_evaluations;
+  };
+  {
+    const RunArtifacts a = run(0.05, "auto"), d = run(0.05, "dopri");
+    EXPECT_GE(a.summary.stats.method_handovers, 1);
+    EXPECT_LT(evaluations(a), 0.6 * evaluations(d));
+    EXPECT_NEAR(a.summary.vertical_amplitude_m, d.summary.vertical_amplitude_m, 1e-5 * d.summary.vertical_amplitude_m);
+  }
+  {
+    const RunArtifacts a = run(0.5, "auto"), d = run(0.5, "dopri");
+    EXPECT_EQ(a.summary.stats.method_handovers, 0);
+    EXPECT_EQ(a.summary.stats.steps, d.summary.stats.steps);
+    EXPECT_EQ(a.rows, d.rows);
+  }
+  {
+    const RunArtifacts a = run(0.2, "auto"), d = run(0.2, "dopri");
+    EXPECT_GE(a.summary.stats.method_handovers, 2);  // to ark4 and back
+    EXPECT_EQ(a.summary.stats.contact_switches, d.summary.stats.contact_switches);
+    EXPECT_NEAR(a.summary.vertical_amplitude_m, d.summary.vertical_amplitude_m, 1e-4 * d.summary.vertical_amplitude_m);
+  }
 }
 
 // The traditional model on trackride's linearly implicit pairs, which take

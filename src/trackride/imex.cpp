@@ -128,6 +128,9 @@ void ImexArk::difference_jacobian() {
     ypert_[c] = y_[c];
     for (int i = 0; i < n_; ++i) jac_(i, k) = used == 0.0 ? 0.0 : (fpert_[i] - f_[i]) / used;
   }
+  Eigen::MatrixXd block(m_, m_);
+  for (int a = 0; a < m_; ++a) block.row(a) = jac_.row(lin_.columns[a]);
+  stiff_rate_per_s_ = m_ > 0 ? block.eigenvalues().cwiseAbs().maxCoeff() : 0.0;
   need_jacobian_ = false;
   jacobian_here_ = true;
   age_ = 0;

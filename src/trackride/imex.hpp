@@ -63,6 +63,10 @@ class ImexArk final : public RungeKuttaStepper {
   /// Takes effect now: the next step differences f in these columns.
   void set_linearisation(Linearisation linearisation);
   long jacobian_evaluations() const { return jacobians_; }
+  /// The spectral radius of the implicit block J_cc (the columns' own rows)
+  /// at the latest Jacobian, 1/s: the stiff rate an explicit method would
+  /// have to step within (0 before the first Jacobian or without columns).
+  double stiff_rate_per_s() const { return stiff_rate_per_s_; }
 
  private:
   bool step(double h) override;
@@ -83,6 +87,7 @@ class ImexArk final : public RungeKuttaStepper {
   bool need_jacobian_ = true, jacobian_here_ = false;  // here: taken at the current y_
   int age_ = 0;                        // accepted steps since the Jacobian was taken
   long jacobians_ = 0;
+  double stiff_rate_per_s_ = 0.0;
   std::vector<double> stage_f_, stage_g_;  // per stage: f(Y_i) and J Z_i (stages x n)
   std::vector<double> r_, e_, ypert_, fpert_;
   Eigen::VectorXd rs_, zs_;

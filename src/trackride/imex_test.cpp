@@ -167,6 +167,23 @@ TEST(Imex, AStiffModeIsStableAtTheStepTheSmoothPartAllows) {
   EXPECT_THROW(explicit_only.advance(10.0, 10.0, y, t, nullptr), SolverError);
 }
 
+// The stiff rate "auto" compares with dopri's stability (MODEL.md s13) is the
+// spectral radius of the implicit block: for StiffPair, J = [[l, -l - 1],
+// [0, -1]] with eigenvalues l and -1; with the second column alone, -1.
+TEST(Imex, TheStiffRateIsTheImplicitBlocksSpectralRadius) {
+  const double y0[2] = {2.0, 1.0};
+  for (const auto& [columns, rate] : {std::pair{std::vector<int>{0, 1}, 1e6}, std::pair{std::vector<int>{1}, 1.0}}) {
+    StiffPair sys;
+    ImexArk ark(2, 0, {1e-6, 1e-8, 1.0, 1000000, 1e-9}, sys, ark437_tableau());
+    ark.set_linearisation({columns, 10});
+    EXPECT_EQ(ark.stiff_rate_per_s(), 0.0);  // no Jacobian yet
+    ark.restart(0.0, y0, {});
+    double y[2], t;
+    ark.advance(0.1, 0.1, y, t, nullptr);
+    EXPECT_NEAR(ark.stiff_rate_per_s(), rate, 1e-6 * rate) << columns.size();
+  }
+}
+
 // The oscillator's crossings at (1/2 + 2k) pi / w are located on the quintic
 // Hermite extension, whose own error (O(h^6): about 1e-9 of x at these steps)
 // is below the solution's phase error at rtol 1e-8, which bounds them: ark4

@@ -29,7 +29,7 @@ std::string format_seconds(double s) {
 }
 
 const ArkTableau& ark_tableau(SolverMethod m) {
-  return m == SolverMethod::kArk4 ? ark437_tableau() : ark548_tableau();
+  return m == SolverMethod::kArk5 ? ark548_tableau() : ark437_tableau();  // auto hands over to ark4
 }
 
 // Accepted steps an ark4/ark5 Jacobian is kept (renewed sooner after an error
@@ -37,49 +37,65 @@ const ArkTableau& ark_tableau(SolverMethod m) {
 // fewest (docs/PERFORMANCE.md).
 constexpr int kJacobianAge = 10;
 
+// "auto" (MODEL.md s13e): dopri hands the run to ark4 after kHandoverSteps
+// accepted steps in a row held near its stability boundary (h |lambda| >
+// kStiffAt, the slip mode), and ark4 hands it back after as many whose next
+// step is shorter than kArkCost times the step dopri's stability would
+// allow, min(3.3 / rho(J_cc), max_step_s): an ark4 step costs about 1.5
+// dopri steps (8 evaluations, a Jacobian's 3 every 10 steps and the solves,
+// against 6).
+constexpr double kStiffAt = 2.5;
+constexpr double kArkCost = 1.5;
+constexpr int kHandoverSteps = 10;
+
 // trackride's own steppers (dopri.hpp, imex.hpp) behind the same driver
 // loop: the switching functions come from each step's last evaluation, roots
 // are located on the continuous extension, and a restart keeps the step size.
 class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
  public:
   OwnStepper(double* y, int n, const SolverOptions& o, double duration_s, int roots, Callbacks& cb)
-      : n_(n), duration_s_(duration_s), rate_scale_(o.airborne_rate_tolerance_scale),
+      : n_(n), duration_s_(duration_s), rate_scale_(o.airborne_rate_tolerance_scale), dopri_cap_s_(o.max_step_s),
         cb_(cb), fired_(roots, 0), scale_(n_, 1.0) {
     RungeKuttaStepper::Options ro{o.rtol, o.atol, o.max_step_s, o.max_steps, 1e-9};
     System& system = *this;
-    if (o.method == SolverMethod::kDopri) {
-      rk_ = std::make_unique<Dopri5>(n_, roots, ro, system);
-    } else {
+    if (o.method == SolverMethod::kDopri || o.method == SolverMethod::kAuto)
+      dopri_ = std::make_unique<Dopri5>(n_, roots, ro, system);
+    if (o.method != SolverMethod::kDopri) {
       // max_step_s bounds how far apart the switching functions are read:
       // dopri reads them at its steps' ends, the pairs at every stage too.
       ro.max_step_s = longest_step_s(o);
-      auto imex = std::make_unique<ImexArk>(n_, roots, ro, system, ark_tableau(o.method));
-      imex_ = imex.get();
-      rk_ = std::move(imex);
+      imex_ = std::make_unique<ImexArk>(n_, roots, ro, system, ark_tableau(o.method));
     }
+    rk_ = dopri_ ? static_cast<RungeKuttaStepper*>(dopri_.get()) : imex_.get();
     reinit(0.0, y);
   }
   Outcome advance(double t_out, double* y, double& t) override {
-    return rk_->advance(t_out, duration_s_, y, t, fired_.data()) == RungeKuttaStepper::Outcome::kRoot ? kRoot
-                                                                                                       : kReached;
+    const bool root = rk_->advance(t_out, duration_s_, y, t, fired_.data()) == RungeKuttaStepper::Outcome::kRoot;
+    if (root) root_t_ = t;
+    if (!root && dopri_ && imex_ && rk_->steps() != seen_steps_) choose(t, y);
+    return root ? kRoot : kReached;
   }
   void root_info(int* flags) override { std::copy(fired_.begin(), fired_.end(), flags); }
   void reinit(double t, double* y) override {
-    for (int i = 0; i < cb_.model->wheel_count(); ++i)
-      scale_[kChassisStates + 2 * i + 1] = cb_.modes[i] == WheelMode::kAirborne ? rate_scale_ : 1.0;
-    if (imex_) {
-      // The slip velocities' states (MODEL.md s13): the chassis velocities,
-      // and the rates of arms a penalty contact presses on the road.
-      ImexArk::Linearisation lin{{3, 4, 5}, kJacobianAge};
-      for (int i = 0; i < cb_.model->wheel_count(); ++i)
-        if (cb_.modes[i] == WheelMode::kPenalty) lin.columns.push_back(kChassisStates + 2 * i + 1);
-      imex_->set_linearisation(std::move(lin));
+    restart(*rk_, t, y);
+    if (t == root_t_) {
+      // An arm stop's switching functions mean the same after the root (it
+      // switches no mode): the one that fired is not to fire again here.
+      // A contact root's wheel has new ones.
+      std::vector<int> stops(fired_.size(), 0);
+      for (std::size_t r = cb_.model->contact_root_count(); r < fired_.size(); ++r) stops[r] = fired_[r];
+      rk_->mark_crossed(stops.data());
     }
-    rk_->restart(t, y, scale_);
-    base_ = {rk_->steps(), rk_->rejected_steps(), 0};
+    base_ = totals();
   }
-  Counters counters() override { return {rk_->steps() - base_.steps, rk_->rejected_steps() - base_.error_test_failures, 0}; }
-  long root_location_evaluations() override { return rk_->root_iterations(); }
+  Counters counters() override {
+    const Counters now = totals();
+    return {now.steps - base_.steps, now.error_test_failures - base_.error_test_failures, 0};
+  }
+  long root_location_evaluations() override {
+    return (dopri_ ? dopri_->root_iterations() : 0) + (imex_ ? imex_->root_iterations() : 0);
+  }
+  long method_handovers() override { return handovers_; }
 
  private:
   bool rhs(const double* y, double* ydot) override {
@@ -93,14 +109,58 @@ class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
   }
   void roots(double* g) override { cb_.model->roots(cb_.modes, cb_.ev, g); }
 
+  void restart(RungeKuttaStepper& stepper, double t, double* y) {
+    for (int i = 0; i < cb_.model->wheel_count(); ++i)
+      scale_[kChassisStates + 2 * i + 1] = cb_.modes[i] == WheelMode::kAirborne ? rate_scale_ : 1.0;
+    if (&stepper == imex_.get()) {
+      // The slip velocities' states (MODEL.md s13): the chassis velocities,
+      // and the rates of arms a penalty contact presses on the road.
+      ImexArk::Linearisation lin{{3, 4, 5}, kJacobianAge};
+      for (int i = 0; i < cb_.model->wheel_count(); ++i)
+        if (cb_.modes[i] == WheelMode::kPenalty) lin.columns.push_back(kChassisStates + 2 * i + 1);
+      imex_->set_linearisation(std::move(lin));
+    }
+    stepper.restart(t, y, scale_);
+    seen_steps_ = stepper.steps();
+    streak_ = 0;
+  }
+  Counters totals() const {
+    Counters c;
+    for (const RungeKuttaStepper* s : {static_cast<const RungeKuttaStepper*>(dopri_.get()),
+                                       static_cast<const RungeKuttaStepper*>(imex_.get())})
+      if (s) c += Counters{s->steps(), s->rejected_steps(), 0};
+    return c;
+  }
+  // After a step of "auto", at the output time t it reached (y, from the
+  // step's extension): whether the other method would be cheaper, and if
+  // so for kHandoverSteps steps in a row, the handover, a restart at (t, y).
+  void choose(double t, double* y) {
+    seen_steps_ = rk_->steps();
+    const bool on_dopri = rk_ == dopri_.get();
+    const double rate = imex_->stiff_rate_per_s();
+    const double dopri_stable_s = rate > 0.0 ? std::min(Dopri5::kStabilityBoundary / rate, dopri_cap_s_) : dopri_cap_s_;
+    const bool other = on_dopri ? dopri_->stiffness() > kStiffAt : imex_->next_step_s() < kArkCost * dopri_stable_s;
+    streak_ = other ? streak_ + 1 : 0;
+    if (streak_ < kHandoverSteps) return;
+    RungeKuttaStepper& next = on_dopri ? static_cast<RungeKuttaStepper&>(*imex_) : *dopri_;
+    next.set_step_size(on_dopri ? rk_->next_step_s() : std::min(rk_->next_step_s(), dopri_stable_s));
+    restart(next, t, y);
+    rk_ = &next;
+    ++handovers_;
+  }
+
   int n_;
-  double duration_s_, rate_scale_;
+  double duration_s_, rate_scale_, dopri_cap_s_;
   Callbacks& cb_;
   std::vector<int> fired_;
   std::vector<double> scale_;
-  std::unique_ptr<RungeKuttaStepper> rk_;
-  ImexArk* imex_ = nullptr;
+  std::unique_ptr<Dopri5> dopri_;
+  std::unique_ptr<ImexArk> imex_;
+  RungeKuttaStepper* rk_ = nullptr;  // the one stepping: dopri_ or imex_
   Counters base_;
+  long seen_steps_ = 0, handovers_ = 0;
+  double root_t_ = -1.0;  // the latest root's time
+  int streak_ = 0;
 };
 
 const char* signal_name(int sig) {
@@ -125,6 +185,7 @@ void trace_roots(double t, const std::vector<int>& flags, std::size_t contact_ro
 
 const char* solver_method_name(SolverMethod method) {
   switch (method) {
+    case SolverMethod::kAuto: return "auto";
     case SolverMethod::kDopri: return "dopri";
     case SolverMethod::kArk4: return "ark4";
     case SolverMethod::kArk5: return "ark5";
@@ -136,19 +197,20 @@ const char* solver_method_name(SolverMethod method) {
 }
 
 std::optional<SolverMethod> solver_method_named(const std::string& name) {
-  for (SolverMethod m : {SolverMethod::kDopri, SolverMethod::kArk4, SolverMethod::kArk5,
+  for (SolverMethod m : {SolverMethod::kAuto, SolverMethod::kDopri, SolverMethod::kArk4, SolverMethod::kArk5,
                          SolverMethod::kAdams, SolverMethod::kBdf, SolverMethod::kErk})
     if (name == solver_method_name(m)) return m;
   return std::nullopt;
 }
 
 bool own_stepper(SolverMethod m) {
-  return m == SolverMethod::kDopri || m == SolverMethod::kArk4 || m == SolverMethod::kArk5;
+  return m == SolverMethod::kAuto || m == SolverMethod::kDopri || m == SolverMethod::kArk4 || m == SolverMethod::kArk5;
 }
 
 double longest_step_s(const SolverOptions& options) {
-  const bool ark = options.method == SolverMethod::kArk4 || options.method == SolverMethod::kArk5;
-  return ark ? options.max_step_s / ark_tableau(options.method).largest_node_gap() : options.max_step_s;
+  const SolverMethod m = options.method;
+  const bool ark = m == SolverMethod::kAuto || m == SolverMethod::kArk4 || m == SolverMethod::kArk5;
+  return ark ? options.max_step_s / ark_tableau(m).largest_node_gap() : options.max_step_s;
 }
 
 SolverError::SolverError(double t_s, const std::string& why, std::shared_ptr<const RunResult> partial)
@@ -245,6 +307,7 @@ RunResult simulate(const Model& model, const InitialState& start, double duratio
     const long locating = stepper->root_location_evaluations();
     result.stats.rhs_evaluations = cb.rhs_calls - locating;
     result.stats.root_evaluations = cb.root_calls - cb.reused + locating;
+    result.stats.method_handovers = stepper->method_handovers();
     result.stats.solver_warnings = cb.warnings;
     result.stats.wall_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

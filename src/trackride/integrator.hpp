@@ -29,6 +29,7 @@ struct InitialState {
 };
 
 enum class SolverMethod {
+  kAuto,   ///< "auto": dopri, handing the run to ark4 while the slip mode's stability holds dopri's step, and back
   kDopri,  ///< "dopri": trackride's own Dormand-Prince 5(4) (dopri.hpp), roots on its extension
   kArk4,   ///< "ark4": trackride's own linearly implicit ARK4(3)7L[2]SA1, the slip mode implicit (imex.hpp)
   kArk5,   ///< "ark5": the same with ARK5(4)8L[2]SA
@@ -53,7 +54,7 @@ bool solver_method_available(SolverMethod method);
 constexpr int kMaxErrorTestFailures = 60;
 
 struct SolverOptions {
-  SolverMethod method = SolverMethod::kDopri;
+  SolverMethod method = SolverMethod::kAuto;
   double rtol = 1e-6;          ///< relative tolerance, > 0
   double atol = 1e-8;          ///< absolute tolerance (m, rad, m/s, rad/s), > 0
   /// Longest interval between two readings of the switching functions, s
@@ -100,6 +101,7 @@ struct RunStats {
   long corner_impacts = 0;    ///< wheels on the road that met a corner of the trajectory (docs/MODEL.md s11b)
   long stop_events = 0;       ///< arms meeting or leaving a bump or rebound stop (docs/MODEL.md s18a)
   long reinitialisations = 0;
+  long method_handovers = 0;  ///< "auto": handovers between dopri and ark4
   long error_test_failures = 0;        ///< steps rejected by the local error test
   long convergence_failures = 0;       ///< nonlinear solver failures (implicit methods; 0 for ERK)
   long solver_warnings = 0;   ///< SUNDIALS warnings, e.g. a step too small to advance t

@@ -79,6 +79,11 @@ void RungeKuttaStepper::restart(double t, const double* y, const std::vector<dou
   h_ = std::min({100.0 * h0, h1, o_.max_step_s});
 }
 
+void RungeKuttaStepper::mark_crossed(const int* flags) {
+  for (int r = 0; r < n_roots_; ++r)
+    if (flags[r]) g_[r] = std::min(g_[r], 0.0);
+}
+
 bool RungeKuttaStepper::reject(double h, double factor) {
   ++rejected_;
   h_ = h * factor;

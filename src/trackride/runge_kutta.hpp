@@ -50,11 +50,23 @@ class RungeKuttaStepper {
   /// marks which. Throws SolverError on failure.
   Outcome advance(double t_out, double t_stop, double* y, double& t, int* fired);
 
+  /// After restart() at the state just past a crossing: each g_r flagged
+  /// (size n_roots) that the restart's evaluation reads above 0 reads 0, so
+  /// that the first step does not find the same crossing again. The crossing
+  /// is located to within g's rounding, and a re-evaluation (eq 18's
+  /// iteration from another warm start) may land on either side of it.
+  void mark_crossed(const int* flags);
+
+  /// The next step's size, s: a method handed a run over (integrator.cpp's
+  /// "auto") starts with the step its predecessor would take. Before
+  /// restart(), which keeps it.
+  void set_step_size(double h) { h_ = h; }
+
   long steps() const { return steps_; }
   long rejected_steps() const { return rejected_; }
   long rhs_evaluations() const { return rhs_calls_; }
   long root_iterations() const { return root_calls_; }
-  double last_step_s() const { return h_; }
+  double next_step_s() const { return h_; }
 
  protected:
   /// `order`: the order q of the propagated solution; the error estimate

@@ -446,10 +446,10 @@ Scenario scenario_from_json(nlohmann::json root_in, const std::string& path,
     auto sol = r.object("solver");
     if (sol.has("method")) {
       const std::optional<SolverMethod> method = solver_method_named(sol.string("method"));
-      if (!method) sol.fail("method", "must be \"dopri\", \"ark4\", \"ark5\", \"adams\", \"bdf\" or \"erk\"");
+      if (!method) sol.fail("method", "must be \"auto\", \"dopri\", \"ark4\", \"ark5\", \"adams\", \"bdf\" or \"erk\"");
       if (!solver_method_available(*method))
         sol.fail("method", "\"" + sol.string("method") +
-                               "\" needs SUNDIALS, which this build (the browser's) does not have: use \"dopri\", \"ark4\" or \"ark5\"");
+                               "\" needs SUNDIALS, which this build (the browser's) does not have: use \"auto\", \"dopri\", \"ark4\" or \"ark5\"");
       s.solver.method = *method;
     }
     s.solver.rtol = sol.number_or("rtol", Range::kPositive, s.solver.rtol);

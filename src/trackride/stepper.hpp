@@ -55,6 +55,8 @@ class Stepper {
   /// Model evaluations spent locating switches that rhs() did not count
   /// under the root function (dopri: they run through its right-hand side).
   virtual long root_location_evaluations() { return 0; }
+  /// Times "auto" handed the run from one of its methods to the other.
+  virtual long method_handovers() { return 0; }
 };
 
 /// Whether the method is trackride's own (dopri, ark4, ark5: integrator.cpp,

@@ -36,6 +36,7 @@ nlohmann::json summary_to_json(const RunSummary& r) {
   j["rhs_evaluations"] = r.stats.rhs_evaluations;
   j["root_evaluations"] = r.stats.root_evaluations;
   j["reinitialisations"] = r.stats.reinitialisations;
+  j["method_handovers"] = r.stats.method_handovers;
   j["error_test_failures"] = r.stats.error_test_failures;
   j["convergence_failures"] = r.stats.convergence_failures;
   j["solver_warnings"] = r.stats.solver_warnings;

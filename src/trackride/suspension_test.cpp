@@ -196,6 +196,31 @@ TEST(Suspension, AStopIsMetAndLeftAtEventsThatCostFewSteps) {
   }
 }
 
+// An arm meets a stop and leaves it: its events come in pairs, and a change
+// of the tolerance by a part in 1e5 or less moves none. The crossing is
+// located to within g's rounding, and the restart's evaluation of eq 18 (from
+// another warm start) used to land before it at times, so that the same
+// crossing fired twice at one instant (rtol 1.000001e-6 here: 17 events).
+TEST(Suspension, AStopsCrossingFiresOnce) {
+  const std::string stations =
+      "vehicle.road_wheels.stations=[{},{},{},{},{\"bump_stop\":{\"angle_rad\":0.45,"
+      "\"stiffness_Nm_per_rad\":1e6}},{}]";
+  for (const char* method : {"dopri", "auto"}) {
+    long first = -1;
+    for (const char* rtol : {"1e-6", "1.0000001e-6", "0.9999999e-6", "1.000001e-6", "1.00001e-6"}) {
+      const RunArtifacts run = run_scenario(load_scenario(
+          kSource + "/scenarios/paper/fig4_sine015_60kmh.json",
+          {stations, std::string("solver.method=") + method, std::string("solver.rtol=") + rtol}));
+      ASSERT_TRUE(run.failure.empty()) << run.failure;
+      const long events = run.summary.stats.stop_events;
+      EXPECT_EQ(events % 2, 0) << method << " rtol " << rtol << ": " << events;
+      if (first < 0) first = events;
+      EXPECT_EQ(events, first) << method << " rtol " << rtol;
+      EXPECT_GE(events, 10) << method;
+    }
+  }
+}
+
 TEST(Suspension, BadStationsAreRefusedNamingTheStationAndTheKey) {
   auto error = [](const std::string& set) {
     try {

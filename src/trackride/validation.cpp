@@ -74,12 +74,14 @@ std::vector<ConvergenceRow> convergence_study(const Scenario& base,
     Scenario reduced = base;
     reduced.model = ModelKind::kReduced;
     reduced.vehicle.wheel_inertia_scale = setting.inertia_scale;
+    // Both models on dopri, the default when the study was written (auto,
+    // the default since, would hand the stiff penalty runs to ark4).
+    reduced.solver.method = SolverMethod::kDopri;
     Scenario full = reduced;
     full.model = ModelKind::kFull;
     // The limit k -> infinity, J_w -> 0 is the paper's reduced model (eq 19,
-    // no wheel inertia on the road), each model on its own default method.
+    // no wheel inertia on the road).
     reduced.wheel_inertia_on_road = false;
-    reduced.solver.method = SolverMethod::kDopri;
     full.road_stiffness_N_per_m = setting.stiffness_N_per_m;
     // Same damping ratio at every step: c ~ sqrt(k m_eff), m_eff ~ s.
     row.damping_Ns_per_m = base.road_damping_Ns_per_m *
