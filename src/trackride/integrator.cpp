@@ -37,7 +37,7 @@ const ArkTableau& ark_tableau(SolverMethod m) {
 // fewest (docs/PERFORMANCE.md).
 constexpr int kJacobianAge = 10;
 
-// "auto" (MODEL.md s13e): dopri hands the run to ark4 after kHandoverSteps
+// "auto" (MODEL.md s13): dopri hands the run to ark4 after kHandoverSteps
 // accepted steps in a row held near its stability boundary (h |lambda| >
 // kStiffAt, the slip mode), and ark4 hands it back after as many whose next
 // step is shorter than kArkCost times the step dopri's stability would
@@ -137,10 +137,12 @@ class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
   void choose(double t, double* y) {
     seen_steps_ = rk_->steps();
     const bool on_dopri = rk_ == dopri_.get();
+    // The step dopri's stability would allow at ark4's latest Jacobian.
     const double rate = imex_->stiff_rate_per_s();
     const double dopri_stable_s = rate > 0.0 ? std::min(Dopri5::kStabilityBoundary / rate, dopri_cap_s_) : dopri_cap_s_;
-    const bool other = on_dopri ? dopri_->stiffness() > kStiffAt : imex_->next_step_s() < kArkCost * dopri_stable_s;
-    streak_ = other ? streak_ + 1 : 0;
+    const bool other_cheaper =
+        on_dopri ? dopri_->stiffness() > kStiffAt : imex_->next_step_s() < kArkCost * dopri_stable_s;
+    streak_ = other_cheaper ? streak_ + 1 : 0;
     if (streak_ < kHandoverSteps) return;
     RungeKuttaStepper& next = on_dopri ? static_cast<RungeKuttaStepper&>(*imex_) : *dopri_;
     next.set_step_size(on_dopri ? rk_->next_step_s() : std::min(rk_->next_step_s(), dopri_stable_s));

@@ -37,13 +37,13 @@ enum class SolverMethod {
   kBdf,    ///< "bdf": CVODE BDF, Newton with a dense difference-quotient Jacobian
   kErk,    ///< "erk": ARKODE explicit Runge-Kutta, Dormand-Prince 5(4)
 };
-/// The name scenario files use ("adams", "bdf", "erk").
+/// The name scenario files use ("auto", "dopri", "adams", ...).
 const char* solver_method_name(SolverMethod method);
 /// The method of that name, or nullopt.
 std::optional<SolverMethod> solver_method_named(const std::string& name);
 /// Whether this build can run the method: adams, bdf and erk need SUNDIALS,
-/// which the browser's build (web/) does not have; dopri, ark4 and ark5 run
-/// everywhere.
+/// which the browser's build (web/) does not have; auto, dopri, ark4 and
+/// ark5 run everywhere.
 bool solver_method_available(SolverMethod method);
 
 /// Error-test failures allowed within one step, in every method. A step
@@ -64,7 +64,7 @@ struct SolverOptions {
   long max_steps = 2000000;    ///< over the whole run
   int max_order = 0;           ///< method order cap, 0 = CVODE's default (12 Adams, 5 BDF)
   double max_wall_s = 0;       ///< wall-clock limit of the integration, s (0: none)
-  /// dopri only: the tolerance on an airborne arm's rate is this many times
+  /// trackride's own methods (auto, dopri, ark4, ark5): the tolerance on an airborne arm's rate is this many times
   /// looser (its angle keeps the full tolerance), >= 1. The rates pick up the
   /// band's fast friction-slip transients, which decide nothing a user reads.
   double airborne_rate_tolerance_scale = 30;

@@ -1,5 +1,5 @@
-// Integrator stage in a build without SUNDIALS (the browser's, web/): dopri,
-// ark4 and ark5 alone. Scenarios asking for another method are refused as they are read
+// Integrator stage in a build without SUNDIALS (the browser's, web/): auto,
+// dopri, ark4 and ark5 alone. Scenarios asking for another method are refused as they are read
 // (scenario.cpp); this is the backstop for a caller that builds its own.
 #include "trackride/stepper.hpp"
 
