@@ -55,7 +55,7 @@ class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
  public:
   OwnStepper(double* y, int n, const SolverOptions& o, double duration_s, int roots, Callbacks& cb)
       : n_(n), duration_s_(duration_s), rate_scale_(o.airborne_rate_tolerance_scale), dopri_cap_s_(o.max_step_s),
-        cb_(cb), fired_(roots, 0), scale_(n_, 1.0) {
+        cb_(cb), fired_(roots, 0), crossed_stops_(roots, 0), scale_(n_, 1.0) {
     RungeKuttaStepper::Options ro{o.rtol, o.atol, o.max_step_s, o.max_steps, 1e-9};
     System& system = *this;
     if (o.method == SolverMethod::kDopri || o.method == SolverMethod::kAuto)
@@ -82,9 +82,9 @@ class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
       // An arm stop's switching functions mean the same after the root (it
       // switches no mode): the one that fired is not to fire again here.
       // A contact root's wheel has new ones.
-      std::vector<int> stops(fired_.size(), 0);
-      for (std::size_t r = cb_.model->contact_root_count(); r < fired_.size(); ++r) stops[r] = fired_[r];
-      rk_->mark_crossed(stops.data());
+      const std::size_t contact_roots = cb_.model->contact_root_count();
+      for (std::size_t r = 0; r < fired_.size(); ++r) crossed_stops_[r] = r >= contact_roots && fired_[r];
+      rk_->mark_crossed(crossed_stops_.data());
     }
     base_ = totals();
   }
@@ -154,7 +154,7 @@ class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
   int n_;
   double duration_s_, rate_scale_, dopri_cap_s_;
   Callbacks& cb_;
-  std::vector<int> fired_;
+  std::vector<int> fired_, crossed_stops_;  // the last root's flags; those of its stops
   std::vector<double> scale_;
   std::unique_ptr<Dopri5> dopri_;
   std::unique_ptr<ImexArk> imex_;
