@@ -94,15 +94,30 @@ ImexArk::ImexArk(int n, int n_roots, const Options& options, System& system, con
 }
 
 void ImexArk::set_linearisation(Linearisation linearisation) {
+  linearisation.max_age_steps = std::max(1, linearisation.max_age_steps);
+  need_jacobian_ = true;
+  // A restart (every switch, every handover) mostly keeps the columns: the
+  // workspace then stays as it is, and the next step takes a new J.
+  if (m_ == static_cast<int>(linearisation.columns.size()) && jac_.rows() == n_ &&
+      linearisation.columns == lin_.columns && linearisation.max_age_steps == lin_.max_age_steps)
+    return;
   lin_ = std::move(linearisation);
-  lin_.max_age_steps = std::max(1, lin_.max_age_steps);
   m_ = static_cast<int>(lin_.columns.size());
   jac_ = Eigen::MatrixXd::Zero(n_, m_);
   small_ = Eigen::MatrixXd::Identity(m_, m_);
   lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(m_);
   rs_.resize(m_);
   zs_.resize(m_);
-  need_jacobian_ = true;
+}
+
+double ImexArk::stiff_rate_per_s() {
+  if (!stiff_rate_known_) {  // once per Jacobian, and only when asked ("auto")
+    Eigen::MatrixXd block(m_, m_);
+    for (int a = 0; a < m_; ++a) block.row(a) = jac_.row(lin_.columns[a]);
+    stiff_rate_per_s_ = m_ > 0 ? block.eigenvalues().cwiseAbs().maxCoeff() : 0.0;
+    stiff_rate_known_ = true;
+  }
+  return stiff_rate_per_s_;
 }
 
 // One-sided differences at (y_, f_), delta = sqrt(eps) max(1, |y_c|) away
@@ -128,9 +143,7 @@ void ImexArk::difference_jacobian() {
     ypert_[c] = y_[c];
     for (int i = 0; i < n_; ++i) jac_(i, k) = used == 0.0 ? 0.0 : (fpert_[i] - f_[i]) / used;
   }
-  Eigen::MatrixXd block(m_, m_);
-  for (int a = 0; a < m_; ++a) block.row(a) = jac_.row(lin_.columns[a]);
-  stiff_rate_per_s_ = m_ > 0 ? block.eigenvalues().cwiseAbs().maxCoeff() : 0.0;
+  stiff_rate_known_ = false;
   need_jacobian_ = false;
   jacobian_here_ = true;
   age_ = 0;

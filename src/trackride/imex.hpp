@@ -66,7 +66,7 @@ class ImexArk final : public RungeKuttaStepper {
   /// The spectral radius of the implicit block J_cc (the columns' own rows)
   /// at the latest Jacobian, 1/s: the stiff rate an explicit method would
   /// have to step within (0 before the first Jacobian or without columns).
-  double stiff_rate_per_s() const { return stiff_rate_per_s_; }
+  double stiff_rate_per_s();
 
  private:
   bool step(double h) override;
@@ -88,6 +88,7 @@ class ImexArk final : public RungeKuttaStepper {
   int age_ = 0;                        // accepted steps since the Jacobian was taken
   long jacobians_ = 0;
   double stiff_rate_per_s_ = 0.0;
+  bool stiff_rate_known_ = true;       // stiff_rate_per_s_ is the latest Jacobian's
   std::vector<double> stage_f_, stage_g_;  // per stage: f(Y_i) and J Z_i (stages x n)
   std::vector<double> r_, e_, ypert_, fpert_;
   Eigen::VectorXd rs_, zs_;

@@ -137,11 +137,15 @@ class OwnStepper final : public Stepper, private RungeKuttaStepper::System {
   void choose(double t, double* y) {
     seen_steps_ = rk_->steps();
     const bool on_dopri = rk_ == dopri_.get();
-    // The step dopri's stability would allow at ark4's latest Jacobian.
-    const double rate = imex_->stiff_rate_per_s();
-    const double dopri_stable_s = rate > 0.0 ? std::min(Dopri5::kStabilityBoundary / rate, dopri_cap_s_) : dopri_cap_s_;
-    const bool other_cheaper =
-        on_dopri ? dopri_->stiffness() > kStiffAt : imex_->next_step_s() < kArkCost * dopri_stable_s;
+    bool other_cheaper = false;
+    double dopri_stable_s = dopri_cap_s_;  // on ark4: the step dopri's stability allows at its latest Jacobian
+    if (on_dopri) {
+      other_cheaper = dopri_->stiffness() > kStiffAt;
+    } else {
+      const double rate = imex_->stiff_rate_per_s();
+      if (rate > 0.0) dopri_stable_s = std::min(Dopri5::kStabilityBoundary / rate, dopri_cap_s_);
+      other_cheaper = imex_->next_step_s() < kArkCost * dopri_stable_s;
+    }
     streak_ = other_cheaper ? streak_ + 1 : 0;
     if (streak_ < kHandoverSteps) return;
     RungeKuttaStepper& next = on_dopri ? static_cast<RungeKuttaStepper&>(*imex_) : *dopri_;
